@@ -1,0 +1,60 @@
+#include "freetalker/motion_clip.h"
+
+#include <cmath>
+#include <string>
+
+#include "freetalker/error.h"
+#include "freetalker/rotations.h"
+
+namespace ft {
+
+MotionClip::MotionClip(int frames, int joints, double fps_) : fps(fps_) {
+  if (frames < 0 || joints <= 0) throw Error("motion clip: frames must be ≥ 0 and joints > 0");
+  rotations = Matrix::Zero(frames, 4 * joints);
+  for (int j = 0; j < joints; ++j) rotations.col(4 * j).setOnes();
+  translation = Matrix::Zero(frames, 3);
+}
+
+Quat MotionClip::rotation(int t, int j) const { return quat_from_wxyz(&rotations(t, 4 * j)); }
+
+void MotionClip::set_rotation(int t, int j, const Quat& q) { quat_to_wxyz(q, &rotations(t, 4 * j)); }
+
+void MotionClip::validate() const {
+  if (!(fps > 0.0) || !std::isfinite(fps)) throw Error("motion clip: fps must be a positive number, got " + std::to_string(fps));
+  if (rotations.cols() % 4 != 0 || rotations.cols() == 0)
+    throw Error("motion clip: rotations must have 4 columns per joint, got " + std::to_string(rotations.cols()));
+  if (translation.cols() != 3 || translation.rows() != rotations.rows())
+    throw Error("motion clip: translation must be " + std::to_string(rotations.rows()) + "×3, got " +
+                std::to_string(translation.rows()) + "×" + std::to_string(translation.cols()));
+  if (!rotations.allFinite()) throw Error("motion clip: rotations contain NaN or Inf");
+  if (!translation.allFinite()) throw Error("motion clip: translation contains NaN or Inf");
+  for (int t = 0; t < frames(); ++t)
+    for (int j = 0; j < joints(); ++j) {
+      const double n = rotations.block<1, 4>(t, 4 * j).norm();
+      if (std::abs(n - 1.0) > 1e-3)
+        throw Error("motion clip: rotation of joint " + std::to_string(j) + " at frame " + std::to_string(t) +
+                    " is not a unit quaternion (norm " + std::to_string(n) + ")");
+    }
+}
+
+MotionClip resample(const MotionClip& clip, double fps) {
+  clip.validate();
+  if (!(fps > 0.0) || !std::isfinite(fps)) throw Error("resample: target fps must be positive");
+  const int in_frames = clip.frames();
+  if (in_frames == 0) return MotionClip(0, clip.joints(), fps);
+  // The small epsilon keeps e.g. 30→20 fps of 31 frames at exactly 21 frames despite rounding.
+  const int out_frames = static_cast<int>(std::floor((in_frames - 1) * fps / clip.fps + 1e-9)) + 1;
+  MotionClip out(out_frames, clip.joints(), fps);
+  for (int k = 0; k < out_frames; ++k) {
+    const double src = k * clip.fps / fps;
+    int i0 = static_cast<int>(std::floor(src));
+    if (i0 >= in_frames - 1) i0 = std::max(0, in_frames - 2);
+    const int i1 = std::min(i0 + 1, in_frames - 1);
+    const double u = std::clamp(src - i0, 0.0, 1.0);
+    out.translation.row(k) = (1.0 - u) * clip.translation.row(i0) + u * clip.translation.row(i1);
+    for (int j = 0; j < clip.joints(); ++j) out.set_rotation(k, j, slerp(clip.rotation(i0, j), clip.rotation(i1, j), u));
+  }
+  return out;
+}
+
+}  // namespace ft

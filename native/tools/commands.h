@@ -1,0 +1,12 @@
+// The `freetalker` CLI: each subcommand registers its options and a callback on the CLI11 app.
+// Callbacks throw ft::Error for bad input; main() prints it and exits with code 1.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace ft::cli {
+
+void add_features_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+
+}  // namespace ft::cli

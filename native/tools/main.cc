@@ -1,0 +1,25 @@
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "freetalker/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"FreeTalker: speech- and text-driven whole-body motion for SMPL-X speakers"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "freetalker 0.1.0");
+  ft::cli::add_features_command(app);
+  ft::cli::add_info_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const ft::Error& e) {
+    std::fprintf(stderr, "freetalker: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "freetalker: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

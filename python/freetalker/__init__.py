@@ -1,0 +1,96 @@
+"""FreeTalker: speech- and text-driven whole-body motion for SMPL-X speakers.
+
+The heavy lifting is in the native core (``freetalker._native``, C++); this package re-exports it and
+adds a few conveniences that default the skeleton to the bundled SMPL-X neutral one::
+
+    import freetalker as ft
+    motion = ft.read_smplx_npz("2_scott_0_1_1.npz")          # BEAT2: Y up, 30 fps
+    clip = ft.resample(motion.clip, 20.0)
+    feats, canon = ft.encode(clip)                             # (T-1, 659) float64
+    back = ft.decode(feats)                                    # DecodedMotion: clip + (T-1, 55, 3)
+    ft.write_smplx_bvh("talk.bvh", ft.smplx_skeleton(), back.clip)
+
+Bad input raises ``ValueError`` with a message naming the file, field or shape at fault.
+"""
+from __future__ import annotations
+
+from . import _native
+from ._native import (  # noqa: F401  (re-exported API)
+    BvhFile,
+    BvhJoint,
+    Canonicalization,
+    DecodedMotion,
+    FeatureConfig,
+    MotionClip,
+    Skeleton,
+    SmplxModel,
+    SmplxMotion,
+    assets_dir,
+    axis_angle_from_quat,
+    bvh_world_positions,
+    canonicalize,
+    decode_features,
+    detect_up_axis,
+    encode_features,
+    encode_humanml3d,
+    feature_layout,
+    forward_kinematics,
+    matrix_from_quat,
+    quat_from_axis_angle,
+    quat_from_rot6d,
+    read_bvh,
+    read_npy,
+    read_npz,
+    read_smplx_npz,
+    recover_from_ric,
+    resample,
+    rot6d_from_quat,
+    slerp,
+    smplx_clip_from_bvh,
+    to_y_up,
+    transform_world,
+    write_bvh,
+    write_npy,
+    write_npz,
+    write_smplx_bvh,
+    write_smplx_npz,
+)
+
+__version__ = "0.1.0"
+FEATURE_DIM = feature_layout.DIM
+
+
+def smplx_skeleton() -> Skeleton:
+    """The bundled SMPL-X neutral rest skeleton (55 joints, metres, Y up, facing +Z)."""
+    return Skeleton.smplx_neutral()
+
+
+def fk(clip: MotionClip, skeleton: Skeleton | None = None):
+    """World joint positions (frames, joints, 3) of ``clip`` on ``skeleton`` (default SMPL-X neutral)."""
+    return forward_kinematics(skeleton or smplx_skeleton(), clip)
+
+
+def encode(clip: MotionClip, skeleton: Skeleton | None = None, config: FeatureConfig | None = None):
+    """(frames-1, 659) features and the Canonicalization that maps the input into their frame."""
+    return encode_features(skeleton or smplx_skeleton(), clip, config or FeatureConfig())
+
+
+def decode(features, fps: float = 20.0, skeleton: Skeleton | None = None) -> DecodedMotion:
+    """659-d rows back to a clip (canonical frame) and joint positions."""
+    return decode_features(skeleton or smplx_skeleton(), features, fps)
+
+
+def load_motion(path: str, up: str = "auto", skeleton: Skeleton | None = None) -> MotionClip:
+    """A SMPL-X motion from .npz (AMASS/BEAT2) or a SMPL-X .bvh, moved into Y up.
+
+    ``up`` is the file's up axis: "auto" detects it by forward kinematics, or pass "Y"/"Z".
+    """
+    skeleton = skeleton or smplx_skeleton()
+    if str(path).endswith(".bvh"):
+        clip = smplx_clip_from_bvh(read_bvh(str(path)), skeleton)
+    elif str(path).endswith(".npz"):
+        clip = read_smplx_npz(str(path)).clip
+    else:
+        raise ValueError(f"{path}: unsupported motion file (expected .npz or .bvh)")
+    axis = detect_up_axis(skeleton, clip) if up == "auto" else up
+    return to_y_up(skeleton, clip, axis)

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# One-command setup on Debian 12: installs every package FreeTalker needs, then configures and builds.
+# Idempotent: packages already present are skipped and the CMake build is incremental.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libfmt-dev libzip-dev zlib1g-dev
+  libtorch-dev libopenblas0-openmp
+  pybind11-dev python3-dev python3-numpy python3-pytest
+  libgtest-dev
+  clang-14 libclang-rt-14-dev
+  blender
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} packages present"
+fi
+
+BUILD_DIR=${FT_BUILD_DIR:-build}
+if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3
+fi
+cmake --build "$BUILD_DIR" -j"$(nproc)"
+echo "setup: done (build in $BUILD_DIR/)"

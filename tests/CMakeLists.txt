@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB FT_NATIVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*.cc)
+add_executable(ft_native_tests ${FT_NATIVE_TEST_SOURCES})
+target_link_libraries(ft_native_tests PRIVATE freetalker_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(ft_native_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native)
+target_compile_definitions(ft_native_tests PRIVATE
+  FT_SHARED_DIR="${FT_SHARED_DIR}"
+  FT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  FT_ASSETS_DIR="${FT_ASSETS_DIR}")
+gtest_discover_tests(ft_native_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
