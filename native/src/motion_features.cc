@@ -97,15 +97,15 @@ Matrix encode_features(const Skeleton& skeleton, const MotionClip& clip, Canonic
   for (double& h : heading) h = wrap_angle(h - heading0);
   if (canonicalization) *canonicalization = canon;
 
+  // In place: first-touching fresh pages costs more than the arithmetic for long clips.
   const Mat3 facing = canon.facing.toRotationMatrix();
-  Matrix G(frames, 3 * L::kJoints);
+  Matrix& G = P;
   for (int t = 0; t < frames; ++t)
     for (int j = 0; j < L::kJoints; ++j) put(G, t, 3 * j, facing * (get(P, t, 3 * j) - canon.shift));
 
   std::vector<Mat3> to_heading(frames);  // world → heading frame, i.e. rotation by −heading
   for (int t = 0; t < frames; ++t) to_heading[t] = quat_about_y(-heading[t]).toRotationMatrix();
 
-  const Matrix rot6d = rot6d_from_quats(clip.rotations);
   Matrix F(frames - 1, L::kDim);
   for (int t = 0; t + 1 < frames; ++t) {
     const Vec3 root = get(G, t, 0), root_next = get(G, t + 1, 0);
@@ -116,7 +116,9 @@ Matrix encode_features(const Skeleton& skeleton, const MotionClip& clip, Canonic
     F(t, L::kRootHeight) = root.y();
     const Vec3 ground_root(root.x(), 0.0, root.z());
     for (int j = 1; j < L::kJoints; ++j) put(F, t, L::kRic + 3 * (j - 1), to_heading[t] * (get(G, t, 3 * j) - ground_root));
-    F.block<1, 6 * (L::kJoints - 1)>(t, L::kRotations) = rot6d.block<1, 6 * (L::kJoints - 1)>(t, 6);
+    for (int j = 1; j < L::kJoints; ++j)
+      F.block<1, 6>(t, L::kRotations + 6 * (j - 1)) =
+          rot6d_from_matrix(clip.rotation(t, j).normalized().toRotationMatrix()).transpose();
     for (int j = 0; j < L::kJoints; ++j)
       put(F, t, L::kVelocities + 3 * j, to_heading[t] * (get(G, t + 1, 3 * j) - get(G, t, 3 * j)));
     for (int k = 0; k < 4; ++k) {

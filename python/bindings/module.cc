@@ -1,6 +1,8 @@
 // freetalker._native: one bind_* function per public header of the core.
 #include <pybind11/pybind11.h>
 
+#include <string>
+
 #include "freetalker/error.h"
 
 namespace py = pybind11;
@@ -23,7 +25,11 @@ PYBIND11_MODULE(_native, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ft::Error& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
+      // Messages quote file contents, which need not be UTF-8: decode with replacement characters.
+      const std::string what = e.what();
+      PyObject* text = PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()), "replace");
+      PyErr_SetObject(PyExc_ValueError, text);
+      Py_XDECREF(text);
     }
   });
   bind_rotations(m);

@@ -1,0 +1,3 @@
+add_executable(bench_fk_encode bench_fk_encode.cc)
+target_link_libraries(bench_fk_encode PRIVATE freetalker_core)
+set_target_properties(bench_fk_encode PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
