@@ -70,7 +70,9 @@ class HeaderParser {
       else if (peek() != '}') fail("expected ',' or '}'");
     }
     ++pos_;
-    while (pos_ < text_.size() && (std::isspace(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '\0')) ++pos_;
+    // numpy pads with spaces and a newline; some writers pad with NULs.
+    while (pos_ < text_.size() && (std::isspace(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '\0'))
+      ++pos_;
     if (pos_ != text_.size()) fail("text after the closing '}'");
     if (!seen_descr || !seen_order || !seen_shape) fail("needs the keys 'descr', 'fortran_order' and 'shape'");
     return header;

@@ -108,6 +108,7 @@ void write_npz(const std::string& path, const NpzFile& members, bool compress) {
   // Serialize everything first: a value that cannot be written must fail before the disk is touched.
   std::vector<std::pair<std::string, std::vector<std::uint8_t>>> blobs;
   for (const auto& [key, array] : members) {
+    if (key.find('\0') != std::string::npos) throw Error(path + ": npz keys cannot contain NUL characters");
     try {
       blobs.emplace_back(key + ".npy", serialize_npy(array));
     } catch (const Error& e) {
