@@ -41,8 +41,8 @@ struct BvhFile {
   // Local rotation and translation of a joint in one frame (channel order honoured).
   Quat local_rotation(int frame, int joint) const;
   Vec3 local_translation(int frame, int joint) const;  // offset, or position channels when present
-  // Throws ft::Error when parents, channel columns or values are inconsistent (one root, first;
-  // parents precede children; columns = all channels in joint order; finite values; frame_time > 0).
+  // Throws ft::Error unless: one root, first; parents precede children; each joint's channel columns
+  // lie inside `motion`, whose width is the total channel count; values finite; frame_time > 0.
   void validate() const;
 };
 
@@ -57,10 +57,14 @@ Matrix bvh_world_positions(const BvhFile& bvh);  // T × 3J
 
 enum class BvhRotationOrder { ZXY, XYZ };
 // SMPL-X skeleton + clip → BVH (metres, Y up, joint names = SMPL-X names, root has 6 channels).
+// Joints are listed depth-first; root position = rest pelvis + translation; leaves get an End Site.
+// Angles are rounded to 1e-6° and positions to 1e-8 m so the written file stays compact.
 BvhFile smplx_bvh(const Skeleton& skeleton, const MotionClip& clip, BvhRotationOrder order = BvhRotationOrder::ZXY);
 void write_smplx_bvh(const std::string& path, const Skeleton& skeleton, const MotionClip& clip,
                      BvhRotationOrder order = BvhRotationOrder::ZXY);
-// The inverse: a BVH on the SMPL-X joint names back to a clip (joints matched by name).
+// The inverse: a BVH on the SMPL-X joint names back to a clip (joints matched by name, each with
+// its SMPL-X parent, else ft::Error listing them). fps = 1 / frame_time, snapped to a whole number
+// within 1e-4 relative (files print frame times with few digits).
 MotionClip smplx_clip_from_bvh(const BvhFile& bvh, const Skeleton& skeleton);
 
 }  // namespace ft
