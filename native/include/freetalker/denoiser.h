@@ -1,0 +1,59 @@
+// The denoiser (SPEC §7): an MDM-style transformer encoder that predicts clean motion x̂0.
+//
+//   ft::DenoiserConfig config;                 // paper size: d 256, 8 layers, 4 heads, FFN 1024, 180 frames
+//   ft::Denoiser net(config);
+//   torch::Tensor x0 = net->forward(x_t,       // [B, N, 659] noisy normalised motion
+//                                   t,         // [B] int64 timesteps
+//                                   text,      // [B, 512] text embeddings (zeros = ∅)
+//                                   audio);    // [B, N, 1133] audio features (zeros = none)
+//
+// Token 0 = in(text, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
+// encoder layers, dropout 0.1, output head back to 659 per frame (official-code-notes §4).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+
+namespace ft {
+
+struct DenoiserConfig {
+  int motion_dim = 659;
+  int audio_dim = 1133;
+  int text_dim = 512;
+  int latent_dim = 256;
+  int layers = 8;
+  int heads = 4;
+  int ff_dim = 1024;
+  int max_frames = 180;
+  double dropout = 0.1;
+  int diffusion_steps = 1000;
+
+  void validate() const;  // throws ft::Error naming the bad field
+  // What DenoiserImpl::parameter_count() will be, without allocating the module (so an untrusted
+  // model file can be checked against its config before anything big is built).
+  int64_t parameter_count() const;
+  nlohmann::json to_json() const;
+  static DenoiserConfig from_json(const nlohmann::json& j);  // unknown keys are an error
+};
+
+class DenoiserImpl : public torch::nn::Module {
+ public:
+  explicit DenoiserImpl(const DenoiserConfig& config);
+  torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
+                        const torch::Tensor& audio);
+  const DenoiserConfig& config() const { return config_; }
+  int64_t parameter_count() const;
+
+ private:
+  DenoiserConfig config_;
+  torch::nn::Linear motion_in_{nullptr}, audio_in_{nullptr}, text_in_{nullptr}, token_in_{nullptr};
+  torch::nn::Sequential time_mlp_{nullptr};
+  torch::nn::TransformerEncoder encoder_{nullptr};
+  torch::nn::Linear motion_out_{nullptr};
+  torch::nn::Dropout position_dropout_{nullptr};
+  torch::Tensor positions_;  // [max(max_frames + 1, diffusion_steps), latent] sinusoidal table (buffer)
+};
+TORCH_MODULE(Denoiser);
+
+}  // namespace ft

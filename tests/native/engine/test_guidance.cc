@@ -1,0 +1,162 @@
+// Text guidance (paper eq. 2): γ = 0 and γ = 1 are bit-exact single branches, mixed γ blends the two
+// branches of one batched forward, items without text always use ∅, and bad conditions fail clearly.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "freetalker/denoiser.h"
+#include "freetalker/error.h"
+#include "freetalker/sampler.h"
+#include "freetalker/schedule.h"
+
+namespace {
+
+constexpr int64_t kFrames = 6;
+
+ft::Denoiser small_net() {
+  at::set_num_threads(1);
+  torch::manual_seed(21);
+  ft::DenoiserConfig config;
+  config.latent_dim = 16;
+  config.layers = 1;
+  config.heads = 2;
+  config.ff_dim = 32;
+  config.max_frames = 8;
+  ft::Denoiser net(config);
+  net->eval();
+  return net;
+}
+
+struct Batch {
+  torch::Tensor x_t, t, text, audio;
+};
+
+Batch random_batch(const ft::Denoiser& net, int64_t items) {
+  torch::manual_seed(5);
+  const auto& c = net->config();
+  return {torch::randn({items, kFrames, c.motion_dim}), torch::randint(0, 1000, {items}),
+          torch::randn({items, c.text_dim}), torch::randn({items, kFrames, c.audio_dim})};
+}
+
+torch::Tensor forward(ft::Denoiser& net, const Batch& b, const torch::Tensor& text) {
+  torch::NoGradGuard no_grad;
+  return net->forward(b.x_t, b.t, text, b.audio);
+}
+
+ft::GuidedConditions conditions(const Batch& b, std::vector<bool> has_text, std::vector<double> gamma) {
+  return {b.text, std::move(has_text), b.audio, std::move(gamma)};
+}
+
+template <typename F>
+void expect_error(F call, const std::string& needle) {
+  try {
+    call();
+    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
+  } catch (const ft::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Guidance, GammaZeroIsExactlyTheSpeechOnlyBranch) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 3);
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, true, true}, {0.0, 0.0, 0.0}));
+  EXPECT_TRUE(torch::equal(predict(b.x_t, b.t), forward(net, b, torch::zeros_like(b.text))));
+}
+
+TEST(Guidance, GammaOneIsExactlyTheTextBranch) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 3);
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, true, true}, {1.0, 1.0, 1.0}));
+  EXPECT_TRUE(torch::equal(predict(b.x_t, b.t), forward(net, b, b.text)));
+}
+
+TEST(Guidance, ItemsWithoutTextUseNullTextWhateverTheirGamma) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 2);  // b.text is non-zero: it must be ignored
+  const auto predict = ft::guided_predictor(net, conditions(b, {false, false}, {1.0, 2.5}));
+  EXPECT_TRUE(torch::equal(predict(b.x_t, b.t), forward(net, b, torch::zeros_like(b.text))));
+}
+
+TEST(Guidance, MixedGammaBlendsBothBranchesPerItem) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 4);
+  const std::vector<double> gamma = {0.5, 1.0, 2.5, 0.7};
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, true, true, false}, gamma));
+  const torch::Tensor got = predict(b.x_t, b.t);
+  const torch::Tensor with_text = forward(net, b, b.text);
+  const torch::Tensor without_text = forward(net, b, torch::zeros_like(b.text));
+  // Different batch compositions may round differently, so these compare to float32 precision.
+  for (int64_t i = 0; i < 3; ++i) {
+    const double g = gamma[static_cast<std::size_t>(i)];
+    const torch::Tensor expected = g * with_text[i] + (1.0 - g) * without_text[i];
+    EXPECT_TRUE(torch::allclose(got[i], expected, 1e-5, 1e-5)) << "item " << i;
+  }
+  EXPECT_TRUE(torch::allclose(got[3], without_text[3], 1e-5, 1e-5));
+  EXPECT_FALSE(torch::allclose(got[0], with_text[0], 1e-3, 1e-3));  // guidance really changed something
+}
+
+TEST(Guidance, OneBatchedForwardWithAnExtraRowOnlyWhereBranchesMix) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 5);
+  EXPECT_EQ(
+      ft::guided_forward_rows(conditions(b, {true, true, true, false, false}, {0.0, 1.0, 0.5, 0.5, 1.0})), 6);
+  EXPECT_EQ(
+      ft::guided_forward_rows(conditions(b, {true, true, true, true, true}, {2.0, 2.0, 2.0, 2.0, -1.0})), 10);
+  EXPECT_EQ(ft::guided_forward_rows(conditions(b, {false, false, false, false, false}, {2.0, 0, 0, 0, 0})),
+            5);
+}
+
+TEST(Guidance, PredictorDoesNotRecordGradients) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 2);
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, true}, {0.5, 1.0}));
+  EXPECT_FALSE(predict(b.x_t, b.t).requires_grad());
+}
+
+TEST(Guidance, DrivesTheSamplerEndToEnd) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 2);
+  ft::SamplerConfig config;
+  config.steps = 4;
+  config.method = ft::SamplerMethod::ddim;
+  config.seed = 9;
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, false}, {0.5, 1.0}));
+  const auto schedule = ft::NoiseSchedule::cosine(1000);
+  const torch::Tensor a = ft::sample(predict, {2, kFrames, 659}, schedule, config);
+  const torch::Tensor again = ft::sample(predict, {2, kFrames, 659}, schedule, config);
+  EXPECT_EQ(a.sizes(), (at::IntArrayRef{2, kFrames, 659}));
+  EXPECT_TRUE(torch::isfinite(a).all().item<bool>());
+  EXPECT_TRUE(torch::equal(a, again));
+}
+
+TEST(Guidance, RejectsInconsistentConditions) {
+  auto net = small_net();
+  const Batch b = random_batch(net, 2);
+  expect_error([&] { ft::guided_predictor(net, conditions(b, {true}, {1.0, 1.0})); }, "has_text");
+  expect_error([&] { ft::guided_predictor(net, conditions(b, {true, true}, {1.0})); }, "gamma");
+  expect_error(
+      [&] {
+        ft::guided_predictor(net,
+                             conditions(b, {true, true}, {1.0, std::numeric_limits<double>::infinity()}));
+      },
+      "not finite");
+  ft::GuidedConditions wrong_audio = conditions(b, {true, true}, {1.0, 1.0});
+  wrong_audio.audio = b.audio.narrow(0, 0, 1);
+  expect_error([&] { ft::guided_predictor(net, wrong_audio); }, "audio batch");
+  wrong_audio.audio = b.audio[0];
+  expect_error([&] { ft::guided_predictor(net, wrong_audio); }, "audio must be");
+  ft::GuidedConditions no_text = conditions(b, {true, true}, {1.0, 1.0});
+  no_text.text = torch::Tensor();
+  expect_error([&] { ft::guided_predictor(net, no_text); }, "text must be");
+
+  const auto predict = ft::guided_predictor(net, conditions(b, {true, true}, {0.5, 1.0}));
+  expect_error([&] { predict(b.x_t.narrow(0, 0, 1), b.t.narrow(0, 0, 1)); }, "x_t must be");
+  expect_error([&] { predict(b.x_t.narrow(1, 0, 3), b.t); }, "x_t must be");
+  expect_error([&] { predict(b.x_t, b.t.narrow(0, 0, 1)); }, "t must be");
+}
+
+}  // namespace

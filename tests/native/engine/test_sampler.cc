@@ -1,0 +1,294 @@
+// Samplers: golden chains from the independent numpy implementation (tests/golden/make_sampler_golden.py)
+// fed the same noise through SampleHooks::noise, plus seeding, progress, cancel, inpainting and
+// validation. The predictor is the analytic x̂0 = tanh(0.5·x_t)·(1 − t/1000) + 0.1 both sides share.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <atomic>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "freetalker/error.h"
+#include "freetalker/npy.h"
+#include "freetalker/sampler.h"
+#include "freetalker/schedule.h"
+#include "test_support.h"
+
+namespace {
+
+// Both chains run in float64 on identical noise (measured ~1e-15); float32 chains stay within ~1e-7.
+constexpr double kFloat64Tolerance = 1e-12;
+
+const ft::NoiseSchedule& base_schedule() {
+  static const ft::NoiseSchedule schedule = ft::NoiseSchedule::cosine(1000);
+  return schedule;
+}
+
+torch::Tensor golden(const std::string& name) {
+  at::set_num_threads(1);  // the tensors are tiny; threads only add start-up cost
+  const ft::NpyArray a = ft::read_npy(ft_test::test_data_path("../golden/" + name + ".npy"));
+  const std::vector<int64_t> shape(a.shape.begin(), a.shape.end());
+  return torch::tensor(a.values, torch::kFloat64).reshape(shape);
+}
+
+torch::Tensor analytic_x0(const torch::Tensor& x_t, const torch::Tensor& t) {
+  const torch::Tensor scale = (1.0 - t.to(x_t.dtype()) / 1000.0).view({-1, 1, 1});
+  return torch::tanh(0.5 * x_t) * scale + 0.1;
+}
+
+// Hands out the rows of a [draws, B, N, D] array in order and records how many were taken.
+struct FixedNoise {
+  torch::Tensor rows;
+  int taken = 0;
+  std::function<torch::Tensor(at::IntArrayRef)> hook() {
+    return [this](at::IntArrayRef shape) {
+      if (taken >= rows.size(0)) throw std::runtime_error("fixed noise exhausted");
+      torch::Tensor z = rows[taken++];
+      EXPECT_EQ(z.sizes(), shape);
+      return z;
+    };
+  }
+};
+
+ft::SamplerConfig config_for(int steps, ft::SamplerMethod method, torch::ScalarType dtype = torch::kFloat64) {
+  ft::SamplerConfig config;
+  config.steps = steps;
+  config.method = method;
+  config.dtype = dtype;
+  return config;
+}
+
+// Runs one golden case; returns the largest absolute deviation from the numpy chain.
+double golden_deviation(const std::string& noise_name, const std::string& out_name, ft::SamplerConfig config,
+                        ft::SampleHooks hooks = {}) {
+  FixedNoise noise{golden(noise_name)};
+  hooks.noise = noise.hook();
+  const torch::Tensor expected = golden(out_name);
+  const torch::Tensor got = ft::sample(analytic_x0, expected.sizes(), base_schedule(), config, hooks);
+  EXPECT_EQ(got.scalar_type(), config.dtype);
+  EXPECT_EQ(noise.taken, noise.rows.size(0)) << "draws differ from the documented order";
+  const double deviation = (got.to(torch::kFloat64) - expected).abs().max().item<double>();
+  // Kept in the XML report (--gtest_output=xml) so the achieved precision can be quoted.
+  std::ostringstream text;
+  text << deviation;
+  ::testing::Test::RecordProperty(out_name + (config.dtype == torch::kFloat64 ? "_f64" : "_f32"), text.str());
+  return deviation;
+}
+
+template <typename F>
+void expect_error(F call, const std::string& needle) {
+  try {
+    call();
+    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
+  } catch (const ft::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(SamplerGolden, Ddpm1000Steps) {
+  EXPECT_LE(golden_deviation("ddpm1000_noise", "ddpm1000_out", config_for(1000, ft::SamplerMethod::ddpm)),
+            kFloat64Tolerance);
+  // float32 chain on the same noise: 1000 steps of rounding stay well inside 1e-5.
+  EXPECT_LE(golden_deviation("ddpm1000_noise", "ddpm1000_out",
+                             config_for(1000, ft::SamplerMethod::ddpm, torch::kFloat32)),
+            1e-5);
+}
+
+TEST(SamplerGolden, RespacedDdpm10Steps) {
+  EXPECT_LE(golden_deviation("ddpm10_noise", "ddpm10_out", config_for(10, ft::SamplerMethod::ddpm)),
+            kFloat64Tolerance);
+  EXPECT_LE(golden_deviation("ddpm10_noise", "ddpm10_out",
+                             config_for(10, ft::SamplerMethod::ddpm, torch::kFloat32)),
+            1e-5);
+}
+
+TEST(SamplerGolden, SoftInpaintingDdpm10Steps) {
+  ft::SampleHooks hooks;
+  hooks.inpaint_mask = golden("inpaint_mask");  // [2, 6, 1], broadcast over features
+  hooks.inpaint_target = golden("inpaint_target");
+  EXPECT_LE(
+      golden_deviation("ddpm10_noise", "ddpm10_inpaint_out", config_for(10, ft::SamplerMethod::ddpm), hooks),
+      kFloat64Tolerance);
+}
+
+TEST(SamplerGolden, Ddim10Steps) {
+  EXPECT_LE(golden_deviation("ddim10_noise", "ddim10_out", config_for(10, ft::SamplerMethod::ddim)),
+            kFloat64Tolerance);
+  EXPECT_LE(golden_deviation("ddim10_noise", "ddim10_out",
+                             config_for(10, ft::SamplerMethod::ddim, torch::kFloat32)),
+            1e-5);
+}
+
+TEST(SamplerGolden, PartialRenoisingAtNineTenths) {
+  ft::SampleHooks hooks;
+  hooks.x_start = golden("partial_x_start");
+  auto ddpm = config_for(10, ft::SamplerMethod::ddpm);
+  ddpm.start_fraction = 0.9;
+  EXPECT_LE(golden_deviation("ddpm10_partial_noise", "ddpm10_partial_out", ddpm, hooks), kFloat64Tolerance);
+  auto ddim = config_for(10, ft::SamplerMethod::ddim);
+  ddim.start_fraction = 0.9;
+  EXPECT_LE(golden_deviation("ddim10_partial_noise", "ddim10_partial_out", ddim, hooks), kFloat64Tolerance);
+}
+
+TEST(Sampler, SameSeedSameMotionOtherSeedOther) {
+  auto config = config_for(20, ft::SamplerMethod::ddpm, torch::kFloat32);
+  config.seed = 11;
+  const auto a = ft::sample(analytic_x0, {2, 6, 5}, base_schedule(), config);
+  const auto b = ft::sample(analytic_x0, {2, 6, 5}, base_schedule(), config);
+  config.seed = 12;
+  const auto c = ft::sample(analytic_x0, {2, 6, 5}, base_schedule(), config);
+  EXPECT_TRUE(torch::equal(a, b));
+  EXPECT_FALSE(torch::equal(a, c));
+  EXPECT_EQ(a.scalar_type(), torch::kFloat32);
+  EXPECT_TRUE(torch::isfinite(a).all().item<bool>());
+}
+
+TEST(Sampler, ProgressReportsEveryStepWithNetworkTimesteps) {
+  const auto config = config_for(50, ft::SamplerMethod::ddim, torch::kFloat32);
+  const auto expected_t = ft::evenly_spaced_timesteps(1000, 50);
+  std::vector<int> steps, timesteps, seen_by_network;
+  ft::SampleHooks hooks;
+  hooks.progress = [&](const ft::SampleProgress& p) {
+    EXPECT_EQ(p.total, 50);
+    ASSERT_NE(p.x0_hat, nullptr);
+    EXPECT_EQ(p.x0_hat->sizes(), (at::IntArrayRef{1, 4, 3}));
+    steps.push_back(p.step);
+    timesteps.push_back(p.timestep);
+  };
+  auto predictor = [&](const torch::Tensor& x, const torch::Tensor& t) {
+    EXPECT_EQ(t.scalar_type(), torch::kInt64);
+    EXPECT_EQ(t.sizes(), (at::IntArrayRef{1}));
+    seen_by_network.push_back(static_cast<int>(t[0].item<int64_t>()));
+    return analytic_x0(x, t);
+  };
+  ft::sample(predictor, {1, 4, 3}, base_schedule(), config, hooks);
+  ASSERT_EQ(steps.size(), 50u);
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_EQ(steps[static_cast<std::size_t>(i)], i + 1);
+    EXPECT_EQ(timesteps[static_cast<std::size_t>(i)], expected_t[static_cast<std::size_t>(49 - i)]);
+  }
+  EXPECT_EQ(seen_by_network, timesteps);
+}
+
+TEST(Sampler, SecondTakeOfFullChainStartsAt899) {
+  auto config = config_for(1000, ft::SamplerMethod::ddpm, torch::kFloat32);
+  config.start_fraction = 0.9;
+  ft::SampleHooks hooks;
+  hooks.x_start = torch::zeros({1, 2, 2});
+  std::vector<int> seen;
+  auto predictor = [&](const torch::Tensor& x, const torch::Tensor& t) {
+    seen.push_back(static_cast<int>(t[0].item<int64_t>()));
+    return analytic_x0(x, t);
+  };
+  ft::sample(predictor, {1, 2, 2}, base_schedule(), config, hooks);
+  ASSERT_EQ(seen.size(), 900u);
+  EXPECT_EQ(seen.front(), 899);
+  EXPECT_EQ(seen.back(), 0);
+}
+
+TEST(Sampler, CancelStopsAfterTheFlaggedStep) {
+  std::atomic<bool> cancel{false};
+  int predictions = 0;
+  ft::SampleHooks hooks;
+  hooks.cancel = &cancel;
+  hooks.progress = [&](const ft::SampleProgress& p) {
+    if (p.step == 3) cancel = true;
+  };
+  auto predictor = [&](const torch::Tensor& x, const torch::Tensor& t) {
+    ++predictions;
+    return analytic_x0(x, t);
+  };
+  EXPECT_THROW(
+      ft::sample(predictor, {1, 3, 2}, base_schedule(), config_for(10, ft::SamplerMethod::ddpm), hooks),
+      ft::Cancelled);
+  EXPECT_EQ(predictions, 3);
+}
+
+TEST(Sampler, FullMaskReturnsTheTargetExactly) {
+  ft::SampleHooks hooks;
+  hooks.inpaint_target = torch::randn({2, 5, 4}, torch::kFloat32);
+  hooks.inpaint_mask = torch::ones({2, 5, 4});
+  for (auto method : {ft::SamplerMethod::ddpm, ft::SamplerMethod::ddim}) {
+    for (int steps : {1000, 25}) {
+      const auto out = ft::sample(analytic_x0, {2, 5, 4}, base_schedule(),
+                                  config_for(steps, method, torch::kFloat32), hooks);
+      EXPECT_TRUE(torch::equal(out, hooks.inpaint_target)) << steps;
+    }
+  }
+}
+
+TEST(Sampler, EditHookSeesEveryStepBeforeThePosterior) {
+  std::vector<int> ks;
+  ft::SampleHooks hooks;
+  hooks.edit_x0 = [&](torch::Tensor& x0, int k) {
+    ks.push_back(k);
+    x0 = torch::full_like(x0, 0.25);  // reassignment must be honoured, not only in-place edits
+  };
+  const auto out =
+      ft::sample(analytic_x0, {1, 3, 2}, base_schedule(), config_for(5, ft::SamplerMethod::ddpm), hooks);
+  EXPECT_EQ(ks, (std::vector<int>{4, 3, 2, 1, 0}));
+  EXPECT_TRUE(torch::equal(out, torch::full({1, 3, 2}, 0.25, torch::kFloat64)));
+}
+
+TEST(Sampler, OneStepPredictsFromPureNoiseAtTheLastTimestep) {
+  std::vector<int> seen;
+  auto predictor = [&](const torch::Tensor& x, const torch::Tensor& t) {
+    seen.push_back(static_cast<int>(t[0].item<int64_t>()));
+    return analytic_x0(x, t);
+  };
+  ft::sample(predictor, {1, 2, 2}, base_schedule(), config_for(1, ft::SamplerMethod::ddpm));
+  EXPECT_EQ(seen, std::vector<int>{999});
+}
+
+TEST(Sampler, RejectsBadConfigurationClearly) {
+  const auto& base = base_schedule();
+  const std::vector<int64_t> shape{2, 4, 3};
+  auto run = [&](ft::SamplerConfig config, ft::SampleHooks hooks = {}) {
+    ft::sample(analytic_x0, shape, base, config, hooks);
+  };
+  expect_error([&] { run(config_for(0, ft::SamplerMethod::ddpm)); }, "steps must be positive");
+  expect_error([&] { run(config_for(1001, ft::SamplerMethod::ddpm)); }, "exceeds");
+  auto partial = config_for(10, ft::SamplerMethod::ddpm);
+  for (double bad : {0.0, -0.5, 1.5}) {
+    partial.start_fraction = bad;
+    expect_error([&] { run(partial); }, "start_fraction");
+  }
+  partial.start_fraction = 0.01;  // rounds to zero of 10 steps
+  ft::SampleHooks with_start;
+  with_start.x_start = torch::zeros({2, 4, 3});
+  expect_error([&] { run(partial, with_start); }, "leaves no step");
+  partial.start_fraction = 0.5;
+  expect_error([&] { run(partial); }, "x_start");
+  ft::SampleHooks wrong_start;
+  wrong_start.x_start = torch::zeros({2, 4, 2});
+  expect_error([&] { run(partial, wrong_start); }, "x_start shape");
+
+  ft::SampleHooks mask_only;
+  mask_only.inpaint_mask = torch::ones({2, 4, 3});
+  expect_error([&] { run(config_for(5, ft::SamplerMethod::ddpm), mask_only); }, "both");
+  ft::SampleHooks bad_mask;
+  bad_mask.inpaint_target = torch::zeros({2, 4, 3});
+  bad_mask.inpaint_mask = torch::ones({2, 3, 3});
+  expect_error([&] { run(config_for(5, ft::SamplerMethod::ddpm), bad_mask); }, "inpaint_mask shape");
+  bad_mask.inpaint_mask = torch::full({2, 4, 1}, 1.5);
+  expect_error([&] { run(config_for(5, ft::SamplerMethod::ddpm), bad_mask); }, "[0, 1]");
+  ft::SampleHooks bad_target;
+  bad_target.inpaint_target = torch::zeros({2, 4});
+  bad_target.inpaint_mask = torch::ones({2, 4, 3});
+  expect_error([&] { run(config_for(5, ft::SamplerMethod::ddpm), bad_target); }, "inpaint_target shape");
+
+  ft::SampleHooks bad_noise;
+  bad_noise.noise = [](at::IntArrayRef) { return torch::zeros({3}); };
+  expect_error([&] { run(config_for(5, ft::SamplerMethod::ddpm), bad_noise); }, "noise hook returned");
+  expect_error(
+      [&] {
+        ft::sample(analytic_x0, {2, 4}, base, config_for(5, ft::SamplerMethod::ddpm));
+      },
+      "[B, N, D]");
+  auto wrong_output = [](const torch::Tensor& x, const torch::Tensor&) { return x.narrow(2, 0, 1); };
+  expect_error([&] { ft::sample(wrong_output, shape, base, config_for(5, ft::SamplerMethod::ddpm)); },
+               "predictor returned");
+}
+
+}  // namespace
