@@ -12,6 +12,7 @@
 #include "freetalker/npy.h"
 #include "freetalker/smplx_npz.h"
 #include "freetalker/world_frame.h"
+#include "info_model.h"
 
 namespace ft::cli {
 namespace {
@@ -100,14 +101,19 @@ void info_bvh(const std::string& path) {
 
 void add_info_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand("info", "Print what a file holds (.npy features, .npz motion, .bvh)");
+  CLI::App* sub = app.add_subcommand("info", "Print what a file holds (.npy features, .npz motion, .bvh, .ftm model)");
   sub->add_option("file", *path, "file to describe")->required()->check(CLI::ExistingFile);
   sub->callback([path] {
     const std::string ext = std::filesystem::path(*path).extension().string();
     if (ext == ".npy") return info_npy(*path);
     if (ext == ".npz") return info_npz(*path);
     if (ext == ".bvh") return info_bvh(*path);
-    throw Error(*path + ": unknown file type '" + ext + "' (info knows .npy, .npz, .bvh)");
+#ifdef FT_HAVE_ENGINE
+    if (ext == ".ftm") return info_model(*path);
+#else
+    if (ext == ".ftm") throw Error(*path + ": this freetalker was built without libtorch; it cannot read model files");
+#endif
+    throw Error(*path + ": unknown file type '" + ext + "' (info knows .npy, .npz, .bvh, .ftm)");
   });
 }
 

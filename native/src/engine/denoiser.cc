@@ -1,0 +1,186 @@
+// The MDM-style denoiser (SPEC §7, official-code-notes §4.2).
+#include "freetalker/denoiser.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "freetalker/error.h"
+
+namespace ft {
+namespace {
+
+// Generous ceilings: a model file is untrusted input, and its config decides how much memory the
+// constructor allocates before any weight is compared.
+constexpr int kMaxFeatureDim = 1 << 16;
+constexpr int kMaxLatentDim = 1 << 13;
+constexpr int kMaxFeedForwardDim = 1 << 15;
+constexpr int kMaxLayers = 128;
+constexpr int kMaxFrames = 1 << 16;
+constexpr int kMaxDiffusionSteps = 1 << 20;
+
+void require_in_range(const char* field, int value, int lowest, int highest) {
+  if (value < lowest || value > highest)
+    throw Error("denoiser config: '" + std::string(field) + "' = " + std::to_string(value) + " must be in [" +
+                std::to_string(lowest) + ", " + std::to_string(highest) + "]");
+}
+
+std::string shape_text(const torch::Tensor& tensor) {
+  std::string text = "[";
+  for (int64_t i = 0; i < tensor.dim(); ++i) text += (i ? ", " : "") + std::to_string(tensor.size(i));
+  return text + "]";
+}
+
+// pe[p, 2i] = sin(p·10000^(−2i/d)), pe[p, 2i+1] = cos(p·10000^(−2i/d)); computed in double so the
+// table does not depend on float rounding of large p·ω products.
+torch::Tensor sinusoidal_table(int rows, int dim) {
+  std::vector<float> values(static_cast<std::size_t>(rows) * dim);
+  for (int p = 0; p < rows; ++p) {
+    for (int i = 0; 2 * i < dim; ++i) {
+      const double angle = p * std::pow(10000.0, -2.0 * i / dim);
+      values[static_cast<std::size_t>(p) * dim + 2 * i] = static_cast<float>(std::sin(angle));
+      values[static_cast<std::size_t>(p) * dim + 2 * i + 1] = static_cast<float>(std::cos(angle));
+    }
+  }
+  return torch::from_blob(values.data(), {rows, dim}, torch::kFloat).clone();
+}
+
+}  // namespace
+
+void DenoiserConfig::validate() const {
+  require_in_range("motion_dim", motion_dim, 1, kMaxFeatureDim);
+  require_in_range("audio_dim", audio_dim, 1, kMaxFeatureDim);
+  require_in_range("text_dim", text_dim, 1, kMaxFeatureDim);
+  require_in_range("latent_dim", latent_dim, 2, kMaxLatentDim);
+  require_in_range("layers", layers, 1, kMaxLayers);
+  require_in_range("heads", heads, 1, latent_dim);
+  require_in_range("ff_dim", ff_dim, 1, kMaxFeedForwardDim);
+  require_in_range("max_frames", max_frames, 1, kMaxFrames);
+  require_in_range("diffusion_steps", diffusion_steps, 1, kMaxDiffusionSteps);
+  if (latent_dim % heads != 0)
+    throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " is not divisible by 'heads' = " +
+                std::to_string(heads));
+  if (latent_dim % 2 != 0)  // the sinusoidal table pairs sin/cos channels
+    throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " must be even");
+  if (!(dropout >= 0.0 && dropout < 1.0))  // also rejects NaN
+    throw Error("denoiser config: 'dropout' = " + std::to_string(dropout) + " must be in [0, 1)");
+}
+
+int64_t DenoiserConfig::parameter_count() const {
+  auto linear = [](int64_t in, int64_t out) { return in * out + out; };
+  const int64_t d = latent_dim;
+  const int64_t per_layer = linear(d, 3 * d) + linear(d, d) + linear(d, ff_dim) + linear(ff_dim, d) + 4 * d;
+  return linear(motion_dim, d) + linear(audio_dim, d) + linear(text_dim, d) + linear(2 * d, d) +
+         2 * linear(d, d) + layers * per_layer + linear(d, motion_dim);
+}
+
+nlohmann::json DenoiserConfig::to_json() const {
+  return {{"motion_dim", motion_dim}, {"audio_dim", audio_dim},   {"text_dim", text_dim},
+          {"latent_dim", latent_dim}, {"layers", layers},         {"heads", heads},
+          {"ff_dim", ff_dim},         {"max_frames", max_frames}, {"dropout", dropout},
+          {"diffusion_steps", diffusion_steps}};
+}
+
+DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw Error("denoiser config: expected a JSON object, got " + std::string(j.type_name()));
+  DenoiserConfig config;
+  const std::pair<const char*, int*> integer_fields[] = {
+      {"motion_dim", &config.motion_dim}, {"audio_dim", &config.audio_dim}, {"text_dim", &config.text_dim},
+      {"latent_dim", &config.latent_dim}, {"layers", &config.layers},       {"heads", &config.heads},
+      {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
+      {"diffusion_steps", &config.diffusion_steps}};
+  for (const auto& [key, value] : j.items()) {
+    if (key == "dropout") {
+      if (!value.is_number()) throw Error("denoiser config: 'dropout' must be a number");
+      config.dropout = value.get<double>();
+      continue;
+    }
+    int* target = nullptr;
+    for (const auto& [name, field] : integer_fields)
+      if (key == name) target = field;
+    if (!target) throw Error("denoiser config: unknown key '" + key + "'");
+    if (!value.is_number_integer()) throw Error("denoiser config: '" + key + "' must be an integer");
+    const auto number = value.get<int64_t>();
+    if (number < std::numeric_limits<int>::min() || number > std::numeric_limits<int>::max())
+      throw Error("denoiser config: '" + key + "' = " + std::to_string(number) + " is out of range");
+    *target = static_cast<int>(number);
+  }
+  return config;
+}
+
+DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
+  config_.validate();
+  const int d = config_.latent_dim;
+  motion_in_ = register_module("motion_in", torch::nn::Linear(config_.motion_dim, d));
+  audio_in_ = register_module("audio_in", torch::nn::Linear(config_.audio_dim, d));
+  text_in_ = register_module("text_in", torch::nn::Linear(config_.text_dim, d));
+  // Shared by token 0 ([text ; time]) and the frame tokens ([audio ; motion]), as in the official model.
+  token_in_ = register_module("token_in", torch::nn::Linear(2 * d, d));
+  time_mlp_ = register_module(
+      "time_mlp", torch::nn::Sequential(torch::nn::Linear(d, d), torch::nn::SiLU(), torch::nn::Linear(d, d)));
+  const auto layer_options = torch::nn::TransformerEncoderLayerOptions(d, config_.heads)
+                                 .dim_feedforward(config_.ff_dim)
+                                 .dropout(config_.dropout)
+                                 .activation(torch::kGELU);
+  // libtorch's encoder layer is post-norm only; the official model uses PyTorch's post-norm default too.
+  // The encoder clones one initialised layer, so all layers start equal, as PyTorch's deepcopy does;
+  // training separates them because each layer sees different inputs.
+  encoder_ = register_module("encoder", torch::nn::TransformerEncoder(
+                                            torch::nn::TransformerEncoderOptions(layer_options, config_.layers)));
+  motion_out_ = register_module("motion_out", torch::nn::Linear(d, config_.motion_dim));
+  position_dropout_ = register_module("position_dropout", torch::nn::Dropout(config_.dropout));
+  // One table serves frame positions (rows 0..N) and timestep embeddings (rows t), like the official pe.
+  const int rows = std::max(config_.max_frames + 1, config_.diffusion_steps);
+  positions_ = register_buffer("positions", sinusoidal_table(rows, d));
+}
+
+torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
+                                    const torch::Tensor& audio) {
+  const auto fail = [](const std::string& why) { throw Error("denoiser input: " + why); };
+  for (const auto& [name, tensor] : {std::pair<const char*, const torch::Tensor*>{"x_t", &x_t},
+                                     {"t", &t}, {"text", &text}, {"audio", &audio}})
+    if (!tensor->defined()) fail(std::string(name) + " is undefined");
+  if (x_t.dim() != 3 || x_t.size(2) != config_.motion_dim)
+    fail("x_t must be [B, N, " + std::to_string(config_.motion_dim) + "], got " + shape_text(x_t));
+  const int64_t batch = x_t.size(0), frames = x_t.size(1);
+  if (batch < 1 || frames < 1) fail("x_t " + shape_text(x_t) + " is empty");
+  if (frames > config_.max_frames)
+    fail("x_t has " + std::to_string(frames) + " frames, the model takes at most " +
+         std::to_string(config_.max_frames));
+  if (t.dim() != 1 || t.size(0) != batch)
+    fail("t must be [" + std::to_string(batch) + "], got " + shape_text(t));
+  if (t.is_floating_point() || t.is_complex() || t.scalar_type() == torch::kBool)
+    fail("t must hold integer timesteps");
+  if (text.dim() != 2 || text.size(0) != batch || text.size(1) != config_.text_dim)
+    fail("text must be [" + std::to_string(batch) + ", " + std::to_string(config_.text_dim) + "], got " +
+         shape_text(text));
+  if (audio.dim() != 3 || audio.size(0) != batch || audio.size(1) != frames || audio.size(2) != config_.audio_dim)
+    fail("audio must be [" + std::to_string(batch) + ", " + std::to_string(frames) + ", " +
+         std::to_string(config_.audio_dim) + "], got " + shape_text(audio));
+  const int64_t t_min = t.min().item<int64_t>(), t_max = t.max().item<int64_t>();
+  if (t_min < 0 || t_max >= config_.diffusion_steps)
+    fail("timestep " + std::to_string(t_min < 0 ? t_min : t_max) + " is outside [0, " +
+         std::to_string(config_.diffusion_steps) + ")");
+
+  const torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
+  const torch::Tensor text_token = text_in_->forward(text);
+  const torch::Tensor first = token_in_->forward(torch::cat({text_token, time_token}, -1)).unsqueeze(1);
+  const torch::Tensor frame_tokens =
+      token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
+  torch::Tensor tokens = torch::cat({first, frame_tokens}, 1) + positions_.slice(0, 0, frames + 1).unsqueeze(0);
+  tokens = position_dropout_->forward(tokens);
+  // libtorch 1.13's encoder is sequence-first: [N + 1, B, d]. No padding mask, as in the official model.
+  const torch::Tensor encoded = encoder_->forward(tokens.transpose(0, 1)).transpose(0, 1);
+  return motion_out_->forward(encoded.slice(1, 1));
+}
+
+int64_t DenoiserImpl::parameter_count() const {
+  int64_t count = 0;
+  for (const auto& parameter : parameters())
+    if (parameter.defined()) count += parameter.numel();
+  return count;
+}
+
+}  // namespace ft

@@ -1,0 +1,232 @@
+// The MDM-style denoiser: size, shapes, determinism, conditioning and input validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "freetalker/denoiser.h"
+#include "freetalker/error.h"
+
+namespace {
+
+// Small enough that a forward pass takes milliseconds; real feature sizes so shapes are the product's.
+ft::DenoiserConfig tiny_config() {
+  ft::DenoiserConfig config;
+  config.latent_dim = 16;
+  config.layers = 2;
+  config.heads = 2;
+  config.ff_dim = 32;
+  config.max_frames = 12;
+  config.diffusion_steps = 50;
+  return config;
+}
+
+struct Inputs {
+  torch::Tensor x_t, t, text, audio;
+};
+
+Inputs random_inputs(const ft::DenoiserConfig& config, int64_t batch, int64_t frames, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  return {torch::randn({batch, frames, config.motion_dim}), torch::randint(0, config.diffusion_steps, {batch}),
+          torch::randn({batch, config.text_dim}), torch::randn({batch, frames, config.audio_dim})};
+}
+
+torch::Tensor run(ft::Denoiser& net, const Inputs& in) {
+  torch::NoGradGuard no_grad;
+  return net->forward(in.x_t, in.t, in.text, in.audio);
+}
+
+ft::Denoiser tiny_net(std::uint64_t seed = 3) {
+  at::set_num_threads(1);
+  torch::manual_seed(seed);
+  ft::Denoiser net(tiny_config());
+  net->eval();
+  return net;
+}
+
+template <typename Action>
+void expect_error(Action action, const std::string& why) {
+  try {
+    action();
+    ADD_FAILURE() << "no ft::Error thrown; expected one mentioning '" << why << "'";
+  } catch (const ft::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+}
+
+TEST(Denoiser, PaperConfigHasTheOfficialParameterCount) {
+  // 7,340,947 = the official count; the sinusoidal table is a buffer, not a parameter, in both.
+  const ft::DenoiserConfig paper;
+  EXPECT_EQ(paper.parameter_count(), 7340947);
+  ft::Denoiser net(paper);
+  EXPECT_EQ(net->parameter_count(), 7340947);
+  EXPECT_EQ(net->named_buffers()["positions"].sizes(), (std::vector<int64_t>{1000, 256}));
+}
+
+TEST(Denoiser, AnalyticParameterCountMatchesTheModule) {
+  ft::DenoiserConfig odd = tiny_config();
+  odd.motion_dim = 7, odd.audio_dim = 5, odd.text_dim = 3, odd.latent_dim = 12, odd.heads = 3, odd.ff_dim = 9;
+  odd.layers = 3;
+  for (const ft::DenoiserConfig& config : {tiny_config(), odd}) {
+    ft::Denoiser net(config);
+    EXPECT_EQ(net->parameter_count(), config.parameter_count());
+  }
+}
+
+TEST(Denoiser, StateDictNamesAreStable) {
+  // The model file stores weights by these names; renaming a member breaks every saved model.
+  ft::Denoiser net = tiny_net();
+  const auto parameters = net->named_parameters();
+  for (const char* name : {"motion_in.weight", "audio_in.bias", "text_in.weight", "token_in.weight",
+                           "time_mlp.0.weight", "time_mlp.2.bias", "encoder.layers.0.self_attn.in_proj_weight",
+                           "encoder.layers.1.self_attn.out_proj.weight", "encoder.layers.1.linear1.weight",
+                           "encoder.layers.1.linear2.bias", "encoder.layers.0.norm1.weight",
+                           "encoder.layers.0.norm2.bias", "motion_out.weight"})
+    EXPECT_NE(parameters.find(name), nullptr) << name;
+  EXPECT_EQ(net->named_buffers().size(), 1u);
+}
+
+TEST(Denoiser, PositionTableIsSinusoidal) {
+  ft::Denoiser net = tiny_net();
+  const torch::Tensor pe = net->named_buffers()["positions"];
+  EXPECT_EQ(pe.size(0), 50);  // max(max_frames + 1, diffusion_steps)
+  const int d = 16;
+  for (int p : {0, 1, 7, 49})
+    for (int i : {0, 3, 7}) {
+      const double angle = p * std::pow(10000.0, -2.0 * i / d);
+      EXPECT_NEAR(pe[p][2 * i].item<double>(), std::sin(angle), 1e-6) << p << " " << i;
+      EXPECT_NEAR(pe[p][2 * i + 1].item<double>(), std::cos(angle), 1e-6) << p << " " << i;
+    }
+}
+
+TEST(Denoiser, OutputIsMotionPerFrame) {
+  ft::Denoiser net = tiny_net();
+  const torch::Tensor out = run(net, random_inputs(net->config(), 3, 12, 1));
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{3, 12, 659}));
+  EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
+  EXPECT_EQ(run(net, random_inputs(net->config(), 1, 1, 1)).sizes(), (std::vector<int64_t>{1, 1, 659}));
+}
+
+TEST(Denoiser, EvalModeIsDeterministicAndTrainModeUsesDropout) {
+  ft::Denoiser net = tiny_net();
+  const Inputs in = random_inputs(net->config(), 2, 8, 2);
+  EXPECT_TRUE(torch::equal(run(net, in), run(net, in)));
+  net->train();
+  EXPECT_FALSE(torch::equal(run(net, in), run(net, in)));
+}
+
+TEST(Denoiser, BatchItemsDoNotInteract) {
+  // Guards the batch-first ↔ sequence-first transposes: attention must mix frames, never batch items.
+  ft::Denoiser net = tiny_net();
+  const Inputs both = random_inputs(net->config(), 2, 10, 4);
+  const Inputs first{both.x_t.slice(0, 0, 1), both.t.slice(0, 0, 1), both.text.slice(0, 0, 1),
+                     both.audio.slice(0, 0, 1)};
+  EXPECT_TRUE(torch::allclose(run(net, both).slice(0, 0, 1), run(net, first), 1e-5, 1e-6));
+}
+
+TEST(Denoiser, EveryConditionChangesTheOutput) {
+  ft::Denoiser net = tiny_net();
+  const Inputs in = random_inputs(net->config(), 2, 6, 5);
+  const torch::Tensor base = run(net, in);
+  Inputs later = in;
+  later.t = in.t + 1;
+  Inputs no_text = in;
+  no_text.text = torch::zeros_like(in.text);
+  Inputs no_audio = in;
+  no_audio.audio = torch::zeros_like(in.audio);
+  Inputs other_motion = in;
+  other_motion.x_t = in.x_t * 0.5;
+  for (const Inputs* changed : {&later, &no_text, &no_audio, &other_motion}) {
+    const torch::Tensor out = run(net, *changed);
+    // Per batch item: each condition must reach the output of the item it belongs to.
+    for (int b = 0; b < 2; ++b) EXPECT_GT((out[b] - base[b]).abs().max().item<double>(), 1e-6);
+  }
+}
+
+TEST(Denoiser, TextReachesEveryFrameThroughAttention) {
+  ft::Denoiser net = tiny_net();
+  const Inputs in = random_inputs(net->config(), 1, 8, 6);
+  Inputs no_text = in;
+  no_text.text = torch::zeros_like(in.text);
+  const torch::Tensor per_frame = (run(net, in) - run(net, no_text)).abs().amax(-1)[0];
+  for (int f = 0; f < 8; ++f) EXPECT_GT(per_frame[f].item<double>(), 1e-7) << "frame " << f;
+}
+
+TEST(Denoiser, BadInputsThrowClearErrors) {
+  ft::Denoiser net = tiny_net();
+  const ft::DenoiserConfig& c = net->config();
+  const Inputs good = random_inputs(c, 2, 6, 7);
+  auto with = [&](auto edit) {
+    Inputs in = good;
+    edit(in);
+    return [&net, in] { run(net, in); };
+  };
+  expect_error(with([&](Inputs& in) { in.x_t = torch::randn({2, 6, 658}); }), "x_t must be [B, N, 659]");
+  expect_error(with([&](Inputs& in) { in.x_t = torch::randn({2, 659}); }), "x_t must be");
+  expect_error(with([&](Inputs& in) {
+                 in.x_t = torch::randn({2, 13, 659});
+                 in.audio = torch::randn({2, 13, 1133});
+               }),
+               "13 frames, the model takes at most 12");
+  expect_error(with([&](Inputs& in) { in.x_t = torch::randn({2, 0, 659}); }), "is empty");
+  expect_error(with([&](Inputs& in) { in.t = torch::zeros({3}, torch::kLong); }), "t must be [2]");
+  expect_error(with([&](Inputs& in) { in.t = torch::zeros({2}); }), "integer timesteps");
+  expect_error(with([&](Inputs& in) { in.t = torch::tensor({0, 50}); }), "timestep 50 is outside [0, 50)");
+  expect_error(with([&](Inputs& in) { in.t = torch::tensor({-1, 3}); }), "timestep -1 is outside");
+  expect_error(with([&](Inputs& in) { in.text = torch::randn({2, 511}); }), "text must be [2, 512]");
+  expect_error(with([&](Inputs& in) { in.audio = torch::randn({2, 5, 1133}); }), "audio must be [2, 6, 1133]");
+  expect_error(with([&](Inputs& in) { in.audio = torch::Tensor(); }), "audio is undefined");
+  EXPECT_NO_THROW(with([&](Inputs& in) { in.t = torch::tensor({0, 49}, torch::kInt); })());
+}
+
+TEST(Denoiser, ConfigValidationNamesTheField) {
+  const auto broken = [](auto edit) {
+    ft::DenoiserConfig config;
+    edit(config);
+    return [config] { config.validate(); };
+  };
+  EXPECT_NO_THROW(ft::DenoiserConfig().validate());
+  expect_error(broken([](ft::DenoiserConfig& c) { c.heads = 3; }),
+               "'latent_dim' = 256 is not divisible by 'heads' = 3");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.latent_dim = 0; }), "'latent_dim'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.latent_dim = 15, c.heads = 3; }), "must be even");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.layers = 0; }), "'layers' = 0");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.ff_dim = -4; }), "'ff_dim'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.motion_dim = 0; }), "'motion_dim'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.max_frames = 0; }), "'max_frames'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.diffusion_steps = 0; }), "'diffusion_steps'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.dropout = 1.0; }), "'dropout'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.dropout = -0.1; }), "'dropout'");
+  expect_error(broken([](ft::DenoiserConfig& c) { c.dropout = std::nan(""); }), "'dropout'");
+  expect_error(
+      [] {
+        ft::DenoiserConfig config;
+        config.heads = 5;
+        ft::Denoiser net(config);  // the constructor validates too
+      },
+      "not divisible");
+}
+
+TEST(Denoiser, ConfigJsonRoundTripsAndRejectsUnknownKeys) {
+  ft::DenoiserConfig config = tiny_config();
+  config.dropout = 0.25;
+  const nlohmann::json j = config.to_json();
+  EXPECT_EQ(j.size(), 10u);
+  const ft::DenoiserConfig back = ft::DenoiserConfig::from_json(j);
+  EXPECT_EQ(back.to_json(), j);
+  EXPECT_EQ(back.latent_dim, 16);
+  EXPECT_EQ(back.dropout, 0.25);
+  // Missing keys keep their defaults, so a hand-written training config may list only what differs.
+  EXPECT_EQ(ft::DenoiserConfig::from_json({{"layers", 3}}).latent_dim, 256);
+
+  nlohmann::json extra = j;
+  extra["latent_size"] = 16;
+  expect_error([&] { ft::DenoiserConfig::from_json(extra); }, "unknown key 'latent_size'");
+  expect_error([] { ft::DenoiserConfig::from_json({{"layers", "8"}}); }, "'layers' must be an integer");
+  expect_error([] { ft::DenoiserConfig::from_json({{"layers", 2.5}}); }, "'layers' must be an integer");
+  expect_error([] { ft::DenoiserConfig::from_json({{"dropout", "high"}}); }, "'dropout' must be a number");
+  expect_error([] { ft::DenoiserConfig::from_json({{"heads", 1LL << 40}}); }, "'heads'");
+  expect_error([] { ft::DenoiserConfig::from_json(nlohmann::json::array()); }, "expected a JSON object");
+}
+
+}  // namespace
