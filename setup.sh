@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev
   clang-14 libclang-rt-14-dev
   blender
+  python3-torch   # benchmarks/bench_sampler.py compares against a Python torch loop (never imported by Blender)
 )
 
 missing=()

@@ -58,6 +58,9 @@ struct TrainingDataset {
   std::map<std::string, double> source_weights;
   std::vector<float> mean, std;
 
+  // Validates dataset.json and every clip's files, reads the arrays of `split` only ("train", "val",
+  // "test" or "all"); source_weights come back normalised over the sources present in the split.
+  // Throws ft::Error naming the file and the clip id.
   static TrainingDataset load(const std::string& dir, const std::string& split = "train");
   static void write_manifest(const std::string& dir, const TrainingDataset& manifest_only);  // for converters/tests
   // The clip's arrays as float32 .npy files under dir (folders created).
@@ -66,8 +69,10 @@ struct TrainingDataset {
   void write_stats(const std::string& dir) const;
   // mean and std over every row of the clips of `split` ("all" = every clip), std floored at 1e-3.
   void compute_stats(const std::string& split = "train");
-  // A random window: source by weight, clip uniformly within the source, start uniformly; text
-  // replaced by ∅ with probability text_drop.
+  // A random window: source by weight, clip uniformly within the source, start uniformly (windows of
+  // clips shorter than `window` are the whole clip); caption uniformly among the clip's text rows,
+  // replaced by ∅ with probability text_drop. Uses only the engine's raw draws, so a seed gives the
+  // same windows with any standard library.
   TrainingWindow sample_window(std::mt19937_64& rng, int window, double text_drop) const;
   double total_minutes() const;
 };

@@ -1,0 +1,20 @@
+#include "freetalker/threads.h"
+
+#include <dlfcn.h>
+#include <torch/torch.h>
+
+#include <thread>
+
+namespace ft {
+
+int configure_threads(int threads) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  at::set_num_threads(threads);
+  // Looked up at run time so builds against another BLAS (or none) still link and run.
+  using SetThreads = void (*)(int);
+  if (auto set_blas_threads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    set_blas_threads(1);
+  return threads;
+}
+
+}  // namespace ft

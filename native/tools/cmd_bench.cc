@@ -1,0 +1,155 @@
+// freetalker bench sampler — per-step time of guided sampling with the paper-size denoiser, its
+// achieved GFLOP/s, and a plain GEMM of the same matrix shapes as the machine's practical limit.
+#ifdef FT_HAVE_ENGINE
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.h"
+#include "freetalker/error.h"
+#include "freetalker/model_file.h"
+#include "freetalker/sampler.h"
+#include "freetalker/threads.h"
+
+namespace ft::cli {
+namespace {
+
+struct MatmulShape {
+  std::int64_t rows, inner, cols;  // [rows × inner] · [inner × cols]
+  double flops() const { return 2.0 * rows * inner * cols; }
+};
+
+// The products of one guided step with `rows` forward rows (2 per item: text and ∅) of N frames:
+// dense layers as [rows·tokens × in] · [in × out], attention as per-(row, head) [tokens × tokens] ones.
+struct StepShapes {
+  std::vector<MatmulShape> dense;
+  std::int64_t attention_batch = 0, tokens = 0, head_dim = 0, layers = 0;
+  double flops() const {
+    double f = 0;
+    for (const auto& s : dense) f += s.flops();
+    return f + layers * 2.0 * (2.0 * attention_batch * tokens * tokens * head_dim);  // QKᵀ and A·V
+  }
+};
+
+StepShapes step_shapes(const DenoiserConfig& c, std::int64_t rows, std::int64_t frames) {
+  const std::int64_t d = c.latent_dim, tokens = frames + 1;
+  StepShapes s;
+  s.dense = {{rows * frames, c.motion_dim, d}, {rows * frames, c.audio_dim, d}, {rows, c.text_dim, d},
+             {rows, d, d},                     {rows, d, d},                     {rows * tokens, 2 * d, d},
+             {rows * frames, d, c.motion_dim}};
+  for (int l = 0; l < c.layers; ++l) {
+    s.dense.push_back({rows * tokens, d, 3 * d});
+    s.dense.push_back({rows * tokens, d, d});
+    s.dense.push_back({rows * tokens, d, c.ff_dim});
+    s.dense.push_back({rows * tokens, c.ff_dim, d});
+  }
+  s.attention_batch = rows * c.heads;
+  s.tokens = tokens;
+  s.head_dim = d / c.heads;
+  s.layers = c.layers;
+  return s;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The same products as bare torch::mm / torch::bmm calls: the practical limit of this machine's BLAS.
+double gemm_seconds(const StepShapes& shapes, int repeats) {
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> dense;
+  for (const auto& s : shapes.dense) dense.emplace_back(torch::randn({s.rows, s.inner}), torch::randn({s.inner, s.cols}));
+  const auto bh = shapes.attention_batch, n = shapes.tokens, dh = shapes.head_dim;
+  const auto q = torch::randn({bh, n, dh}), k = torch::randn({bh, dh, n}), a = torch::randn({bh, n, n}),
+             v = torch::randn({bh, n, dh});
+  double best = 1e30;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& [x, w] : dense) torch::mm(x, w);
+    for (int l = 0; l < shapes.layers; ++l) {
+      torch::bmm(q, k);
+      torch::bmm(a, v);
+    }
+    best = std::min(best, seconds_since(t0));
+  }
+  return best;
+}
+
+struct BenchOptions {
+  std::string batches = "2,8,16", model;
+  int steps = 10, frames = 180, threads = 0;
+  bool json = false;
+};
+
+void run_sampler_bench(const BenchOptions& opt) {
+  torch::NoGradGuard no_grad;
+  const int threads = configure_threads(opt.threads);
+  ModelBundle bundle = opt.model.empty() ? ModelBundle::create(DenoiserConfig{}, 1) : load_model(opt.model);
+  const DenoiserConfig& c = bundle.config;
+  if (opt.frames < 1 || opt.frames > c.max_frames)
+    throw Error("--frames must be in [1, " + std::to_string(c.max_frames) + "]");
+  if (opt.steps < 1 || opt.steps > c.diffusion_steps) throw Error("--steps out of range");
+  bundle.denoiser->eval();
+  const NoiseSchedule schedule = NoiseSchedule::cosine(c.diffusion_steps);
+
+  std::vector<int> batches;
+  std::stringstream list(opt.batches);
+  for (std::string item; std::getline(list, item, ',');) batches.push_back(std::stoi(item));
+  nlohmann::json out = {{"parameters", bundle.denoiser->parameter_count()}, {"threads", threads},
+                        {"frames", opt.frames}, {"steps", opt.steps}, {"batches", nlohmann::json::array()}};
+  if (!opt.json)
+    std::printf("denoiser %lld parameters, %d frames, %d steps, %d threads; guided: 2 forward rows per item\n"
+                "%5s %12s %9s %14s %9s\n",
+                static_cast<long long>(bundle.denoiser->parameter_count()), opt.frames, opt.steps, threads, "batch",
+                "ms/step", "GFLOP/s", "GEMM GFLOP/s", "of GEMM");
+  for (int b : batches) {
+    if (b < 1) throw Error("--batches: batch sizes must be positive");
+    torch::manual_seed(0);
+    GuidedConditions cond{torch::randn({b, c.text_dim}), std::vector<bool>(b, true),
+                          torch::randn({b, opt.frames, c.audio_dim}), std::vector<double>(b, 0.5)};
+    const X0Predictor predict = guided_predictor(bundle.denoiser, cond);
+    SamplerConfig sc;
+    sc.steps = opt.steps;
+    SamplerConfig warm_up;
+    warm_up.steps = 2;
+    sample(predict, {b, opt.frames, c.motion_dim}, schedule, warm_up);
+    const auto t0 = std::chrono::steady_clock::now();
+    sample(predict, {b, opt.frames, c.motion_dim}, schedule, sc);
+    const double per_step = seconds_since(t0) / opt.steps;
+    const StepShapes shapes = step_shapes(c, 2 * b, opt.frames);
+    const double flops = shapes.flops();
+    const double gemm = gemm_seconds(shapes, 3);
+    const double gflops = flops / per_step * 1e-9, gemm_gflops = flops / gemm * 1e-9;
+    out["batches"].push_back({{"batch", b}, {"ms_per_step", per_step * 1e3}, {"gflops", gflops},
+                              {"gemm_gflops", gemm_gflops}, {"gflop_per_step", flops * 1e-9}});
+    if (!opt.json)
+      std::printf("%5d %12.1f %9.1f %14.1f %8.0f%%\n", b, per_step * 1e3, gflops, gemm_gflops, 100 * gflops / gemm_gflops);
+  }
+  if (opt.json) std::printf("%s\n", out.dump(1).c_str());
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print figures");
+  bench->require_subcommand(1);
+  auto opt = std::make_shared<BenchOptions>();
+  CLI::App* sampler = bench->add_subcommand("sampler", "Per-step time and GFLOP/s of guided sampling vs plain GEMM");
+  sampler->add_option("--batches", opt->batches, "comma-separated batch sizes")->capture_default_str();
+  sampler->add_option("--steps", opt->steps, "sampling steps to time")->capture_default_str();
+  sampler->add_option("--frames", opt->frames, "frames per clip")->capture_default_str();
+  sampler->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
+  sampler->add_option("--model", opt->model, ".ftm model (default: paper-size config, random weights)");
+  sampler->add_flag("--json", opt->json, "print JSON instead of a table");
+  sampler->callback([opt] { run_sampler_bench(*opt); });
+}
+
+}  // namespace ft::cli
+#endif

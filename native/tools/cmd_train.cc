@@ -1,0 +1,130 @@
+// freetalker train DATASET --model OUT.ftm [--steps N] [--batch B] [--lr X] [--loss huber|mse]
+//   [--latent D --layers L --heads H --ff F --frames N] [--checkpoint-every K] [--seed S]
+//   [--device auto|cpu|cuda] [--threads N] [--text-drop P]
+// Only in builds with the libtorch engine (FT_HAVE_ENGINE). Ctrl-C saves a checkpoint; running the
+// same command again resumes from it.
+#ifdef FT_HAVE_ENGINE
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "freetalker/trainer.h"
+
+namespace ft::cli {
+namespace {
+
+std::atomic<bool> interrupted{false};
+
+// Async-signal-safe only: set the flag, say so with write(2), and let a second Ctrl-C kill at once.
+extern "C" void on_interrupt(int) {
+  interrupted.store(true);
+  static const char message[] = "\nfreetalker: interrupted, saving a checkpoint after this step (Ctrl-C again to abort)\n";
+  [[maybe_unused]] const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
+  std::signal(SIGINT, SIG_DFL);
+}
+
+std::string duration_text(double seconds) {
+  const long total = static_cast<long>(seconds + 0.5);
+  char text[48];
+  if (total >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", total / 3600, total / 60 % 60);
+  else if (total >= 60) std::snprintf(text, sizeof text, "%ldm%02lds", total / 60, total % 60);
+  else std::snprintf(text, sizeof text, "%lds", total);
+  return text;
+}
+
+void print_progress(const TrainingProgress& p, const std::string& model_path) {
+  if (p.starting) {
+    std::fprintf(stderr, "training on %s: %d clips, %.1f min of motion; step %d -> %d, checkpoints in %s\n",
+                 p.device.c_str(), p.clips, p.dataset_minutes, p.step, p.total, model_path.c_str());
+    return;
+  }
+  std::fprintf(stderr, "step %d/%d  loss %.4f  %.1f steps/s  ETA %s%s\n", p.step, p.total, p.loss,
+               p.steps_per_second, duration_text(p.eta_seconds).c_str(), p.checkpoint ? "  (checkpoint saved)" : "");
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  struct Options {
+    TrainerConfig config;
+    std::string loss = "huber";
+    int window = 0;  // 0 = the model's frame count
+  };
+  auto opt = std::make_shared<Options>();
+  TrainerConfig& c = opt->config;
+  DenoiserConfig& d = c.denoiser;
+  CLI::App* sub = app.add_subcommand("train", "Train (or resume training) a denoiser on a converted dataset");
+  sub->add_option("dataset", c.dataset, "dataset folder with dataset.json (docs/TRAINING.md)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--model,-m", c.model, "model file to create, or to resume when it exists; checkpoints go here")
+      ->required();
+  sub->add_option("--steps", c.steps, "total optimisation steps (a resumed run continues to this count)")
+      ->capture_default_str();
+  sub->add_option("--batch", c.batch, "windows per step")->capture_default_str();
+  sub->add_option("--lr", c.learning_rate, "AdamW learning rate")->capture_default_str();
+  sub->add_option("--weight-decay", c.weight_decay, "AdamW weight decay")->capture_default_str();
+  sub->add_option("--loss", opt->loss, "huber (δ = 1, the paper) or mse (the official code)")
+      ->check(CLI::IsMember({"huber", "mse"}))
+      ->capture_default_str();
+  sub->add_option("--latent", d.latent_dim, "new model: transformer width")->capture_default_str();
+  sub->add_option("--layers", d.layers, "new model: encoder layers")->capture_default_str();
+  sub->add_option("--heads", d.heads, "new model: attention heads")->capture_default_str();
+  sub->add_option("--ff", d.ff_dim, "new model: feed-forward width")->capture_default_str();
+  sub->add_option("--frames", d.max_frames, "new model: most frames per clip (20 fps)")->capture_default_str();
+  sub->add_option("--window", opt->window, "frames per training window (0 = the model's frame count)")
+      ->capture_default_str();
+  sub->add_option("--checkpoint-every", c.checkpoint_every, "steps between checkpoints (0 = only at the end)")
+      ->capture_default_str();
+  sub->add_option("--log-every", c.log_every, "steps between progress lines")->capture_default_str();
+  sub->add_option("--seed", c.seed, "seed for weights, windows and noise")->capture_default_str();
+  sub->add_option("--device", c.device, "auto (CUDA when available), cpu or cuda")
+      ->check(CLI::IsMember({"auto", "cpu", "cuda"}))
+      ->capture_default_str();
+  sub->add_option("--threads", c.threads, "CPU threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
+      ->capture_default_str();
+  sub->callback([opt] {
+    TrainerConfig config = opt->config;
+    config.loss = opt->loss == "mse" ? TrainingLoss::mse : TrainingLoss::huber;
+    const bool resuming = std::filesystem::exists(config.model);
+    config.window = opt->window;  // 0: the model's frame count (a resumed model keeps the one it was built with)
+    if (resuming)
+      std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames "
+                           "are ignored)\n", config.model.c_str());
+
+    interrupted.store(false);
+    const auto previous = std::signal(SIGINT, on_interrupt);
+    TrainingReport report;
+    try {
+      report = train(config, [&](const TrainingProgress& p) { print_progress(p, config.model); }, &interrupted);
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      throw;
+    }
+    std::signal(SIGINT, previous);
+    if (report.cancelled) {
+      std::fprintf(stderr, "stopped at step %d of %d: checkpoint saved to %s; run the same command again to resume\n",
+                   report.steps_done, config.steps, config.model.c_str());
+      throw CLI::RuntimeError(130);  // the shell's code for "ended by Ctrl-C"
+    }
+    if (report.steps_done == report.start_step)
+      std::fprintf(stderr, "%s is already trained to step %d (asked for %d); nothing to do\n", config.model.c_str(),
+                   report.steps_done, config.steps);
+    else
+      std::fprintf(stderr, "done: step %d on %s, final loss %.4f; model saved to %s\n", report.steps_done,
+                   report.device.c_str(), report.losses.back(), config.model.c_str());
+  });
+}
+
+}  // namespace ft::cli
+
+#endif  // FT_HAVE_ENGINE
