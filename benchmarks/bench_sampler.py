@@ -6,7 +6,8 @@ Runs `freetalker bench sampler --json` (paper-size denoiser, guided sampling wit
 batched forward per step, plus a plain GEMM of the same matrix shapes as the machine's practical
 limit), then times, in this same process run, what the official code does: a Python loop over steps
 with TWO separate forwards per step for guidance (torch.nn.TransformerEncoder of the same size,
-random weights), followed by the same posterior update. Both use the same number of threads.
+random weights), followed by the same posterior update. Both use the same number of threads and
+OpenBLAS single-threaded.
 """
 import argparse
 import json
@@ -16,7 +17,10 @@ import pathlib
 import subprocess
 import time
 
-import torch
+# Same BLAS threading as the C++ side (ft::configure_threads): OpenBLAS single-threaded under torch's
+# own threads. Without it both sides spin-wait on each other and the comparison measures that instead.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import torch  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

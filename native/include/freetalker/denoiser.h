@@ -46,6 +46,7 @@ class DenoiserImpl : public torch::nn::Module {
   int64_t parameter_count() const;
 
  private:
+  torch::Tensor encode_for_inference(const torch::Tensor& tokens) const;  // eval + no-grad fast path
   DenoiserConfig config_;
   torch::nn::Linear motion_in_{nullptr}, audio_in_{nullptr}, text_in_{nullptr}, token_in_{nullptr};
   torch::nn::Sequential time_mlp_{nullptr};

@@ -171,9 +171,29 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
       token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
   torch::Tensor tokens = torch::cat({first, frame_tokens}, 1) + positions_.slice(0, 0, frames + 1).unsqueeze(0);
   tokens = position_dropout_->forward(tokens);
-  // libtorch 1.13's encoder is sequence-first: [N + 1, B, d]. No padding mask, as in the official model.
-  const torch::Tensor encoded = encoder_->forward(tokens.transpose(0, 1)).transpose(0, 1);
+  // No padding mask, as in the official model.
+  const torch::Tensor encoded = (!is_training() && !torch::GradMode::is_enabled())
+                                    ? encode_for_inference(tokens)
+                                    : encoder_->forward(tokens.transpose(0, 1)).transpose(0, 1);  // sequence-first
   return motion_out_->forward(encoded.slice(1, 1));
+}
+
+// Sampling runs each layer as ATen's fused encoder-layer kernel (what PyTorch's own fast path uses):
+// the same post-norm GELU layer, but without the C++ frontend's per-op attention overhead, which
+// made small batches slower than a Python loop. Same weights, same result to float rounding (tested).
+torch::Tensor DenoiserImpl::encode_for_inference(const torch::Tensor& tokens) const {
+  const auto params = encoder_->named_parameters();
+  torch::Tensor x = tokens;  // [B, N + 1, d], batch-first as the fused kernel expects
+  for (int l = 0; l < config_.layers; ++l) {
+    const std::string p = "layers." + std::to_string(l) + ".";
+    x = at::_transformer_encoder_layer_fwd(
+        x, config_.latent_dim, config_.heads, params[p + "self_attn.in_proj_weight"], params[p + "self_attn.in_proj_bias"],
+        params[p + "self_attn.out_proj.weight"], params[p + "self_attn.out_proj.bias"], /*use_gelu=*/true,
+        /*norm_first=*/false, /*eps=*/1e-5, params[p + "norm1.weight"], params[p + "norm1.bias"],
+        params[p + "norm2.weight"], params[p + "norm2.bias"], params[p + "linear1.weight"], params[p + "linear1.bias"],
+        params[p + "linear2.weight"], params[p + "linear2.bias"]);
+  }
+  return x;
 }
 
 int64_t DenoiserImpl::parameter_count() const {

@@ -115,6 +115,27 @@ TEST(Denoiser, EvalModeIsDeterministicAndTrainModeUsesDropout) {
   EXPECT_FALSE(torch::equal(run(net, in), run(net, in)));
 }
 
+// Sampling (eval, no grad) uses ATen's fused encoder-layer kernel; training (grad on) uses the module
+// path. Both must compute the same network. Paper width so the attention heads are realistic.
+TEST(Denoiser, FusedInferencePathMatchesTheModulePath) {
+  at::set_num_threads(1);
+  torch::manual_seed(5);
+  ft::DenoiserConfig config;
+  config.layers = 2;
+  config.max_frames = 30;
+  ft::Denoiser net(config);
+  net->eval();
+  const Inputs in = random_inputs(config, 2, 30, 4);
+  const torch::Tensor fused = run(net, in);
+  torch::Tensor reference;
+  {
+    torch::AutoGradMode grad_on(true);  // grad mode on: the module path
+    reference = net->forward(in.x_t, in.t, in.text, in.audio).detach();
+  }
+  EXPECT_LT((fused - reference).abs().max().item<double>(), 1e-4);
+  EXPECT_GT(reference.abs().max().item<double>(), 0.1);
+}
+
 TEST(Denoiser, BatchItemsDoNotInteract) {
   // Guards the batch-first ↔ sequence-first transposes: attention must mix frames, never batch items.
   ft::Denoiser net = tiny_net();
