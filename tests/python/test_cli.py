@@ -15,7 +15,7 @@ def run(*args):
 def test_help_lists_every_subcommand():
     top = run("--help")
     assert top.returncode == 0
-    for sub in ("features", "info"):
+    for sub in ("features", "info", "train", "bench"):
         assert sub in top.stdout
         r = run(sub, "--help")
         assert r.returncode == 0 and "Usage" in r.stdout
@@ -46,3 +46,16 @@ def test_bad_input_is_a_clear_error(tmp_path):
     assert r.returncode == 1
     assert "broken.npz" in r.stderr and "error" in r.stderr
     assert not (tmp_path / "x.npy").exists()
+
+
+def test_info_describes_the_tiny_model():
+    r = run("info", ROOT / "assets/models/tiny-random.ftm")
+    assert r.returncode == 0, r.stderr
+    assert "FreeTalker model file, format 1" in r.stdout and "latent_dim: 32" in r.stdout
+
+
+def test_train_on_a_missing_dataset_names_it(tmp_path):
+    r = run("train", tmp_path / "no-such-dataset", "--model", tmp_path / "m.ftm", "--steps", "1")
+    assert r.returncode != 0
+    assert "no-such-dataset" in r.stderr
+    assert not (tmp_path / "m.ftm").exists()
