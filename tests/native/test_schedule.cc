@@ -38,15 +38,7 @@ std::vector<const std::vector<double>*> schedule_rows(const ft::NoiseSchedule& s
 const char* const kRowNames[] = {
     "beta", "alpha_bar", "alpha_bar_prev", "posterior_variance", "log_variance_clipped", "coef1", "coef2"};
 
-template <typename F>
-void expect_error(F call, const std::string& needle) {
-  try {
-    call();
-    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
-  } catch (const ft::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using ft_test::expect_error;
 
 TEST(Schedule, CosineCheckValuesFromSpec) {
   const auto s = ft::NoiseSchedule::cosine(1000);

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "freetalker/error.h"
+
 namespace ft_test {
 
 inline std::string shared_path(const std::string& rel) { return std::string(FT_SHARED_DIR) + "/" + rel; }
@@ -19,6 +21,17 @@ inline std::filesystem::path scratch_dir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// Runs `call` and expects an ft::Error whose message contains `needle` (a file name, field, shape…).
+template <typename F>
+void expect_error(F call, const std::string& needle) {
+  try {
+    call();
+    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
+  } catch (const ft::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace ft_test

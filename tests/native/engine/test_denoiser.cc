@@ -6,6 +6,7 @@
 
 #include "freetalker/denoiser.h"
 #include "freetalker/error.h"
+#include "test_support.h"
 
 namespace {
 
@@ -44,15 +45,7 @@ ft::Denoiser tiny_net(std::uint64_t seed = 3) {
   return net;
 }
 
-template <typename Action>
-void expect_error(Action action, const std::string& why) {
-  try {
-    action();
-    ADD_FAILURE() << "no ft::Error thrown; expected one mentioning '" << why << "'";
-  } catch (const ft::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-  }
-}
+using ft_test::expect_error;
 
 TEST(Denoiser, PaperConfigHasTheOfficialParameterCount) {
   // 7,340,947 = the official count; the sinusoidal table is a buffer, not a parameter, in both.

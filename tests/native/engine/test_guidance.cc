@@ -11,6 +11,7 @@
 #include "freetalker/error.h"
 #include "freetalker/sampler.h"
 #include "freetalker/schedule.h"
+#include "test_support.h"
 
 namespace {
 
@@ -50,15 +51,7 @@ ft::GuidedConditions conditions(const Batch& b, std::vector<bool> has_text, std:
   return {b.text, std::move(has_text), b.audio, std::move(gamma)};
 }
 
-template <typename F>
-void expect_error(F call, const std::string& needle) {
-  try {
-    call();
-    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
-  } catch (const ft::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using ft_test::expect_error;
 
 TEST(Guidance, GammaZeroIsExactlyTheSpeechOnlyBranch) {
   auto net = small_net();

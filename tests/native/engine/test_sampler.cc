@@ -76,15 +76,7 @@ double golden_deviation(const std::string& noise_name, const std::string& out_na
   return deviation;
 }
 
-template <typename F>
-void expect_error(F call, const std::string& needle) {
-  try {
-    call();
-    ADD_FAILURE() << "no ft::Error; expected one mentioning '" << needle << "'";
-  } catch (const ft::Error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using ft_test::expect_error;
 
 TEST(SamplerGolden, Ddpm1000Steps) {
   EXPECT_LE(golden_deviation("ddpm1000_noise", "ddpm1000_out", config_for(1000, ft::SamplerMethod::ddpm)),
