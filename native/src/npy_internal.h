@@ -10,9 +10,6 @@
 
 namespace ft {
 
-std::string npy_dtype_name(NpyDType dtype);                       // "float32", "uint8", "unicode"
-std::string describe_shape(const std::vector<std::size_t>& shape);  // "170×22×3", "scalar"
-
 void append_utf8(std::uint32_t code, std::string& out);
 // Strict decoding (no overlong forms, surrogates or code points past U+10FFFF); `what` labels errors.
 std::vector<std::uint32_t> decode_utf8(const std::string& text, const std::string& what);

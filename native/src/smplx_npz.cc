@@ -76,8 +76,9 @@ std::string read_gender(const NpzFile& file, const std::string& path) {
 
 }  // namespace
 
-SmplxMotion read_smplx_npz(const std::string& path) {
-  const NpzFile file = read_npz(path);
+SmplxMotion read_smplx_npz(const std::string& path) { return smplx_motion_from_npz(read_npz(path), path); }
+
+SmplxMotion smplx_motion_from_npz(const NpzFile& file, const std::string& path) {
   const Matrix poses = read_poses(file, path);
   SmplxMotion motion;
   motion.clip.fps = read_frame_rate(file, path);

@@ -17,33 +17,8 @@
 namespace ft::cli {
 namespace {
 
-std::string shape_text(const NpyArray& a) {
-  if (a.shape.empty()) return "scalar";
-  std::string s;
-  for (std::size_t i = 0; i < a.shape.size(); ++i) s += (i ? "×" : "") + std::to_string(a.shape[i]);
-  return s;
-}
-
-const char* dtype_text(NpyDType d) {
-  switch (d) {
-    case NpyDType::f32: return "float32";
-    case NpyDType::f64: return "float64";
-    case NpyDType::i8: return "int8";
-    case NpyDType::i16: return "int16";
-    case NpyDType::i32: return "int32";
-    case NpyDType::i64: return "int64";
-    case NpyDType::u8: return "uint8";
-    case NpyDType::u16: return "uint16";
-    case NpyDType::u32: return "uint32";
-    case NpyDType::u64: return "uint64";
-    case NpyDType::boolean: return "bool";
-    case NpyDType::unicode: return "unicode";
-  }
-  return "?";
-}
-
 void print_array_summary(const std::string& label, const NpyArray& a) {
-  std::printf("  %-20s %-12s %s", label.c_str(), shape_text(a).c_str(), dtype_text(a.dtype));
+  std::printf("  %-20s %-12s %s", label.c_str(), describe_shape(a.shape).c_str(), npy_dtype_name(a.dtype).c_str());
   if (a.is_text()) {
     std::printf("  '%s'", a.text.c_str());
   } else if (!a.values.empty()) {
@@ -72,7 +47,7 @@ void info_npz(const std::string& path) {
   std::printf("%s: NumPy archive, %zu members\n", path.c_str(), z.size());
   for (const auto& [key, a] : z) print_array_summary(key, a);
   if (z.count("poses")) {
-    const SmplxMotion m = read_smplx_npz(path);
+    const SmplxMotion m = smplx_motion_from_npz(z, path);
     const Skeleton skeleton = Skeleton::smplx_neutral();
     std::string up = "unknown";
     try {

@@ -9,30 +9,12 @@ namespace py = pybind11;
 
 namespace {
 
-const char* numpy_dtype(ft::NpyDType d) {
-  switch (d) {
-    case ft::NpyDType::f32: return "float32";
-    case ft::NpyDType::f64: return "float64";
-    case ft::NpyDType::i8: return "int8";
-    case ft::NpyDType::i16: return "int16";
-    case ft::NpyDType::i32: return "int32";
-    case ft::NpyDType::i64: return "int64";
-    case ft::NpyDType::u8: return "uint8";
-    case ft::NpyDType::u16: return "uint16";
-    case ft::NpyDType::u32: return "uint32";
-    case ft::NpyDType::u64: return "uint64";
-    case ft::NpyDType::boolean: return "bool";
-    case ft::NpyDType::unicode: return "str";
-  }
-  return "float64";
-}
-
 py::object to_python(const ft::NpyArray& a) {
   if (a.is_text()) return py::str(a.text);
   std::vector<py::ssize_t> shape(a.shape.begin(), a.shape.end());
   py::array_t<double> values(shape);
   std::copy(a.values.begin(), a.values.end(), values.mutable_data());
-  return values.attr("astype")(numpy_dtype(a.dtype));
+  return values.attr("astype")(ft::npy_dtype_name(a.dtype));  // text was returned above
 }
 
 ft::NpyArray from_python(const py::handle& obj, const std::string& what) {

@@ -53,6 +53,9 @@ NpzFile read_npz(const std::string& path);
 NpzFile parse_npz(const std::uint8_t* data, std::size_t size, const std::string& name);
 void write_npz(const std::string& path, const NpzFile& members, bool compress = true);
 
+std::string npy_dtype_name(NpyDType dtype);                       // numpy's names: "float32", "uint8", "bool"; "unicode"
+std::string describe_shape(const std::vector<std::size_t>& shape);  // "170×22×3", "scalar"
+
 // Lookup with a clear message: "<file>: key 'poses' missing (has: betas, trans)".
 const NpyArray& npz_member(const NpzFile& file, const std::string& key, const std::string& file_label);
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "freetalker/motion_clip.h"
+#include "freetalker/npy.h"
 
 namespace ft {
 
@@ -21,6 +22,8 @@ struct SmplxMotion {
 };
 
 SmplxMotion read_smplx_npz(const std::string& path);
+// The same from an archive already read (`path` labels errors), so callers need not read it twice.
+SmplxMotion smplx_motion_from_npz(const NpzFile& file, const std::string& path);
 void write_smplx_npz(const std::string& path, const SmplxMotion& motion);
 
 }  // namespace ft

@@ -29,13 +29,6 @@ bool starts_with(const std::string& text, const std::string& prefix) {
   return text.compare(0, prefix.size(), prefix) == 0;
 }
 
-std::string shape_text(const std::vector<std::size_t>& shape) {
-  if (shape.empty()) return "scalar";
-  std::string text;
-  for (std::size_t i = 0; i < shape.size(); ++i) text += (i ? "×" : "") + std::to_string(shape[i]);
-  return text;
-}
-
 std::vector<std::size_t> shape_of(const torch::Tensor& tensor) {
   return std::vector<std::size_t>(tensor.sizes().begin(), tensor.sizes().end());
 }
@@ -81,7 +74,7 @@ void require_stats(const std::string& path, const std::string& what, const NpyAr
                    bool positive) {
   require_float_finite(path, what, array);
   if (array.shape != std::vector<std::size_t>{static_cast<std::size_t>(motion_dim)})
-    fail(path, what + " has shape " + shape_text(array.shape) + ", expected " + std::to_string(motion_dim) +
+    fail(path, what + " has shape " + describe_shape(array.shape) + ", expected " + std::to_string(motion_dim) +
                    " (the config's motion_dim)");
   if (positive)
     for (std::size_t i = 0; i < array.values.size(); ++i)
@@ -156,8 +149,8 @@ void load_weights(const std::string& path, const std::map<std::string, const Npy
     if (found == weights.end()) fail(path, "weight '" + name + "' missing");
     const NpyArray& array = *found->second;
     if (array.shape != shape_of(target))
-      fail(path, "weight '" + name + "' has shape " + shape_text(array.shape) + ", the config needs " +
-                     shape_text(shape_of(target)));
+      fail(path, "weight '" + name + "' has shape " + describe_shape(array.shape) + ", the config needs " +
+                     describe_shape(shape_of(target)));
     require_float_finite(path, "weight '" + name + "'", array);
     target.copy_(to_tensor(array));
   };
