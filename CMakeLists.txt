@@ -34,6 +34,14 @@ find_package(CLI11 REQUIRED)
 # Debian's libzip CMake config insists on the zipcmp tools (libzip-tools); pkg-config needs only the library.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# Audio conditions (SPEC §6): decoding, resampling, pitch/onsets, spectra. CLIP's BPE pre-tokeniser
+# needs Unicode letter/number classes, which PCRE2 provides.
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
+pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET aubio)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+pkg_check_modules(PCRE2 REQUIRED IMPORTED_TARGET libpcre2-8)
+find_package(ZLIB REQUIRED)
 if(FT_WITH_TORCH)
   # Debian's libtorch-dev; the torch-free core below does not link it.
   find_package(Torch REQUIRED)

@@ -8,6 +8,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev nlohmann-json3-dev libcli11-dev libfmt-dev libzip-dev zlib1g-dev
   libtorch-dev libopenblas0-openmp
+  libsndfile1-dev libsoxr-dev libaubio-dev libfftw3-dev libpcre2-dev
+  espeak-ng praat   # test speech and the reference pitch tracker the audio tests compare against
   pybind11-dev python3-dev python3-numpy python3-pytest
   libgtest-dev
   clang-14 libclang-rt-14-dev

@@ -3,7 +3,9 @@ include(GoogleTest)
 
 file(GLOB FT_NATIVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*.cc)
 add_executable(ft_native_tests ${FT_NATIVE_TEST_SOURCES})
-target_link_libraries(ft_native_tests PRIVATE freetalker_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+# libsndfile writes the test signals; zlib writes gzip'd vocabularies.
+target_link_libraries(ft_native_tests PRIVATE freetalker_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+                      PkgConfig::SNDFILE ZLIB::ZLIB)
 target_include_directories(ft_native_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/native)
 target_compile_definitions(ft_native_tests PRIVATE
   FT_SHARED_DIR="${FT_SHARED_DIR}"

@@ -1,0 +1,52 @@
+// Decoding speech audio for the conditions (SPEC §6): any file libsndfile reads (WAV PCM 8/16/24/32 and
+// float, FLAC, OGG/Vorbis, AIFF, …), downmixed to mono and resampled with libsoxr (high quality) to the
+// rate the features are computed at, 16 kHz by default.
+//
+//   ft::DecodedAudio a = ft::decode_audio("talk.wav");           // mono float32 at 16 kHz
+//   a.samples.size() / double(a.sample_rate);                    // seconds
+//   a.source_rate, a.source_channels, a.source_format;           // what the file was
+//   ft::decode_audio_bytes(bytes, "upload.flac");                // the same from memory (fuzzing, Python)
+//
+// Every failure is an ft::Error naming the file: missing, empty, not audio, truncated, 0 channels, a
+// NaN/Inf sample (with its time), or longer than AudioDecodeOptions::max_seconds (1 hour by default,
+// because the 20 fps feature matrix of one hour is already ~330 MB). Decoding streams blocks through the
+// resampler, so memory is the 16 kHz output plus one block, whatever the source rate or channel count.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ft {
+
+struct AudioDecodeOptions {
+  int target_rate = 16000;      // Hz; 0 keeps the file's rate
+  double max_seconds = 3600.0;  // longer files are refused before anything large is allocated
+  void validate() const;        // throws ft::Error naming the bad field
+};
+
+struct DecodedAudio {
+  std::vector<float> samples;   // mono, finite, nominally in [-1, 1]
+  int sample_rate = 0;
+  int source_rate = 0;
+  int source_channels = 0;
+  std::string source_format;    // e.g. "WAV PCM 16-bit", "FLAC PCM 24-bit", "OGG Vorbis"
+  double seconds() const { return sample_rate > 0 ? double(samples.size()) / sample_rate : 0.0; }
+};
+
+// progress(fraction in [0, 1]) is called once per decoded block; *cancel is checked as often and makes
+// the call throw ft::Cancelled.
+using AudioProgress = std::function<void(double fraction)>;
+
+DecodedAudio decode_audio(const std::string& path, const AudioDecodeOptions& options = {},
+                          const AudioProgress& progress = {}, const std::atomic<bool>* cancel = nullptr);
+// `name` is only used in error messages.
+DecodedAudio decode_audio_bytes(const std::string& bytes, const std::string& name,
+                                const AudioDecodeOptions& options = {});
+
+// One-shot high-quality resampling (libsoxr); the output has exactly round(n · to / from) samples so
+// lengths never drift with the rate.
+std::vector<float> resample_audio(const std::vector<float>& samples, int from_rate, int to_rate);
+
+}  // namespace ft
