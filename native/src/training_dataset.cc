@@ -348,8 +348,10 @@ TrainingWindow TrainingDataset::sample_window(std::mt19937_64& rng, int window, 
   const auto rows = static_cast<int>(clip.motion.rows());
   w.length = std::min(rows, window);
   w.start = static_cast<int>(uniform_below(rng, static_cast<std::uint64_t>(rows - w.length) + 1));
-  if (clip.text.rows() > 0) {
-    w.caption = static_cast<int>(uniform_below(rng, static_cast<std::uint64_t>(clip.text.rows())));
+  // Text rows and captions are one per caption when both exist (load checks it).
+  const auto captions = clip.text.rows() > 0 ? static_cast<std::uint64_t>(clip.text.rows()) : clip.captions.size();
+  if (captions > 0) {
+    w.caption = static_cast<int>(uniform_below(rng, captions));
     if (uniform_unit(rng) < text_drop) w.caption = -1;
   }
   return w;

@@ -9,6 +9,12 @@
 // from cfg.denoiser, and stores the dataset's mean/std; a resumed one must match the dataset's dims.
 // model.training records step, losses (one per log interval), log_every, the config, wall_seconds and
 // the device. Same config + dataset + thread count on the CPU → identical weights.
+//
+// Text (SPEC §6): `text_encoder` = builtin trains the builtin encoder jointly from the clips' captions
+// (its vocabulary is built from the training split's captions when the model is created); precomputed
+// uses the dataset's text rows (e.g. CLIP features — give clip_tower/clip_bpe so the model file can encode
+// prompts the same way at generation time); none ignores text; auto = precomputed when the training split
+// has text rows, else builtin when it has captions, else none. A resumed model keeps its encoder.
 #pragma once
 
 #include <atomic>
@@ -18,6 +24,7 @@
 #include <vector>
 
 #include "freetalker/denoiser.h"
+#include "freetalker/text_encoder.h"
 
 namespace ft {
 
@@ -39,6 +46,9 @@ struct TrainerConfig {
   std::uint64_t seed = 10;
   std::string device = "auto";    // auto | cpu | cuda
   int threads = 0;                // 0 = all cores
+  std::string text_encoder = "auto";       // auto | builtin | precomputed | none
+  BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
+  std::string clip_tower, clip_bpe;        // precomputed CLIP features: the tower + BPE that made them
   void validate() const;
 };
 
@@ -52,6 +62,7 @@ struct TrainingProgress {
   std::string device;
   int clips = 0;
   double dataset_minutes = 0;
+  std::string text_encoder;  // builtin | precomputed | clip | none
 };
 
 struct TrainingReport {

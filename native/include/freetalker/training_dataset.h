@@ -48,7 +48,7 @@ struct TrainingWindow {
   int clip = 0;         // index into clips
   int start = 0;        // first row
   int length = 0;       // valid rows (≤ window)
-  int caption = -1;     // text row, −1 = ∅
+  int caption = -1;     // text row / caption index, −1 = ∅
 };
 
 struct TrainingDataset {
@@ -70,8 +70,8 @@ struct TrainingDataset {
   // mean and std over every row of the clips of `split` ("all" = every clip), std floored at 1e-3.
   void compute_stats(const std::string& split = "train");
   // A random window: source by weight, clip uniformly within the source, start uniformly (windows of
-  // clips shorter than `window` are the whole clip); caption uniformly among the clip's text rows,
-  // replaced by ∅ with probability text_drop. Uses only the engine's raw draws, so a seed gives the
+  // clips shorter than `window` are the whole clip); caption uniformly among the clip's text rows (or its
+  // captions when it has no text rows), replaced by ∅ with probability text_drop. Uses only the engine's raw draws, so a seed gives the
   // same windows with any standard library.
   TrainingWindow sample_window(std::mt19937_64& rng, int window, double text_drop) const;
   double total_minutes() const;

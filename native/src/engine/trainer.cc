@@ -50,7 +50,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
           {"text_drop", c.text_drop},     {"loss", loss_name(c.loss)},
           {"checkpoint_every", c.checkpoint_every}, {"log_every", c.log_every},
           {"seed", c.seed},               {"device", c.device},
-          {"threads", c.threads}};
+          {"threads", c.threads},         {"text_encoder", c.text_encoder}};
 }
 
 std::vector<float> to_floats(const torch::Tensor& tensor) {
@@ -72,11 +72,14 @@ void normalise_motion(TrainingDataset& data, const std::vector<float>& mean, con
 
 struct Batch {
   torch::Tensor motion, audio, text, mask;  // [B, N, D], [B, N, A], [B, T], [B, N]
+  std::vector<std::string> captions;        // builtin text: one per window, "" = ∅
 };
+
+enum class TextMode { builtin, precomputed, none };
 
 // Windows padded with zeros (after normalisation) to the longest one; the mask marks the real rows.
 // Missing audio and ∅ text stay zeros.
-Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const TrainerConfig& config) {
+Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const TrainerConfig& config, TextMode mode) {
   std::vector<TrainingWindow> windows;
   int frames = 1;
   for (int i = 0; i < config.batch; ++i) {
@@ -85,7 +88,7 @@ Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const Traine
   }
   const int64_t b = config.batch, n = frames;
   Batch batch{torch::zeros({b, n, data.motion_dim}), torch::zeros({b, n, data.audio_dim}),
-              torch::zeros({b, data.text_dim}), torch::zeros({b, n})};
+              torch::zeros({b, data.text_dim}), torch::zeros({b, n}), std::vector<std::string>(std::size_t(b))};
   float* motion = batch.motion.data_ptr<float>();
   float* audio = batch.audio.data_ptr<float>();
   float* text = batch.text.data_ptr<float>();
@@ -99,8 +102,10 @@ Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const Traine
     if (clip.audio.rows() > 0)
       std::memcpy(audio + i * n * data.audio_dim, clip.audio.row(w.start).data(),
                   sizeof(float) * static_cast<std::size_t>(w.length) * data.audio_dim);
-    if (w.caption >= 0)
+    if (w.caption >= 0 && mode == TextMode::precomputed && w.caption < clip.text.rows())
       std::memcpy(text + i * data.text_dim, clip.text.row(w.caption).data(), sizeof(float) * data.text_dim);
+    if (w.caption >= 0 && mode == TextMode::builtin && w.caption < static_cast<int>(clip.captions.size()))
+      batch.captions[static_cast<std::size_t>(i)] = clip.captions[static_cast<std::size_t>(w.caption)];
     std::fill(mask + i * n, mask + i * n + w.length, 1.0f);
   }
   return batch;
@@ -141,6 +146,35 @@ class ThreadCountScope {
   int previous_;
 };
 
+TextMode choose_text_mode(const TrainerConfig& config, const TrainingDataset& data, const ModelBundle& model,
+                          bool resumed) {
+  bool text_rows = false, captions = false;
+  for (const auto& clip : data.clips) {
+    text_rows = text_rows || clip.text.rows() > 0;
+    captions = captions || !clip.captions.empty();
+  }
+  const std::string& wanted = config.text_encoder;
+  const std::string stored = model.text_encoder.value("type", std::string("none"));
+  if (resumed && stored == "builtin") {
+    if (wanted != "auto" && wanted != "builtin")
+      throw Error(config.model + ": cannot resume with text_encoder '" + wanted + "': the model has a builtin encoder");
+    return TextMode::builtin;
+  }
+  if (resumed && wanted == "builtin")
+    throw Error(config.model + ": cannot resume with text_encoder 'builtin': the model was created without one");
+  const auto need = [&](bool present, const char* what) {
+    if (!present)
+      throw Error("trainer: text_encoder '" + wanted + "' needs " + what + " in the training split of '" +
+                  config.dataset + "'");
+  };
+  if (wanted == "builtin") return need(captions, "captions"), TextMode::builtin;
+  if (wanted == "precomputed") return need(text_rows, "text rows (precomputed embeddings)"), TextMode::precomputed;
+  if (wanted == "none") return TextMode::none;
+  if (text_rows) return TextMode::precomputed;
+  if (captions && !resumed) return TextMode::builtin;
+  return TextMode::none;
+}
+
 }  // namespace
 
 void TrainerConfig::validate() const {
@@ -160,6 +194,10 @@ void TrainerConfig::validate() const {
   if (log_every < 1) bad("log_every", "must be at least 1");
   if (device != "auto" && device != "cpu" && device != "cuda") bad("device", "must be auto, cpu or cuda, got '" + device + "'");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
+  if (text_encoder != "auto" && text_encoder != "builtin" && text_encoder != "precomputed" && text_encoder != "none")
+    bad("text_encoder", "must be auto, builtin, precomputed or none, got '" + text_encoder + "'");
+  if (clip_tower.empty() != clip_bpe.empty()) bad("clip_tower/clip_bpe", "must be given together");
+  builtin_text.validate();
   denoiser.validate();
 }
 
@@ -179,7 +217,8 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   int step = 0;
   std::vector<double> losses;
   double wall_before = 0;
-  if (std::filesystem::exists(config.model)) {
+  const bool resumed = std::filesystem::exists(config.model);
+  if (resumed) {
     model = load_model(config.model);
     require_compatible(model, data, config);
     step = stored_step(model, config.model);
@@ -200,6 +239,27 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
     model.std = to_tensor(data.std);
     model.card["data"] = config.dataset;
   }
+  TextEncoder text_encoder = TextEncoder::none(model.config.text_dim);
+  const TextMode text_mode = choose_text_mode(config, data, model, resumed);
+  if (text_mode == TextMode::builtin) {
+    if (resumed && model.text_encoder.value("type", std::string()) == "builtin") {
+      text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+    } else {
+      std::vector<std::string> captions;
+      for (const auto& clip : data.clips) captions.insert(captions.end(), clip.captions.begin(), clip.captions.end());
+      text_encoder = TextEncoder::builtin(captions, model.config.text_dim, config.builtin_text, config.seed);
+    }
+  } else if (text_mode == TextMode::precomputed && !config.clip_tower.empty()) {
+    // Loading the tower now checks the paths and that its width matches the dataset's embeddings.
+    text_encoder = TextEncoder::clip(config.clip_tower, config.clip_bpe);
+    if (text_encoder.output_dim() != model.config.text_dim)
+      throw Error(config.clip_tower + ": the tower gives " + std::to_string(text_encoder.output_dim()) +
+                  " values per prompt but dataset '" + config.dataset + "' has text_dim " + std::to_string(model.config.text_dim));
+  } else if (resumed && model.text_encoder.value("type", std::string()) == "clip") {
+    text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+  }
+  text_encoder.store_in(model);
+
   TrainerConfig run = config;
   if (run.window == 0) run.window = model.config.max_frames;
   if (run.window > model.config.max_frames)
@@ -216,7 +276,11 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   Denoiser net = model.denoiser;
   net->to(device);
   net->train();
-  torch::optim::AdamW optimizer(net->parameters(),
+  text_encoder.to(device);
+  text_encoder.train(true);
+  std::vector<torch::Tensor> parameters = net->parameters();
+  for (const torch::Tensor& p : text_encoder.parameters()) parameters.push_back(p);
+  torch::optim::AdamW optimizer(parameters,
                                 torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
   const NoiseSchedule schedule = NoiseSchedule::cosine(model.config.diffusion_steps);
   const auto on_device = [&](const std::vector<double>& values) {
@@ -246,6 +310,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
                       {"wall_seconds", wall_before + seconds_since(run_start)},
                       {"device", device.str()}};
     model.card["steps"] = at_step;
+    text_encoder.store_in(model);
     save_model(config.model, model);
     saved_step = at_step;
   };
@@ -268,6 +333,8 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
     start.device = device.str();
     start.clips = static_cast<int>(data.clips.size());
     start.dataset_minutes = data.total_minutes();
+    start.text_encoder = text_mode == TextMode::builtin ? "builtin" : text_mode == TextMode::none ? "none"
+                         : text_encoder.type() == "clip" ? "clip" : "precomputed";
     progress(start);
   }
   while (step < config.steps) {
@@ -277,9 +344,11 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
       report.cancelled = true;
       break;
     }
-    Batch batch = make_batch(data, rng, run);
-    const torch::Tensor x0 = batch.motion.to(device), audio = batch.audio.to(device), text = batch.text.to(device),
+    Batch batch = make_batch(data, rng, run, text_mode);
+    const torch::Tensor x0 = batch.motion.to(device), audio = batch.audio.to(device),
                         mask = batch.mask.to(device).unsqueeze(-1);
+    const torch::Tensor text =
+        text_mode == TextMode::builtin ? text_encoder.encode(batch.captions, device) : batch.text.to(device);
     const torch::Tensor t = torch::randint(0, model.config.diffusion_steps, {config.batch},
                                            torch::TensorOptions().dtype(torch::kLong).device(device));
     const torch::Tensor noise = torch::randn_like(x0);

@@ -13,6 +13,7 @@
 #include "freetalker/model_file.h"
 #include "freetalker/sampler.h"
 #include "freetalker/schedule.h"
+#include "freetalker/text_encoder.h"
 #include "freetalker/training_dataset.h"
 #include "test_support.h"
 
@@ -288,6 +289,76 @@ TEST(Trainer, UsesAudioAndTextAndCheckpointsPeriodically) {
   ASSERT_EQ(report.losses.size(), 2u);
   for (double loss : report.losses) EXPECT_TRUE(std::isfinite(loss));
   EXPECT_EQ(ft::load_model(config.model).training["config"]["window"], 25);
+}
+
+// The builtin text encoder trains jointly: two clips that differ only in their captions (no audio) must
+// come back from their prompts — including a phrasing with other inflections of the same words.
+TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
+  const fs::path dir = ft_test::scratch_dir();
+  ft::TrainingDataset data;
+  data.audio_dim = kAudioDim;
+  data.text_dim = 16;
+  const std::vector<std::vector<std::string>> captions = {{"a person raises both hands", "someone lifts the arms"},
+                                                          {"the speaker walks in a circle", "a man circles around"}};
+  for (int k = 0; k < 2; ++k) {
+    ft::DatasetClip clip;
+    clip.id = "text" + std::to_string(k);
+    clip.source = "text";
+    clip.split = "train";
+    clip.motion = sine_clip(k + 1, data.motion_dim);
+    clip.captions = captions[std::size_t(k)];
+    data.clips.push_back(clip);
+    ft::TrainingDataset::write_clip((dir / "data").string(), clip);
+  }
+  data.source_weights = {{"text", 1.0}};
+  data.compute_stats();
+  data.write_stats((dir / "data").string());
+  ft::TrainingDataset::write_manifest((dir / "data").string(), data);
+
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 800;
+  config.learning_rate = 1e-3;  // as in LearnsTinySineDataset
+  config.denoiser.dropout = 0.0;
+  config.text_drop = 0.1;
+  config.builtin_text.embed_dim = 16;
+  config.builtin_text.hidden_dim = 32;
+  config.builtin_text.hash_buckets = 8;
+  std::string reported;
+  ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) reported = p.text_encoder;
+  });
+  EXPECT_EQ(reported, "builtin");
+
+  ft::ModelBundle model = ft::load_model(config.model);
+  ASSERT_EQ(model.text_encoder["type"], "builtin");
+  ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
+  EXPECT_EQ(text.unknown_words("a person raised both hands slowly"), std::vector<std::string>{"slowly"});
+  const torch::Tensor prompts = text.encode({"a person raised both hands", "the speaker walking in a circle"});
+  ft::Denoiser net = model.denoiser;
+  net->eval();
+  const ft::DenoiserConfig& c = net->config();
+  ft::GuidedConditions conditions{prompts, {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
+  ft::SamplerConfig sampler;
+  sampler.steps = 20;
+  sampler.method = ft::SamplerMethod::ddim;
+  sampler.seed = 4;
+  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
+                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
+  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
+  std::vector<torch::Tensor> clips;
+  for (const auto& clip : data.clips)
+    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double> d = distances(samples[k], clips);
+    std::printf("[ trainer ] prompt %d: distance to clip 0 %.3f, clip 1 %.3f\n", k, d[0], d[1]);
+    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << "prompt " << k;
+  }
+  // Resuming keeps the encoder (and its vocabulary) rather than building a new one.
+  config.steps = 810;
+  ft::train(config);
+  EXPECT_EQ(ft::load_model(config.model).text_encoder["vocabulary"], model.text_encoder["vocabulary"]);
+  config.text_encoder = "none";
+  EXPECT_THROW(ft::train(config), ft::Error);
 }
 
 TEST(Trainer, ConfigAndDeviceErrorsAreClear) {
