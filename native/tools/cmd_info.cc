@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.h"
+#include "freetalker/audio_features.h"
 #include "freetalker/bvh.h"
 #include "freetalker/error.h"
 #include "freetalker/humanml3d.h"
@@ -38,6 +39,8 @@ void info_npy(const std::string& path) {
                 a.shape[0] / 20.0, a.shape[0] + 1);
   else if (a.shape.size() == 2 && a.shape[1] == kHumanML3DDim)
     std::printf("  HumanML3D 263-d motion vectors: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / 20.0);
+  else if (a.shape.size() == 2 && a.shape[1] == kAudioFeatureDim)
+    std::printf("  FreeTalker 1133-d audio features: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / 20.0);
   else if (a.shape.size() == 3 && a.shape[2] == 3)
     std::printf("  joint positions: %zu frames × %zu joints\n", a.shape[0], a.shape[1]);
 }

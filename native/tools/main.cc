@@ -9,12 +9,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "freetalker 0.1.0");
   ft::cli::add_features_command(app);
+  ft::cli::add_audio_command(app);
   ft::cli::add_info_command(app);
 #ifdef FT_HAVE_ENGINE
   ft::cli::add_train_command(app);
-#endif
-#ifdef FT_HAVE_ENGINE
   ft::cli::add_bench_command(app);
+  ft::cli::add_text_command(app);
 #endif
   try {
     app.parse(argc, argv);

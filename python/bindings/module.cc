@@ -17,9 +17,13 @@ void bind_humanml3d(py::module_& m);
 void bind_npy(py::module_& m);
 void bind_smplx_npz(py::module_& m);
 void bind_bvh(py::module_& m);
+void bind_audio_decode(py::module_& m);
+void bind_audio_features(py::module_& m);
+void bind_text_tokenizer(py::module_& m);
+void bind_clip_tokenizer(py::module_& m);
 
 PYBIND11_MODULE(_native, m) {
-  m.doc() = "FreeTalker native core (C++): SMPL-X kinematics, motion features, motion files";
+  m.doc() = "FreeTalker native core (C++): SMPL-X kinematics, motion features, motion files, speech and text conditions";
   // ft::Error is bad input (a file, field or shape); Python code sees it as ValueError.
   py::register_exception_translator([](std::exception_ptr p) {
     try {
@@ -42,4 +46,8 @@ PYBIND11_MODULE(_native, m) {
   bind_npy(m);
   bind_smplx_npz(m);
   bind_bvh(m);
+  bind_audio_decode(m);
+  bind_audio_features(m);
+  bind_text_tokenizer(m);
+  bind_clip_tokenizer(m);
 }

@@ -9,6 +9,8 @@ adds a few conveniences that default the skeleton to the bundled SMPL-X neutral 
     feats, canon = ft.encode(clip)                             # (T-1, 659) float64
     back = ft.decode(feats)                                    # DecodedMotion: clip + (T-1, 55, 3)
     ft.write_smplx_bvh("talk.bvh", ft.smplx_skeleton(), back.clip)
+    speech = ft.audio_features("talk.wav")                      # (ceil(s × 20), 1133) float32
+    ft.TextVocabulary.build(["a person waves"]).unknown_words("a man waves")   # ["man"]
 
 Bad input raises ``ValueError`` with a message naming the file, field or shape at fault.
 """
@@ -16,6 +18,21 @@ from __future__ import annotations
 
 from . import _native
 from ._native import (  # noqa: F401  (re-exported API)
+    AUDIO_FEATURE_DIM,
+    AUDIO_FEATURE_LAYOUT,
+    MAX_TEXT_TOKENS,
+    ClipTokenizer,
+    TextVocabulary,
+    audio_feature_config,
+    audio_features,
+    clip_clean_text,
+    decode_audio,
+    detect_onsets,
+    normalize_text,
+    resample_audio,
+    stem_word,
+    tokenize,
+    track_pitch,
     BvhFile,
     BvhJoint,
     Canonicalization,

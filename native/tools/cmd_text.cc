@@ -1,0 +1,59 @@
+// freetalker text --model M.ftm PROMPT... [--out emb.npy]
+// How a model's text encoder reads prompts: tokens, unknown words, truncation; optionally the embeddings.
+#ifdef FT_HAVE_ENGINE
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.h"
+#include "freetalker/model_file.h"
+#include "freetalker/npy.h"
+#include "freetalker/text_encoder.h"
+
+namespace ft::cli {
+namespace {
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string text;
+  for (const auto& item : items) text += (text.empty() ? "" : " ") + item;
+  return text;
+}
+
+}  // namespace
+
+void add_text_command(CLI::App& app) {
+  struct Options {
+    std::string model, output;
+    std::vector<std::string> prompts;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("text", "Show how a model's text encoder reads prompts (and write their embeddings)");
+  sub->add_option("prompts", opt->prompts, "one or more prompts (\"\" = the null condition)")->required();
+  sub->add_option("--model,-m", opt->model, "model file (.ftm)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out,-o", opt->output, "write the embeddings as .npy, prompts × text_dim float32");
+  sub->callback([opt] {
+    const ModelBundle model = load_model(opt->model);
+    TextEncoder text = TextEncoder::from_bundle(model, std::filesystem::path(opt->model).parent_path().string());
+    std::printf("%s: text encoder %s → %d values\n", opt->model.c_str(), text.type().c_str(), text.output_dim());
+    if (text.type() == "none")
+      std::printf("  (this model was trained without a text encoder: only the empty prompt ∅ can be used)\n");
+    for (const std::string& prompt : opt->prompts) {
+      const TextPromptInfo info = text.inspect(prompt);
+      std::printf("  \"%s\"\n    tokens: %s%s\n", prompt.c_str(), info.tokens.empty() ? "(none: ∅)" : joined(info.tokens).c_str(),
+                  info.truncated ? "  (truncated: later words are ignored)" : "");
+      if (!info.unknown_words.empty()) std::printf("    unknown words: %s\n", joined(info.unknown_words).c_str());
+    }
+    if (!opt->output.empty()) {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor e = text.encode(opt->prompts).contiguous().to(torch::kDouble);
+      Matrix m = Eigen::Map<const Matrix>(e.data_ptr<double>(), e.size(0), e.size(1));
+      write_npy(opt->output, NpyArray::from_matrix(m, NpyDType::f32));
+      std::printf("wrote %s: %ld × %ld\n", opt->output.c_str(), long(m.rows()), long(m.cols()));
+    }
+  });
+}
+
+}  // namespace ft::cli
+
+#endif  // FT_HAVE_ENGINE
