@@ -151,7 +151,7 @@ TrainingDataset TrainingDataset::load(const std::string& dir, const std::string&
   }
   if (!manifest.is_object()) fail(manifest_label, "expected a JSON object");
   reject_unknown_keys(manifest, {"format", "version", "description", "fps", "motion_dim", "audio_dim", "text_dim",
-                                 "source_weights", "clips"},
+                                 "source_weights", "clips", "audio_features"},
                       manifest_label);
   if (require_key(manifest, "format", manifest_label) != kFormatName)
     fail(manifest_label, "'format' must be \"" + std::string(kFormatName) + "\"");
@@ -168,6 +168,13 @@ TrainingDataset TrainingDataset::load(const std::string& dir, const std::string&
   data.motion_dim = require_positive_int(manifest, "motion_dim", manifest_label);
   data.audio_dim = require_positive_int(manifest, "audio_dim", manifest_label);
   data.text_dim = require_positive_int(manifest, "text_dim", manifest_label);
+  if (manifest.contains("audio_features")) {
+    try {
+      data.audio_features = AudioFeatureConfig::from_json(manifest["audio_features"]);
+    } catch (const Error& e) {
+      fail(manifest_label, e.what());
+    }
+  }
 
   const json& clips = require_key(manifest, "clips", manifest_label);
   if (!clips.is_array()) fail(manifest_label, "'clips' must be an array");
@@ -265,6 +272,7 @@ void TrainingDataset::write_manifest(const std::string& dir, const TrainingDatas
                    {"motion_dim", data.motion_dim}, {"audio_dim", data.audio_dim}, {"text_dim", data.text_dim},
                    {"clips", std::move(clips)}};
   if (!data.source_weights.empty()) manifest["source_weights"] = data.source_weights;
+  manifest["audio_features"] = data.audio_features.to_json();
   fs::create_directories(dir);
   const std::string text = manifest.dump(1) + "\n";
   write_file_atomically((fs::path(dir) / "dataset.json").string(), [&](const std::string& temporary) {

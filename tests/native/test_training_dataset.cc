@@ -107,6 +107,7 @@ TEST(TrainingDataset, RoundTripKeepsClipsOfTheSplit) {
   ASSERT_EQ(test.clips.size(), 1u);
   EXPECT_EQ(test.source_weights.size(), 1u);  // only the sources present in the split
   EXPECT_EQ(ft::TrainingDataset::load(dir.string(), "all").clips.size(), 5u);
+  EXPECT_EQ(train.audio_features.to_json(), ft::AudioFeatureConfig{}.to_json());
   EXPECT_NE(error_of([&] { ft::TrainingDataset::load(dir.string(), "holdout"); }).find("holdout"), std::string::npos);
 }
 

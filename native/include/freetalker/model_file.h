@@ -1,7 +1,8 @@
 // The model file (.ftm, SPEC §7): ONE file with format version, config, weights, normalisation
 // statistics, text-encoder state and a model card. It is an npz archive, so numpy can inspect it:
 //   manifest           unicode JSON: {"format": "freetalker-model", "version": 1, "config": {...},
-//                      "card": {...}, "text_encoder": {...}, "training": {...}}
+//                      "card": {...}, "text_encoder": {...}, "training": {...},
+//                      "audio": {...AudioFeatureConfig: how speech features are computed for this model...}}
 //   weights/<name>     float32 parameters and buffers of the denoiser, by state-dict name
 //   text_encoder/<name> float32 tensors of the text encoder (issue 4), if any
 //   stats/mean, stats/std   659 floats each (std floored at 1e-3)
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "freetalker/audio_features.h"
 #include "freetalker/denoiser.h"
 
 namespace ft {
@@ -32,6 +34,7 @@ struct ModelBundle {
   nlohmann::json text_encoder = nlohmann::json::object();
   std::map<std::string, torch::Tensor> text_encoder_tensors;
   nlohmann::json training = nlohmann::json::object();  // step, loss history, optimiser settings
+  AudioFeatureConfig audio;  // the speech features it was trained on (a relative wavlm_module is next to the file)
   int format_version = kModelFormatVersion;  // as read from the file; save_model always writes the current one
 
   static ModelBundle create(const DenoiserConfig& config, std::uint64_t seed);  // fresh random weights, unit stats

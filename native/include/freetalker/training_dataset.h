@@ -3,6 +3,7 @@
 //   DIR/dataset.json   {"format": "freetalker-dataset", "version": 1, "fps": 20,
 //                       "motion_dim": 659, "audio_dim": 1133, "text_dim": 512,
 //                       "source_weights": {"beat2": 0.5, "synthetic": 0.5},      (optional; default equal)
+//                       "audio_features": {...AudioFeatureConfig...},            (optional; default settings)
 //                       "clips": [{"id": "2_scott_0_1_1", "source": "beat2", "split": "train",
 //                                  "motion": "motion/2_scott_0_1_1.npy",          T × 659 float32
 //                                  "audio": "audio/2_scott_0_1_1.npy",            T × 1133, optional
@@ -28,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "freetalker/audio_features.h"
 #include "freetalker/types.h"
 
 namespace ft {
@@ -57,6 +59,9 @@ struct TrainingDataset {
   std::vector<DatasetClip> clips;
   std::map<std::string, double> source_weights;
   std::vector<float> mean, std;
+  // The settings the audio rows were computed with (dataset.json "audio_features", optional); a model
+  // trained on the data stores them so generation computes speech features the same way.
+  AudioFeatureConfig audio_features;
 
   // Validates dataset.json and every clip's files, reads the arrays of `split` only ("train", "val",
   // "test" or "all"); source_weights come back normalised over the sources present in the split.

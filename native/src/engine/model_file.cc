@@ -130,7 +130,7 @@ nlohmann::json read_manifest(const std::string& path, const NpzFile& archive) {
   if (version->get<int64_t>() > kModelFormatVersion)
     fail(path, "made by a newer FreeTalker (format " + std::to_string(version->get<int64_t>()) +
                    "; this build reads up to " + std::to_string(kModelFormatVersion) + ")");
-  for (const char* key : {"card", "text_encoder", "training"})
+  for (const char* key : {"card", "text_encoder", "training", "audio"})
     if (manifest.contains(key) && !manifest[key].is_object())
       fail(path, std::string("manifest '") + key + "' must be a JSON object");
   if (!manifest.contains("config")) fail(path, "manifest has no 'config'");
@@ -189,6 +189,13 @@ ModelBundle load_model(const std::string& path) {
   model.card = manifest.value("card", nlohmann::json::object());
   model.text_encoder = manifest.value("text_encoder", nlohmann::json::object());
   model.training = manifest.value("training", nlohmann::json::object());
+  if (manifest.contains("audio")) {
+    try {
+      model.audio = AudioFeatureConfig::from_json(manifest["audio"]);
+    } catch (const Error& e) {
+      fail(path, std::string("manifest 'audio': ") + e.what());
+    }
+  }
 
   std::map<std::string, const NpyArray*> weights;
   int64_t weight_values = 0;
@@ -249,7 +256,8 @@ void save_model(const std::string& path, const ModelBundle& model) {
 
   const nlohmann::json manifest = {{"format", kFormatName},        {"version", kModelFormatVersion},
                                    {"config", model.config.to_json()}, {"card", model.card},
-                                   {"text_encoder", model.text_encoder}, {"training", model.training}};
+                                   {"text_encoder", model.text_encoder}, {"training", model.training},
+                                   {"audio", model.audio.to_json()}};
   members["manifest"] = NpyArray::from_string(manifest.dump());
   write_npz(path, members);
 }
@@ -310,6 +318,10 @@ std::string describe_model(const std::string& path) {
   out << "  text encoder: " << model.text_encoder.value("type", std::string("none")) << ", "
       << model.text_encoder_tensors.size() << " tensors (" << with_thousands(text_values) << " values)\n";
   describe_object(out, model.text_encoder, "type");
+
+  out << "  audio features: " << model.config.audio_dim << " per frame, hop " << model.audio.hop << " at "
+      << model.audio.sample_rate << " Hz, WavLM "
+      << (model.audio.wavlm_module.empty() ? std::string("none (slots zero)") : model.audio.wavlm_module) << "\n";
 
   out << "  training: ";
   if (model.training.contains("step")) out << "step " << model.training["step"].dump() << "\n";

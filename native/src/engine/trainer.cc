@@ -238,6 +238,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
     model.mean = to_tensor(data.mean);
     model.std = to_tensor(data.std);
     model.card["data"] = config.dataset;
+    model.audio = data.audio_features;
   }
   TextEncoder text_encoder = TextEncoder::none(model.config.text_dim);
   const TextMode text_mode = choose_text_mode(config, data, model, resumed);

@@ -153,6 +153,19 @@ TEST_F(ModelFile, RefusesFilesThatAreNotModels) {
                     "not a FreeTalker model file (manifest format is \"other-model\"");
 }
 
+TEST_F(ModelFile, KeepsTheAudioFeatureSettings) {
+  ft::ModelBundle model = small_model();
+  model.audio.wavlm_module = "wavlm_large.pt";
+  model.audio.pitch_floor = 60.0;
+  const std::string path = (dir_ / "audio.ftm").string();
+  ft::save_model(path, model);
+  const ft::ModelBundle loaded = ft::load_model(path);
+  EXPECT_EQ(loaded.audio.to_json(), model.audio.to_json());
+  EXPECT_NE(ft::describe_model(path).find("WavLM wavlm_large.pt"), std::string::npos);
+  expect_load_error(with_manifest("audio.ftm", [](nlohmann::json& m) { m["audio"] = {{"hop", 0}}; }),
+                    "manifest 'audio': AudioFeatureConfig.hop");
+}
+
 TEST_F(ModelFile, RefusesBrokenManifests) {
   expect_load_error(broken("json.ftm", [](ft::NpzFile& m) { m["manifest"] = ft::NpyArray::from_string("{oops"); }),
                     "manifest is not valid JSON");
