@@ -2,11 +2,12 @@
 # Runs one libFuzzer target for N seconds on a scratch copy of its seed corpus.
 #   tests/run_fuzz.sh npy 600     # fuzz_npy: parse_npy + parse_npz
 #   tests/run_fuzz.sh bvh 600     # fuzz_bvh: parse_bvh
+#   tests/run_fuzz.sh audio 600   # fuzz_audio: decode_audio_bytes + compute_audio_features
 # Builds build-fuzz/ with clang-14 (ASan + UBSan + libFuzzer) on first use. Crashing inputs land in
 # fuzz-artifacts/<target>/; turn each into a regression test in tests/native/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-target=${1:?usage: tests/run_fuzz.sh npy|bvh SECONDS}
+target=${1:?usage: tests/run_fuzz.sh npy|bvh|audio SECONDS}
 seconds=${2:-60}
 [[ -d tests/fuzz_corpus/$target ]] || { echo "no seed corpus tests/fuzz_corpus/$target" >&2; exit 2; }
 if [[ ! -f build-fuzz/CMakeCache.txt ]]; then

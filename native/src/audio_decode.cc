@@ -125,8 +125,12 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
                 " are read");
   if (info.samplerate <= 0) throw Error(name + ": invalid sample rate " + std::to_string(info.samplerate));
   if (info.frames <= 0) throw Error(name + ": the file holds no audio samples (empty)");
+  // A stream that does not state its length (e.g. a FLAC written without STREAMINFO totals) reports
+  // SF_COUNT_MAX: decode until it ends and apply the length limit while reading.
+  const bool length_known = info.frames < SF_COUNT_MAX / 2;
+  const sf_count_t limit_frames = sf_count_t(options.max_seconds * info.samplerate) + 1;
   const double seconds = double(info.frames) / info.samplerate;
-  if (seconds > options.max_seconds) {
+  if (length_known && seconds > options.max_seconds) {
     std::ostringstream s;
     s << name << ": " << seconds / 60.0 << " minutes long; the limit is " << options.max_seconds / 60.0
       << " minutes (AudioDecodeOptions::max_seconds) — split the talk into several files";
@@ -138,15 +142,21 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
   audio.source_channels = info.channels;
   audio.source_format = format_name(file, info.format);
   audio.sample_rate = options.target_rate > 0 ? options.target_rate : info.samplerate;
-  audio.samples.reserve(size_t(double(info.frames) * audio.sample_rate / info.samplerate) + 16);
+  if (length_known) audio.samples.reserve(size_t(double(info.frames) * audio.sample_rate / info.samplerate) + 16);
 
   StreamResampler resampler(info.samplerate, audio.sample_rate, name);
   std::vector<float> interleaved(size_t(kBlockFrames) * size_t(info.channels));
   std::vector<float> mono(static_cast<size_t>(kBlockFrames));
   sf_count_t done = 0;
-  while (done < info.frames) {
+  while (!length_known || done < info.frames) {
     if (cancel && cancel->load()) throw Cancelled();
-    const sf_count_t want = std::min(kBlockFrames, info.frames - done);
+    if (!length_known && done > limit_frames) {
+      std::ostringstream s;
+      s << name << ": longer than the limit of " << options.max_seconds / 60.0
+        << " minutes (AudioDecodeOptions::max_seconds) — split the talk into several files";
+      throw Error(s.str());
+    }
+    const sf_count_t want = length_known ? std::min(kBlockFrames, info.frames - done) : kBlockFrames;
     const sf_count_t got = sf_readf_float(file, interleaved.data(), want);
     if (got <= 0) break;
     for (sf_count_t i = 0; i < got; ++i) {
@@ -166,11 +176,12 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
     }
     resampler.push(mono.data(), size_t(got), audio.samples);
     done += got;
-    if (progress) progress(double(done) / double(info.frames));
+    if (progress && length_known) progress(double(done) / double(info.frames));
   }
   if (sf_error(file) != SF_ERR_NO_ERROR) throw Error(name + ": decoding failed: " + sf_strerror(file));
   // libsndfile stops early on a cut-off file; a short read is a damaged file, not a shorter talk.
-  if (done < info.frames) {
+  if (!length_known && done == 0) throw Error(name + ": the file holds no audio samples (empty)");
+  if (length_known && done < info.frames) {
     std::ostringstream s;
     s << name << ": truncated or damaged — the header promises " << info.frames << " frames but only " << done
       << " could be decoded";
