@@ -12,6 +12,7 @@
 
 #include "freetalker/error.h"
 #include "freetalker/model_file.h"
+#include "freetalker/text_encoder.h"
 #include "freetalker/npy.h"
 #include "test_support.h"
 
@@ -20,6 +21,12 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kTinyAsset = std::string(FT_ASSETS_DIR) + "/models/tiny-random.ftm";
+// The tiny asset's text vocabulary: a few stage actions (assets/models/README.md).
+const std::vector<std::string> kTinyCaptions = {
+    "a person walks forward", "the speaker walks to the podium", "someone turns around", "a man waves with the right hand",
+    "a woman waves both hands", "the speaker bows to the audience", "a person points at the audience",
+    "someone claps", "a person nods", "the speaker shrugs", "a person raises both arms", "someone stands idle",
+    "a person walks in a circle", "the speaker steps to the left", "a person crosses the arms"};
 
 ft::DenoiserConfig small_config() {
   ft::DenoiserConfig config;
@@ -295,6 +302,10 @@ TEST_F(ModelFile, TinyAssetIsValid) {
   EXPECT_EQ(model.config.text_dim, 512);
   EXPECT_EQ(model.config.diffusion_steps, 1000);
   EXPECT_EQ(model.card.value("name", ""), "tiny-random");
+  ft::TextEncoder text = ft::TextEncoder::from_bundle(model, "");
+  EXPECT_EQ(text.type(), "builtin");
+  EXPECT_EQ(text.unknown_words("walks to the podium and waves"), std::vector<std::string>{"and"});
+  EXPECT_GT(text.encode({"waves"}).abs().max().item<float>(), 0.0f);
   at::set_num_threads(1);
   const torch::Tensor out = sample_output(model.denoiser, model.config);
   EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
@@ -316,7 +327,12 @@ TEST(ModelFileAsset, DISABLED_WriteTinyAsset) {
                 {"data", "none"},
                 {"seed", 1}};
   model.training = {{"step", 0}};
-  model.text_encoder = {{"type", "none"}};
+  // A small builtin text encoder (random weights too) so prompts, unknown words and γ run end to end.
+  ft::BuiltinTextEncoderConfig text;
+  text.embed_dim = 16;
+  text.hidden_dim = 32;
+  text.hash_buckets = 64;
+  ft::TextEncoder::builtin(kTinyCaptions, config.text_dim, text, 1).store_in(model);
   fs::create_directories(fs::path(kTinyAsset).parent_path());
   ft::save_model(kTinyAsset, model);
   EXPECT_NO_THROW(ft::load_model(kTinyAsset));
