@@ -17,6 +17,7 @@ if [[ ${1:-} == "--sanitize" ]]; then
   fi
   cmake --build build-asan -j"$JOBS"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS=suppressions=$ROOT/tests/lsan.supp  # leaks inside libvorbis on damaged files
   ctest --test-dir build-asan --output-on-failure -j"$JOBS"
   exit 0
 fi

@@ -18,5 +18,6 @@ cmake --build build-fuzz --target "fuzz_$target"
 corpus=$(mktemp -d)
 cp -r "tests/fuzz_corpus/$target/." "$corpus/"
 mkdir -p "fuzz-artifacts/$target"
+export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp  # leaks inside libvorbis on damaged Ogg files
 exec build-fuzz/fuzz/"fuzz_$target" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
   -artifact_prefix="fuzz-artifacts/$target/" -print_final_stats=1 "$corpus"

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -115,10 +116,33 @@ class StreamResampler {
   size_t consumed_ = 0;
 };
 
+// libsndfile quietly shortens a WAV/AIFF whose data chunk runs past the end of the file and only notes
+// it in its log ("data : 64000 (should be 31978)"). A cut-off download must not pass as a shorter talk,
+// but a stream-written file (size field 0 or 0xFFFFFFFF, e.g. from a pipe) is fine.
+void refuse_cut_data_chunk(SNDFILE* file, const std::string& name) {
+  char log[8192] = {0};
+  sf_command(file, SFC_GET_LOG_INFO, log, sizeof log - 1);
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    size_t p = line.find_first_not_of(' ');
+    if (p == std::string::npos) continue;
+    const std::string chunk = line.substr(p, 4);
+    if (chunk != "data" && chunk != "SSND") continue;
+    unsigned long long declared = 0, actual = 0;
+    if (std::sscanf(line.c_str() + p + 4, " : %llu (should be %llu)", &declared, &actual) != 2) continue;
+    if (declared == 0 || declared >= 0xFFFFFF00ull || declared <= actual) continue;
+    std::ostringstream s;
+    s << name << ": truncated or damaged — its " << chunk << " chunk promises " << declared
+      << " bytes of audio but the file holds only " << actual;
+    throw Error(s.str());
+  }
+}
+
 DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::string& name,
                               const AudioDecodeOptions& options, const AudioProgress& progress,
                               const std::atomic<bool>* cancel) {
   std::unique_ptr<SNDFILE, int (*)(SNDFILE*)> guard(file, sf_close);
+  refuse_cut_data_chunk(file, name);
   if (info.channels <= 0) throw Error(name + ": the file has 0 channels");
   if (info.channels > kMaxChannels)
     throw Error(name + ": " + std::to_string(info.channels) + " channels; at most " + std::to_string(kMaxChannels) +

@@ -145,6 +145,20 @@ TEST(AudioDecode, BadFilesGiveErrorsNamingTheFile) {
   write_bytes((dir / "cut.flac").string(), flac.substr(0, flac.size() / 2));
   expect_error([&] { ft::decode_audio((dir / "cut.flac").string()); }, "cut.flac");
 
+  for (const char* name : {"cut.wav", "cut.aiff"}) {
+    const std::string whole = (dir / (std::string("whole-") + name)).string();
+    write_audio(whole, sine(200.0, 2.0, 16000), 16000, 1,
+                (name[4] == 'w' ? SF_FORMAT_WAV : SF_FORMAT_AIFF) | SF_FORMAT_PCM_16);
+    const std::string bytes = read_bytes(whole);
+    write_bytes((dir / name).string(), bytes.substr(0, bytes.size() / 2));
+    expect_error([&] { ft::decode_audio((dir / name).string()); }, std::string(name) + ": truncated or damaged");
+  }
+  // A stream-written WAV (sizes left at 0xFFFFFFFF, as a writer to a pipe does) is not "truncated".
+  std::string streamed = read_bytes((dir / "ok.wav").string());
+  for (size_t at : {size_t(4), size_t(40)}) streamed.replace(at, 4, "\xff\xff\xff\xff");
+  write_bytes((dir / "streamed.wav").string(), streamed);
+  EXPECT_EQ(ft::decode_audio((dir / "streamed.wav").string()).samples.size(), 3200u);
+
   // A header that claims more than the limit is refused before decoding.
   ft::AudioDecodeOptions short_limit;
   short_limit.max_seconds = 0.1;
