@@ -1,0 +1,123 @@
+// DoubleTake: chaining rules, reproducibility, batching, progress and cancel. (Seam quality needs a
+// trained model: measured with the default model, issue 7.)
+#include "freetalker/double_take.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "freetalker/error.h"
+#include "freetalker/model_file.h"
+#include "test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+ft::Denoiser tiny_net(int max_frames = 120) {
+  ft::DenoiserConfig c;
+  c.latent_dim = 16;
+  c.layers = 1;
+  c.heads = 2;
+  c.ff_dim = 32;
+  c.max_frames = max_frames;
+  c.audio_dim = 1133;
+  c.text_dim = 8;
+  c.diffusion_steps = 100;
+  torch::manual_seed(2);
+  ft::Denoiser net(c);
+  net->eval();
+  return net;
+}
+
+std::vector<ft::TakeClip> chain(const std::vector<int>& lengths, int h = 20) {
+  std::vector<ft::TakeClip> clips;
+  int start = 0;
+  for (size_t i = 0; i < lengths.size(); ++i) {
+    ft::TakeClip c;
+    c.start = start;
+    c.length = lengths[i];
+    c.seed = 100 + i;
+    clips.push_back(c);
+    start += lengths[i] - h;
+  }
+  return clips;
+}
+
+int total_of(const std::vector<ft::TakeClip>& clips) { return clips.back().start + clips.back().length; }
+
+ft::DoubleTakeConfig fast_config() {
+  ft::DoubleTakeConfig c;
+  c.sampler.steps = 10;
+  c.sampler.method = ft::SamplerMethod::ddim;
+  return c;
+}
+
+}  // namespace
+
+TEST(DoubleTake, UnfoldsToTheTimelineLengthWithSharedHandshakes) {
+  ft::Denoiser net = tiny_net();
+  const auto clips = chain({100, 90, 120, 80});
+  const torch::Tensor audio = torch::zeros({total_of(clips), 1133});
+  std::vector<double> fractions;
+  ft::DoubleTakeHooks hooks;
+  hooks.progress = [&](const ft::DoubleTakeProgress& p) { fractions.push_back(p.fraction); };
+  ft::DoubleTakeConfig config = fast_config();
+  config.max_batch = 3;  // two batches in the first take: the boundary copy is exercised
+  const torch::Tensor out = ft::double_take(net, ft::NoiseSchedule::cosine(100), clips, audio, config, hooks);
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{total_of(clips), 659}));
+  EXPECT_TRUE(torch::isfinite(out).all().item<bool>());
+  ASSERT_FALSE(fractions.empty());
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+  EXPECT_EQ(fractions.size(), size_t(10 * 2 + 9 * 1));  // take 1: 2 batches × 10 steps; take 2: 1 × 9
+}
+
+TEST(DoubleTake, SeededForAGivenBatchSize) {
+  ft::Denoiser net = tiny_net();
+  const auto clips = chain({100, 100, 100});
+  const torch::Tensor audio = torch::randn({total_of(clips), 1133});
+  ft::DoubleTakeConfig one = fast_config(), all = fast_config();
+  one.max_batch = 1;
+  all.max_batch = 8;
+  const auto schedule = ft::NoiseSchedule::cosine(100);
+  const torch::Tensor a = ft::double_take(net, schedule, clips, audio, all);
+  const torch::Tensor b = ft::double_take(net, schedule, clips, audio, all);
+  EXPECT_TRUE(torch::equal(a, b)) << "same seeds → same motion";
+  // One clip per batch: every handshake crosses a batch boundary (one-sided), still seeded.
+  const torch::Tensor c = ft::double_take(net, schedule, clips, audio, one);
+  EXPECT_EQ(c.sizes(), a.sizes());
+  EXPECT_TRUE(torch::equal(c, ft::double_take(net, schedule, clips, audio, one)));
+  auto reseeded = clips;
+  reseeded[1].seed = 999;
+  EXPECT_FALSE(torch::allclose(ft::double_take(net, schedule, reseeded, audio, all), a));
+}
+
+TEST(DoubleTake, RejectsBrokenChainsAndCancels) {
+  ft::Denoiser net = tiny_net();
+  const auto schedule = ft::NoiseSchedule::cosine(100);
+  auto clips = chain({100, 100});
+  const torch::Tensor audio = torch::zeros({total_of(clips), 1133});
+  auto broken = clips;
+  broken[1].start += 1;
+  ft_test::expect_error([&] { ft::double_take(net, schedule, broken, torch::zeros({total_of(broken), 1133}), fast_config()); },
+                        "clip 1 starts at frame 81, expected 80");
+  ft_test::expect_error([&] { ft::double_take(net, schedule, chain({100, 60}), torch::zeros({140, 1133}), fast_config()); },
+                        "clip 1 is shorter than DoubleTake's minimum");
+  ft_test::expect_error([&] { ft::double_take(net, schedule, chain({100, 130}), torch::zeros({210, 1133}), fast_config()); },
+                        "clip 1 has 130 frames; the model takes 1–120");
+  ft_test::expect_error([&] { ft::double_take(net, schedule, clips, torch::zeros({10, 1133}), fast_config()); },
+                        "the clips end at frame 180 but the audio has 10 frames");
+  std::atomic<bool> cancel{false};
+  ft::DoubleTakeHooks hooks;
+  hooks.cancel = &cancel;
+  hooks.progress = [&](const ft::DoubleTakeProgress& p) {
+    if (p.take == 2) cancel = true;
+  };
+  EXPECT_THROW(ft::double_take(net, schedule, clips, audio, fast_config(), hooks), ft::Cancelled);
+  // A single clip needs no second take.
+  const torch::Tensor single = ft::double_take(net, schedule, chain({50}), torch::zeros({50, 1133}), fast_config());
+  EXPECT_EQ(single.size(0), 50);
+}
