@@ -93,7 +93,7 @@ SmplxMotion smplx_motion_from_npz(const NpzFile& file, const std::string& path) 
   return motion;
 }
 
-void write_smplx_npz(const std::string& path, const SmplxMotion& motion) {
+NpzFile smplx_npz_members(const SmplxMotion& motion, const std::string& path) {
   const MotionClip& clip = motion.clip;
   try {
     clip.validate();
@@ -112,7 +112,11 @@ void write_smplx_npz(const std::string& path, const SmplxMotion& motion) {
     file["betas"] = NpyArray::from_values({motion.betas.size()}, motion.betas, NpyDType::f64);
   file["mocap_frame_rate"] = NpyArray::from_scalar(clip.fps, NpyDType::f64);
   file["gender"] = NpyArray::from_string(motion.gender.empty() ? "neutral" : motion.gender);
-  write_npz(path, file, /*compress=*/true);
+  return file;
+}
+
+void write_smplx_npz(const std::string& path, const SmplxMotion& motion) {
+  write_npz(path, smplx_npz_members(motion, path), /*compress=*/true);
 }
 
 }  // namespace ft

@@ -12,5 +12,6 @@ void add_info_command(CLI::App& app);
 void add_train_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_bench_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_text_command(CLI::App& app);   // needs the torch engine (FT_HAVE_ENGINE)
+void add_generate_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 
 }  // namespace ft::cli

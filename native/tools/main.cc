@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   ft::cli::add_train_command(app);
   ft::cli::add_bench_command(app);
   ft::cli::add_text_command(app);
+  ft::cli::add_generate_command(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -25,5 +25,8 @@ SmplxMotion read_smplx_npz(const std::string& path);
 // The same from an archive already read (`path` labels errors), so callers need not read it twice.
 SmplxMotion smplx_motion_from_npz(const NpzFile& file, const std::string& path);
 void write_smplx_npz(const std::string& path, const SmplxMotion& motion);
+// The members write_smplx_npz writes (poses, trans, betas, mocap_frame_rate, gender), for callers that add
+// their own (generate adds joint positions and per-frame segment indices). `path` names errors.
+NpzFile smplx_npz_members(const SmplxMotion& motion, const std::string& path);
 
 }  // namespace ft

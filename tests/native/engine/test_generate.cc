@@ -1,0 +1,103 @@
+// generate(): a real timeline (text, speech from BEAT, a gap, a short segment) through the tiny model.
+#include "freetalker/generate.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+
+#include "freetalker/error.h"
+#include "freetalker/timeline.h"
+#include "test_support.h"
+
+namespace {
+
+const std::string kTiny = std::string(FT_ASSETS_DIR) + "/models/tiny-random.ftm";
+
+ft::Timeline talk(const std::filesystem::path& dir) {
+  const std::string wav = ft_test::shared_path("data/beat/wav/2_scott_0_14_14.wav");
+  nlohmann::json j = {{"fps", 30},
+                      {"seed", 7},
+                      {"segments",
+                       {{{"start", 0.0}, {"end", 4.0}, {"text", "walks to the podium and waves"}},
+                        {{"start", 4.0}, {"end", 12.0}, {"audio", wav}, {"audio_offset", 10.0}, {"gamma", 0.0}},
+                        {{"start", 13.0}, {"end", 15.0}, {"text", "bows deeply"}, {"gamma", 1.0}, {"seed", 3}}}}};
+  const std::string path = (dir / "talk.json").string();
+  std::ofstream(path) << j.dump(1);
+  return ft::load_timeline(path);
+}
+
+ft::GenerateConfig fast() {
+  ft::GenerateConfig c;
+  c.model = kTiny;
+  c.steps = 4;
+  c.method = "ddim";
+  c.threads = 1;
+  return c;
+}
+
+}  // namespace
+
+TEST(Generate, TimelineBecomesOneMotionOfExactlyItsLength) {
+  const ft::Timeline timeline = talk(ft_test::scratch_dir());
+  std::vector<std::string> stages;
+  double last = -1;
+  const ft::GeneratedMotion m = ft::generate(timeline, fast(), [&](const ft::GenerateProgress& p) {
+    if (stages.empty() || stages.back() != p.stage) stages.push_back(p.stage);
+    EXPECT_GE(p.fraction, last);
+    last = p.fraction;
+  });
+  EXPECT_EQ(m.clip.frames(), 450);  // 15 s at 30 fps
+  EXPECT_DOUBLE_EQ(m.clip.fps, 30.0);
+  EXPECT_EQ(m.positions.rows(), 450);
+  EXPECT_EQ(m.positions.cols(), 165);
+  EXPECT_TRUE(m.positions.allFinite());
+  ASSERT_EQ(m.frame_segment.size(), 450u);
+  EXPECT_EQ(m.frame_segment[0], 0);
+  EXPECT_EQ(m.frame_segment[200], 1);
+  EXPECT_EQ(m.frame_segment[375], -1);  // the gap 12–13 s
+  EXPECT_EQ(m.frame_segment[449], 2);
+  EXPECT_EQ(stages.front(), "conditions");
+  EXPECT_EQ(stages.back(), "done");
+  EXPECT_DOUBLE_EQ(last, 1.0);
+  const nlohmann::json& r = m.report;
+  EXPECT_EQ(r["frames"], 450);
+  EXPECT_EQ(r["model_frames"], 300);
+  EXPECT_EQ(r["text_encoder"], "builtin");
+  ASSERT_EQ(r["segments"].size(), 3u);
+  EXPECT_EQ(r["segments"][0]["unknown_words"], nlohmann::json::array({"and"}));
+  EXPECT_EQ(r["segments"][1]["audio_frames"], 160);
+  EXPECT_EQ(r["segments"][2]["unknown_words"], nlohmann::json::array({"deeply"}));
+  EXPECT_GE(r["clips"].size(), 3u);
+  EXPECT_FALSE(r["notes"].empty()) << "the 2-s 'bows' segment is padded to a full clip";
+}
+
+TEST(Generate, SeededCancellableAndClearAboutBadInput) {
+  const auto dir = ft_test::scratch_dir();
+  const ft::Timeline timeline = talk(dir);
+  const ft::GeneratedMotion a = ft::generate(timeline, fast()), b = ft::generate(timeline, fast());
+  EXPECT_EQ(a.clip.rotations, b.clip.rotations);
+  ft::GenerateConfig other = fast();
+  other.seed = 8;
+  EXPECT_NE(ft::generate(timeline, other).clip.rotations, a.clip.rotations);
+
+  std::atomic<bool> cancel{false};
+  EXPECT_THROW(ft::generate(timeline, fast(),
+                            [&](const ft::GenerateProgress& p) {
+                              if (p.stage == "first take") cancel = true;
+                            },
+                            &cancel),
+               ft::Cancelled);
+  ft::GenerateConfig bad = fast();
+  bad.steps = 0;
+  ft_test::expect_error([&] { ft::generate(timeline, bad); }, "'steps' must be in [1, 1000]");
+  bad = fast();
+  bad.model = (dir / "nothing.ftm").string();
+  ft_test::expect_error([&] { ft::generate(timeline, bad); }, "nothing.ftm");
+  // A segment whose speech file is not audio: the error names the timeline and the segment.
+  std::ofstream((dir / "notes.wav").string()) << "not audio";
+  nlohmann::json j = {{"segments", {{{"start", 0.0}, {"end", 5.0}, {"audio", "notes.wav"}}}}};
+  std::ofstream((dir / "bad.json").string()) << j.dump();
+  ft_test::expect_error([&] { ft::generate(ft::load_timeline((dir / "bad.json").string()), fast()); },
+                        "bad.json: segment 0: ");
+}
