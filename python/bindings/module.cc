@@ -21,6 +21,8 @@ void bind_audio_decode(py::module_& m);
 void bind_audio_features(py::module_& m);
 void bind_text_tokenizer(py::module_& m);
 void bind_clip_tokenizer(py::module_& m);
+void bind_timeline(py::module_& m);
+void bind_timeline_plan(py::module_& m);
 
 PYBIND11_MODULE(_native, m) {
   m.doc() = "FreeTalker native core (C++): SMPL-X kinematics, motion features, motion files, speech and text conditions";
@@ -50,4 +52,6 @@ PYBIND11_MODULE(_native, m) {
   bind_audio_features(m);
   bind_text_tokenizer(m);
   bind_clip_tokenizer(m);
+  bind_timeline(m);
+  bind_timeline_plan(m);
 }

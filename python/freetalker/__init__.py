@@ -33,6 +33,8 @@ from ._native import (  # noqa: F401  (re-exported API)
     stem_word,
     tokenize,
     track_pitch,
+    load_timeline,
+    plan_timeline,
     BvhFile,
     BvhJoint,
     Canonicalization,
@@ -111,3 +113,24 @@ def load_motion(path: str, up: str = "auto", skeleton: Skeleton | None = None) -
         raise ValueError(f"{path}: unsupported motion file (expected .npz or .bvh)")
     axis = detect_up_axis(skeleton, clip) if up == "auto" else up
     return to_y_up(skeleton, clip, axis)
+
+
+def generate(timeline, model: str = "", steps: int = 50, **options):
+    """Generate one motion for a timeline (a path to its JSON, or the dict; docs/TIMELINE.md).
+
+    Returns a dict: fps, rotations (T, 55, 4) wxyz, translation (T, 3), poses (T, 165) axis-angle,
+    joints (T, 55, 3), segment (T,) and report (per-segment frames, gamma, unknown words; clips; timings).
+    Options: method ("ddpm"/"ddim"), seed, max_batch, threads, device, second_take, progress(stage,
+    fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on first use.
+    """
+    from . import _engine
+
+    return _engine.generate(timeline, model=model, steps=steps, **options)
+
+
+def CancelFlag():
+    """A flag to stop a running :func:`generate` from another thread (raises KeyboardInterrupt there)."""
+    from . import _engine
+
+    return _engine.CancelFlag()
+

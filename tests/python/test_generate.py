@@ -1,0 +1,99 @@
+"""Timelines and generation from Python and the CLI (SPEC §9): validation, planning, generate, outputs."""
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import freetalker as ft
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CLI = pathlib.Path(os.environ.get("FT_BUILD_DIR", ROOT / "build")) / "bin" / "freetalker"
+TINY = ROOT / "assets/models/tiny-random.ftm"
+
+
+@pytest.fixture
+def timeline(tmp_path, shared):
+    t = {"fps": 30, "seed": 7, "segments": [
+        {"start": 0.0, "end": 4.0, "text": "walks to the podium and waves"},
+        {"start": 4.0, "end": 12.0, "audio": str(shared / "data/beat/wav/2_scott_0_14_14.wav"),
+         "audio_offset": 10.0, "gamma": 0.0},
+        {"start": 13.0, "end": 15.0, "text": "bows", "gamma": 1.0}]}
+    path = tmp_path / "talk.json"
+    path.write_text(json.dumps(t))
+    return path
+
+
+def test_timeline_validation_names_the_segment(tmp_path, timeline):
+    t = ft.load_timeline(timeline)
+    assert t["fps"] == 30 and len(t["segments"]) == 3
+    bad = json.loads(timeline.read_text())
+    bad["segments"][2]["start"] = 11.0  # overlaps segment 1
+    with pytest.raises(ValueError, match="segment 2"):
+        ft.load_timeline(bad)
+    bad = json.loads(timeline.read_text())
+    bad["segments"][0]["txt"] = "typo"
+    with pytest.raises(ValueError, match="segment 0.*txt"):
+        ft.load_timeline(bad)
+    plan = ft.plan_timeline(timeline)
+    assert plan["total_frames"] == 300 and len(plan["frame_segment"]) == 300
+    assert sum(c["length"] for c in plan["clips"]) - 20 * (len(plan["clips"]) - 1) == 300
+    assert any("bows" in n or "segment 2" in n for n in plan["notes"])
+
+
+def test_generate_returns_the_motion_as_numpy(timeline):
+    stages = []
+    m = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", threads=1,
+                    progress=lambda stage, fraction: stages.append((stage, fraction)))
+    assert m["fps"] == 30
+    assert m["rotations"].shape == (450, 55, 4) and m["translation"].shape == (450, 3)
+    assert m["poses"].shape == (450, 165) and m["joints"].shape == (450, 55, 3)
+    assert np.allclose(np.linalg.norm(m["rotations"], axis=-1), 1.0)
+    assert list(np.unique(m["segment"])) == [-1, 0, 1, 2]
+    assert m["report"]["segments"][0]["unknown_words"] == ["and"]
+    assert stages[0][0] == "conditions" and stages[-1] == ("done", 1.0)
+    again = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", threads=1)
+    assert np.array_equal(again["rotations"], m["rotations"])
+
+
+def test_generate_can_be_cancelled_from_another_thread(timeline):
+    flag = ft.CancelFlag()
+    threading.Timer(0.3, flag.set).start()
+    with pytest.raises(KeyboardInterrupt):
+        ft.generate(timeline, model=str(TINY), steps=1000, threads=1, cancel=flag)
+
+
+def test_cli_writes_npz_bvh_and_report(tmp_path, timeline):
+    npz, bvh, report = tmp_path / "out.npz", tmp_path / "out.bvh", tmp_path / "out.json"
+    r = subprocess.run([str(CLI), "generate", str(timeline), "-o", str(npz), "-o", str(bvh), "-o", str(report),
+                        "--model", str(TINY), "--steps", "4", "--method", "ddim", "--threads", "1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "450 frames at 30 fps" in r.stdout and "unknown words" in r.stdout
+    z = np.load(npz)
+    assert z["poses"].shape == (450, 165) and z["trans"].shape == (450, 3)
+    assert z["joints"].shape == (450, 55, 3) and z["segment"].shape == (450,)
+    assert float(z["mocap_frame_rate"]) == 30
+    assert ft.read_bvh(str(bvh)).num_frames == 450
+    assert json.loads(report.read_text())["frames"] == 450
+
+
+def test_cli_ctrl_c_stops_cleanly_and_writes_nothing(tmp_path, timeline):
+    out = tmp_path / "out.npz"
+    p = subprocess.Popen([str(CLI), "generate", str(timeline), "-o", str(out), "--model", str(TINY),
+                          "--steps", "1000", "--threads", "1"], stderr=subprocess.PIPE, text=True)
+    buffered = ""
+    while "first take" not in buffered:
+        chunk = p.stderr.read(64)
+        assert chunk, "generate ended before the first take"
+        buffered += chunk
+    p.send_signal(signal.SIGINT)
+    rest = p.communicate(timeout=60)[1]
+    assert p.returncode == 130
+    assert "nothing written" in buffered + rest
+    assert not out.exists()
