@@ -58,8 +58,10 @@ double finite_number(const json& value, const std::string& key, const std::strin
 }
 
 std::uint64_t seed_value(const json& value, const std::string& where) {
-  // nlohmann keeps non-negative integers as unsigned; 7.0 or -1 are not seeds.
-  if (!value.is_number_unsigned()) fail(where, "'seed' must be a non-negative integer, got " + value.dump());
+  // Parsed JSON keeps non-negative integers as unsigned, but a json built in code (or from Python) may
+  // hold them as signed: accept both, refuse 7.0 and -1.
+  if (!value.is_number_integer() || (!value.is_number_unsigned() && value.get<std::int64_t>() < 0))
+    fail(where, "'seed' must be a non-negative integer, got " + value.dump());
   return value.get<std::uint64_t>();
 }
 

@@ -13,5 +13,6 @@ void add_train_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGIN
 void add_bench_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_text_command(CLI::App& app);   // needs the torch engine (FT_HAVE_ENGINE)
 void add_generate_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
+void add_bench_generate_command(CLI::App& bench);  // `bench generate`, registered by add_bench_command
 
 }  // namespace ft::cli

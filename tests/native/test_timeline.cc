@@ -218,3 +218,13 @@ TEST(Timeline, ToJsonRoundTrips) {
 }
 
 }  // namespace
+
+TEST(Timeline, SeedsBuiltInCodeAreAccepted) {
+  // nlohmann::json built in C++ holds 7 as a signed integer (a parsed file holds it as unsigned).
+  const nlohmann::json j = {{"seed", 1234567}, {"segments", {{{"start", 0.0}, {"end", 1.0}, {"seed", 3}}}}};
+  const ft::Timeline t = ft::parse_timeline(j, "", "code");
+  EXPECT_EQ(t.seed, 1234567u);
+  EXPECT_EQ(t.segments[0].seed, std::optional<std::uint64_t>(3));
+  ft_test::expect_error([] { ft::parse_timeline({{"seed", -1}, {"segments", {{{"start", 0.0}, {"end", 1.0}}}}}, "", "code"); },
+                        "'seed' must be a non-negative integer");
+}

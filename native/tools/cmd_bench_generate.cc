@@ -1,0 +1,126 @@
+// freetalker bench generate [--layout demo|speech] [--minutes M] [--steps N] --audio WAV [--model M]
+// Wall time and peak memory of one generate() (SPEC §9 benchmark): the paper's demo layout (7 segments,
+// 630 frames at 20 fps) or an audio-only talk of M minutes (the audio file repeated from offset 0).
+// Without --model a paper-size model with random weights is written to a temporary file first.
+#ifdef FT_HAVE_ENGINE
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.h"
+#include "freetalker/audio_decode.h"
+#include "freetalker/error.h"
+#include "freetalker/generate.h"
+#include "freetalker/model_file.h"
+#include "freetalker/text_encoder.h"
+#include "freetalker/timeline.h"
+
+namespace ft::cli {
+namespace {
+
+double peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+nlohmann::json demo_layout(const std::string& audio) {
+  // official-code-notes §6: clip lengths [120, 90, 130, 130, 130, 80, 70] at 20 fps chained by 20-frame
+  // handshakes = 630 frames, so segment i lasts len_i − 20 frames after the first; 0, 1, 5, 6 text only,
+  // 2 and 4 text + audio, 3 audio only.
+  const int lengths[] = {120, 90, 130, 130, 130, 80, 70};
+  const char* texts[] = {"a person walks forward and waves", "the speaker turns to the audience",
+                         "talks and gestures with both hands", "", "points to the side while talking", "bows",
+                         "walks off to the right"};
+  nlohmann::json segments = nlohmann::json::array();
+  double t = 0, offset = 0;
+  for (int i = 0; i < 7; ++i) {
+    const double seconds = (lengths[i] - (i > 0 ? 20 : 0)) / 20.0;
+    nlohmann::json s = {{"start", t}, {"end", t + seconds}};
+    if (texts[i][0]) s["text"] = texts[i];
+    if (i >= 2 && i <= 4) {
+      s["audio"] = audio;
+      s["audio_offset"] = offset;
+      offset += seconds;
+      if (i == 3) s["gamma"] = 0.0;
+    }
+    segments.push_back(s);
+    t += seconds;
+  }
+  return {{"fps", 30}, {"seed", 1234567}, {"segments", segments}};
+}
+
+nlohmann::json speech_layout(const std::string& audio, double minutes) {
+  const double file_seconds = decode_audio(audio).seconds();
+  nlohmann::json segments = nlohmann::json::array();
+  for (double t = 0; t < minutes * 60 - 1e-9; t += file_seconds) {
+    const double end = std::min(minutes * 60, t + file_seconds);
+    segments.push_back({{"start", t}, {"end", end}, {"audio", audio}, {"gamma", 0.0}});
+  }
+  return {{"fps", 30}, {"seed", 1}, {"segments", segments}};
+}
+
+}  // namespace
+
+void add_bench_generate_command(CLI::App& bench) {
+  struct Options {
+    std::string layout = "demo", audio, model, method = "ddpm";
+    double minutes = 1;
+    int steps = 50, threads = 0, batch = 8;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = bench.add_subcommand("generate", "Wall time and peak memory of generate() on a benchmark timeline");
+  sub->add_option("--layout", opt->layout, "demo (the paper's 7 segments, 31.5 s) or speech (audio only)")
+      ->check(CLI::IsMember({"demo", "speech"}))
+      ->capture_default_str();
+  sub->add_option("--minutes", opt->minutes, "speech layout: talk length")->capture_default_str();
+  sub->add_option("--steps", opt->steps, "denoising steps")->capture_default_str();
+  sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
+  sub->add_option("--audio", opt->audio, "speech file for the audio segments")->required()->check(CLI::ExistingFile);
+  sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights)");
+  sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--batch", opt->batch, "clips per batched forward")->capture_default_str();
+  sub->callback([opt] {
+    const std::filesystem::path audio = std::filesystem::absolute(opt->audio);
+    std::string model = opt->model;
+    std::filesystem::path scratch;
+    if (model.empty()) {
+      scratch = std::filesystem::temp_directory_path() / ("freetalker-bench-" + std::to_string(::getpid()));
+      std::filesystem::create_directories(scratch);
+      ModelBundle bundle = ModelBundle::create(DenoiserConfig{}, 1);
+      TextEncoder::builtin({"a person walks forward and waves", "the speaker bows"}, bundle.config.text_dim, {}, 1)
+          .store_in(bundle);
+      model = (scratch / "paper-size-random.ftm").string();
+      save_model(model, bundle);
+    }
+    const double rss_before = peak_rss_mib();
+    const Timeline timeline =
+        parse_timeline(opt->layout == "demo" ? demo_layout(audio.string()) : speech_layout(audio.string(), opt->minutes), "",
+                       "bench-" + opt->layout);
+    GenerateConfig config;
+    config.model = model;
+    config.steps = opt->steps;
+    config.method = opt->method;
+    config.threads = opt->threads;
+    config.max_batch = opt->batch;
+    const auto start = std::chrono::steady_clock::now();
+    const GeneratedMotion m = generate(timeline, config);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!scratch.empty()) std::filesystem::remove_all(scratch);
+    const double output_mib = (m.clip.rotations.size() + m.clip.translation.size() + m.positions.size()) * 8.0 / 1048576.0;
+    std::printf("bench generate: layout %s, %.1f s of motion (%d frames at %g fps, %zu clips), %d %s steps, batch %d\n",
+                opt->layout.c_str(), m.clip.frames() / m.fps, m.clip.frames(), m.fps, m.report["clips"].size(), opt->steps,
+                opt->method.c_str(), opt->batch);
+    std::printf("  wall %.1f s (conditions %.1f s, sampling %.1f s); peak RSS %.0f MiB (%.0f MiB before; output %.1f MiB)\n",
+                seconds, double(m.report["seconds"]["conditions"]), double(m.report["seconds"]["sampling"]), peak_rss_mib(),
+                rss_before, output_mib);
+  });
+}
+
+}  // namespace ft::cli
+#endif
