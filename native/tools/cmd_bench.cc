@@ -150,6 +150,7 @@ void add_bench_command(CLI::App& app) {
   sampler->add_flag("--json", opt->json, "print JSON instead of a table");
   sampler->callback([opt] { run_sampler_bench(*opt); });
   add_bench_generate_command(*bench);
+  add_bench_seams_command(*bench);
 }
 
 }  // namespace ft::cli

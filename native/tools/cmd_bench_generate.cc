@@ -2,12 +2,15 @@
 // Wall time and peak memory of one generate() (SPEC §9 benchmark): the paper's demo layout (7 segments,
 // 630 frames at 20 fps) or an audio-only talk of M minutes (the audio file repeated from offset 0).
 // Without --model a paper-size model with random weights is written to a temporary file first.
+// freetalker bench seams --audio WAV [--model M]: DoubleTake vs naive concatenation at the transitions.
 #ifdef FT_HAVE_ENGINE
 
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -65,7 +68,94 @@ nlohmann::json speech_layout(const std::string& audio, double minutes) {
   return {{"fps", 30}, {"seed", 1}, {"segments", segments}};
 }
 
+// Mean joint speed per frame (m/frame) between output frames f and f + 1.
+std::vector<double> joint_speeds(const GeneratedMotion& m) {
+  std::vector<double> speed;
+  for (int f = 0; f + 1 < m.positions.rows(); ++f) {
+    double sum = 0;
+    for (int j = 0; j < 55; ++j) sum += (m.positions.block(f + 1, 3 * j, 1, 3) - m.positions.block(f, 3 * j, 1, 3)).norm();
+    speed.push_back(sum / 55);
+  }
+  return speed;
+}
+
+// For each transition: the largest joint-speed change within ±3 frames of it, over the median change
+// farther than 0.5 s from every transition. 1 = a seam looks like any other frame.
+std::vector<double> seam_ratios(const GeneratedMotion& m) {
+  const std::vector<double> speed = joint_speeds(m);
+  std::vector<double> change, inside;
+  for (size_t f = 1; f < speed.size(); ++f) change.push_back(std::abs(speed[f] - speed[f - 1]));
+  const auto near = [&](size_t f, double radius) {
+    for (double t : m.transitions)
+      if (std::abs(double(f) / m.fps - t) <= radius) return true;
+    return false;
+  };
+  for (size_t f = 0; f < change.size(); ++f)
+    if (!near(f, 0.5)) inside.push_back(change[f]);
+  std::sort(inside.begin(), inside.end());
+  const double median = inside.empty() ? 1.0 : std::max(1e-12, inside[inside.size() / 2]);
+  std::vector<double> ratios;
+  for (double t : m.transitions) {
+    const long centre = std::lround(t * m.fps);
+    double worst = 0;
+    for (long f = centre - 3; f <= centre + 3; ++f)
+      if (f >= 0 && f < long(change.size())) worst = std::max(worst, change[size_t(f)]);
+    ratios.push_back(worst / median);
+  }
+  return ratios;
+}
+
+std::string model_or_random(const std::string& model, std::filesystem::path& scratch) {
+  if (!model.empty()) return model;
+  scratch = std::filesystem::temp_directory_path() / ("freetalker-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  ModelBundle bundle = ModelBundle::create(DenoiserConfig{}, 1);
+  TextEncoder::builtin({"a person walks forward and waves", "the speaker bows"}, bundle.config.text_dim, {}, 1)
+      .store_in(bundle);
+  const std::string path = (scratch / "paper-size-random.ftm").string();
+  save_model(path, bundle);
+  return path;
+}
+
 }  // namespace
+
+void add_bench_seams_command(CLI::App& bench) {
+  struct Options {
+    std::string audio, model, method = "ddpm";
+    int steps = 50, threads = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = bench.add_subcommand("seams", "Seam smoothness of DoubleTake vs naive concatenation on the demo layout");
+  sub->add_option("--audio", opt->audio, "speech file for the audio segments")->required()->check(CLI::ExistingFile);
+  sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights — a trained model is what matters)");
+  sub->add_option("--steps", opt->steps, "denoising steps")->capture_default_str();
+  sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
+  sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
+  sub->callback([opt] {
+    std::filesystem::path scratch;
+    GenerateConfig config;
+    config.model = model_or_random(opt->model, scratch);
+    config.steps = opt->steps;
+    config.method = opt->method;
+    config.threads = opt->threads;
+    const Timeline timeline = parse_timeline(demo_layout(std::filesystem::absolute(opt->audio).string()), "", "bench-demo");
+    const GeneratedMotion joined = generate(timeline, config);
+    config.handshakes = false;
+    const GeneratedMotion naive = generate(timeline, config);
+    if (!scratch.empty()) std::filesystem::remove_all(scratch);
+    std::printf("bench seams: demo layout, %zu transitions, %d %s steps, model %s\n", joined.transitions.size(), opt->steps,
+                opt->method.c_str(), opt->model.empty() ? "paper-size random weights" : opt->model.c_str());
+    std::printf("  joint-speed change at each transition / median change inside segments:\n");
+    const std::vector<double> a = seam_ratios(joined), b = seam_ratios(naive);
+    double mean_a = 0, mean_b = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      std::printf("    transition %zu at %5.2f s: DoubleTake %6.2f   naive %6.2f\n", i + 1, joined.transitions[i], a[i], b[i]);
+      mean_a += a[i] / a.size();
+      mean_b += b[i] / b.size();
+    }
+    std::printf("  mean: DoubleTake %.2f, naive concatenation %.2f\n", mean_a, mean_b);
+  });
+}
 
 void add_bench_generate_command(CLI::App& bench) {
   struct Options {
@@ -87,17 +177,8 @@ void add_bench_generate_command(CLI::App& bench) {
   sub->add_option("--batch", opt->batch, "clips per batched forward")->capture_default_str();
   sub->callback([opt] {
     const std::filesystem::path audio = std::filesystem::absolute(opt->audio);
-    std::string model = opt->model;
     std::filesystem::path scratch;
-    if (model.empty()) {
-      scratch = std::filesystem::temp_directory_path() / ("freetalker-bench-" + std::to_string(::getpid()));
-      std::filesystem::create_directories(scratch);
-      ModelBundle bundle = ModelBundle::create(DenoiserConfig{}, 1);
-      TextEncoder::builtin({"a person walks forward and waves", "the speaker bows"}, bundle.config.text_dim, {}, 1)
-          .store_in(bundle);
-      model = (scratch / "paper-size-random.ftm").string();
-      save_model(model, bundle);
-    }
+    const std::string model = model_or_random(opt->model, scratch);
     const double rss_before = peak_rss_mib();
     const Timeline timeline =
         parse_timeline(opt->layout == "demo" ? demo_layout(audio.string()) : speech_layout(audio.string(), opt->minutes), "",

@@ -51,6 +51,7 @@ struct DoubleTakeConfig {
   double second_take_fraction = 0.9;  // T' = 900 of 1000, scaled for respaced sampling
   int max_batch = 8;               // clips per batched forward
   bool second_take = true;         // false = first take only (for comparisons)
+  bool handshakes = true;          // false (with second_take false) = independent clips: the naive baseline
   SamplerConfig sampler;           // steps, method, device; sampler.seed is unused (clips carry seeds)
   void validate() const;           // throws ft::Error naming the bad field
 };

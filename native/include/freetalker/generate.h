@@ -39,6 +39,7 @@ struct GenerateConfig {
   int threads = 0;                   // 0 = all cores
   std::string device = "cpu";        // cpu | cuda | auto
   bool second_take = true;
+  bool handshakes = true;            // false = independently sampled clips joined as they are (naive baseline)
   void validate() const;             // throws ft::Error naming the bad field
 };
 
@@ -53,6 +54,7 @@ struct GeneratedMotion {
   MotionClip clip;                 // timeline fps
   Matrix positions;                // frames × 165
   std::vector<int> frame_segment;  // per output frame
+  std::vector<double> transitions; // seconds where consecutive clips hand over (the naive seams)
   double fps = 30;
   nlohmann::json report;
 };

@@ -97,7 +97,7 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
   const int steps1 = config.sampler.steps;
   const int steps2 = std::max(1, int(std::lround(config.second_take_fraction * steps1)));
   const int batches1 = (K + config.max_batch - 1) / config.max_batch;
-  const int pairs = config.second_take ? K - 1 : 0;
+  const int pairs = config.second_take && config.handshakes ? K - 1 : 0;
   const int batches2 = (pairs + config.max_batch - 1) / config.max_batch;
   Job job;
   job.units_total = steps1 * batches1 + steps2 * batches2;
@@ -142,7 +142,7 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
     s.noise = per_item_noise(seeds);
     std::vector<torch::Tensor> tails(static_cast<size_t>(steps1));
     const bool continues = lo > 0;
-    s.edit_x0 = [&, lo, n, continues](torch::Tensor& x0, int k) {
+    if (config.handshakes) s.edit_x0 = [&, lo, n, continues](torch::Tensor& x0, int k) {
       torch::NoGradGuard no_grad;
       if (continues) x0[0].narrow(0, 0, h).copy_(boundary_tail.at(size_t(k)));
       const torch::Tensor alpha = (torch::arange(h, options) / double(h)).unsqueeze(1);

@@ -181,7 +181,8 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
   take.handshake = plan_config.handshake;
   take.blend = plan_config.blend;
   take.max_batch = config.max_batch;
-  take.second_take = config.second_take;
+  take.second_take = config.second_take && config.handshakes;
+  take.handshakes = config.handshakes;
   take.sampler.steps = std::min(config.steps, model.config.diffusion_steps);
   take.sampler.method = config.method == "ddim" ? SamplerMethod::ddim : SamplerMethod::ddpm;
   take.sampler.device = device;
@@ -217,6 +218,8 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
     out.clip = exact;
   }
   out.positions = forward_kinematics(skeleton, out.clip);
+  for (size_t i = 1; i < plan.clips.size(); ++i)
+    out.transitions.push_back(double(plan.clips[i].start + plan_config.handshake) / kModelFps);
   out.frame_segment.assign(size_t(frames), -1);
   for (int f = 0; f < frames; ++f) {
     const double t = (f + 0.5) / timeline.fps;

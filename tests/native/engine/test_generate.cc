@@ -70,6 +70,14 @@ TEST(Generate, TimelineBecomesOneMotionOfExactlyItsLength) {
   EXPECT_EQ(r["segments"][2]["unknown_words"], nlohmann::json::array({"deeply"}));
   EXPECT_GE(r["clips"].size(), 3u);
   EXPECT_FALSE(r["notes"].empty()) << "the 2-s 'bows' segment is padded to a full clip";
+  ASSERT_EQ(m.transitions.size(), r["clips"].size() - 1);
+  EXPECT_DOUBLE_EQ(m.transitions[0], (int(r["clips"][1]["start_frame"]) + 20) / 20.0);
+  // The naive baseline (independent clips, no handshakes) runs through the same path and differs.
+  ft::GenerateConfig naive = fast();
+  naive.handshakes = false;
+  const ft::GeneratedMotion n = ft::generate(timeline, naive);
+  EXPECT_EQ(n.clip.frames(), 450);
+  EXPECT_NE(n.clip.rotations, m.clip.rotations);
 }
 
 TEST(Generate, SeededCancellableAndClearAboutBadInput) {
