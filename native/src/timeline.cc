@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "json_checks.h"
 #include "freetalker/error.h"
 
 namespace ft {
@@ -26,20 +27,8 @@ constexpr double kMaxFps = 1000.0, kMaxGamma = 10.0;
 
 [[noreturn]] void fail(const std::string& where, const std::string& why) { throw Error(where + ": " + why); }
 
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const auto& item : items) text += (text.empty() ? "" : ", ") + item;
-  return text;
-}
-
-void reject_unknown_keys(const json& object, const std::vector<std::string>& known, const std::string& where) {
-  std::vector<std::string> unknown;
-  for (const auto& item : object.items())
-    if (std::find(known.begin(), known.end(), item.key()) == known.end()) unknown.push_back("'" + item.key() + "'");
-  if (!unknown.empty())
-    fail(where, "unknown key" + std::string(unknown.size() > 1 ? "s " : " ") + joined(unknown) + " (known: " +
-                    joined(known) + ")");
-}
+using json_checks::joined;
+using json_checks::reject_unknown_keys;
 
 // "4.0", "12.5", "0.333333": seconds as a user would write them, always with a decimal point.
 std::string seconds_text(double value) {

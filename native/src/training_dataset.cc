@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "json_checks.h"
 #include "freetalker/error.h"
 #include "freetalker/npy.h"
 #include "npy_internal.h"
@@ -30,20 +31,8 @@ const std::set<std::string> kSplits = {"train", "val", "test"};
 
 [[noreturn]] void fail(const std::string& where, const std::string& why) { throw Error(where + ": " + why); }
 
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const auto& item : items) text += (text.empty() ? "" : ", ") + item;
-  return text;
-}
-
-void reject_unknown_keys(const json& object, const std::vector<std::string>& known, const std::string& where) {
-  std::vector<std::string> unknown;
-  for (const auto& item : object.items())
-    if (std::find(known.begin(), known.end(), item.key()) == known.end()) unknown.push_back("'" + item.key() + "'");
-  if (!unknown.empty())
-    fail(where, "unknown key" + std::string(unknown.size() > 1 ? "s " : " ") + joined(unknown) + " (known: " +
-                    joined(known) + ")");
-}
+using json_checks::joined;
+using json_checks::reject_unknown_keys;
 
 const json& require_key(const json& object, const std::string& key, const std::string& where) {
   const auto found = object.find(key);
