@@ -165,7 +165,10 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
   boundary_tail.clear();
 
   // ---- Second take over each transition: [W rows of clip i | handshake | W rows of clip i+1].
-  std::vector<torch::Tensor> out = first;
+  // The rebuild writes into copies: every sandwich must see the first take as it was, whichever batch
+  // it falls in (the official code builds all second-take inputs before rebuilding).
+  std::vector<torch::Tensor> out;
+  for (const torch::Tensor& clip : first) out.push_back(clip.clone());
   if (pairs > 0) {
     std::vector<int> width(static_cast<size_t>(pairs));
     int sandwich = 0;
