@@ -165,10 +165,11 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
   boundary_tail.clear();
 
   // ---- Second take over each transition: [W rows of clip i | handshake | W rows of clip i+1].
-  // The rebuild writes into copies: every sandwich must see the first take as it was, whichever batch
-  // it falls in (the official code builds all second-take inputs before rebuilding).
-  std::vector<torch::Tensor> out;
-  for (const torch::Tensor& clip : first) out.push_back(clip.clone());
+  // Every sandwich is built from the first take as it was (as the official code does); the regenerated
+  // rows of each transition (b + h + b of them) are kept aside and written back after the last batch,
+  // so no second copy of the whole take is needed.
+  std::vector<torch::Tensor>& out = first;
+  std::vector<torch::Tensor> regenerated(static_cast<size_t>(pairs));
   if (pairs > 0) {
     std::vector<int> width(static_cast<size_t>(pairs));
     int sandwich = 0;
@@ -205,13 +206,13 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
       const GuidedConditions speech{torch::zeros({n, model.text_dim}, options), std::vector<bool>(size_t(n), false),
                                     batch_audio, std::vector<double>(size_t(n), 0.0)};
       const torch::Tensor second = sample(guided_predictor(net, speech), {n, sandwich, D}, schedule, sampler, s);
-      for (int j = 0; j < n; ++j) {
-        const int i = lo + j, w = width[size_t(i)], len = clips[size_t(i)].length;
-        out[size_t(i)].narrow(0, len - h - b, b).copy_(second[j].narrow(0, w - b, b));
-        out[size_t(i)].narrow(0, len - h, h).copy_(second[j].narrow(0, w, h));
-        out[size_t(i) + 1].narrow(0, 0, h).copy_(second[j].narrow(0, w, h));
-        out[size_t(i) + 1].narrow(0, h, b).copy_(second[j].narrow(0, w + h, b));
-      }
+      for (int j = 0; j < n; ++j) regenerated[size_t(lo + j)] = second[j].narrow(0, width[size_t(lo + j)] - b, 2 * b + h).clone();
+    }
+    for (int i = 0; i < pairs; ++i) {
+      const int len = clips[size_t(i)].length;
+      const torch::Tensor& r = regenerated[size_t(i)];  // rows: b before, h handshake, b after
+      out[size_t(i)].narrow(0, len - h - b, b + h).copy_(r.narrow(0, 0, b + h));
+      out[size_t(i) + 1].narrow(0, 0, h + b).copy_(r.narrow(0, b, h + b));
     }
   }
   return unfold_clips(out, h);

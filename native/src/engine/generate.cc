@@ -192,15 +192,21 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
     report_progress(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
   const auto sampling_started = std::chrono::steady_clock::now();
-  const torch::Tensor normalised = double_take(model.denoiser, NoiseSchedule::cosine(model.config.diffusion_steps), clips,
-                                               audio.to(device), take, hooks);
+  torch::Tensor normalised = double_take(model.denoiser, NoiseSchedule::cosine(model.config.diffusion_steps), clips,
+                                         audio.to(device), take, hooks)
+                                 .to(torch::kCPU, torch::kFloat)
+                                 .contiguous();
   const double sampling_seconds = seconds_since(sampling_started);
+  audio = torch::Tensor();  // whole-talk arrays go before decoding makes its own
+  decoded.clear();
 
-  // ---- Decode at 20 fps, then the timeline's fps.
+  // ---- Decode at 20 fps, then the timeline's fps. De-normalised straight into one double matrix.
   report_progress("decoding", 0.96);
-  const torch::Tensor features =
-      (normalised.to(torch::kCPU, torch::kDouble) * model.std.to(torch::kDouble) + model.mean.to(torch::kDouble)).contiguous();
-  const Matrix rows = Eigen::Map<const Matrix>(features.data_ptr<double>(), features.size(0), features.size(1));
+  const Eigen::Map<const MatrixF> x(normalised.data_ptr<float>(), normalised.size(0), normalised.size(1));
+  const torch::Tensor mean = model.mean.to(torch::kDouble).contiguous(), std = model.std.to(torch::kDouble).contiguous();
+  const Eigen::Map<const Eigen::RowVectorXd> mu(mean.data_ptr<double>(), mean.numel()), sigma(std.data_ptr<double>(), std.numel());
+  Matrix rows = (x.cast<double>().array().rowwise() * sigma.array()).rowwise() + mu.array();
+  normalised = torch::Tensor();
   const Skeleton skeleton = Skeleton::smplx_neutral();
   const DecodedMotion decoded_motion = decode_features(skeleton, rows, kModelFps);
   GeneratedMotion out;
