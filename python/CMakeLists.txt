@@ -12,6 +12,7 @@ if(TARGET freetalker_engine)
   file(GLOB FT_ENGINE_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine_bindings/*.cc)
   pybind11_add_module(_engine ${FT_ENGINE_BINDING_SOURCES})
   target_link_libraries(_engine PRIVATE freetalker_engine)
+  target_include_directories(_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/bindings)
   set_target_properties(_engine PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/freetalker)
 endif()
 

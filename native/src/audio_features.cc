@@ -4,6 +4,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -138,6 +139,24 @@ int pitch_centre(const AudioFeatureConfig& c) {
   return c.pitch_method == "yinfft" ? c.pitch_window / 2 : c.pitch_window / 4;
 }
 
+// An aubio object created and destroyed under the planner lock (its constructor plans FFTs).
+template <typename T>
+using AubioPtr = std::unique_ptr<T, std::function<void(T*)>>;
+
+template <typename Create, typename T>
+AubioPtr<T> make_aubio(Create create, void (*destroy)(T*), const std::string& what) {
+  T* object;
+  {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    object = create();
+  }
+  if (!object) throw Error("aubio could not create " + what);
+  return AubioPtr<T>(object, [destroy](T* o) {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    destroy(o);
+  });
+}
+
 const std::set<std::string> kPitchMethods = {"yin", "yinfast", "yinfft"};
 const std::set<std::string> kOnsetMethods = {"energy", "hfc", "complex", "phase", "wphase",
                                              "specdiff", "kl", "mkl", "specflux"};
@@ -222,17 +241,10 @@ PitchTrack track_pitch(const std::vector<float>& x, const AudioFeatureConfig& c)
   if (steps == 0) return track;
 
   const AubioAlignment align(c.pitch_window, pitch_centre(c), c.prosody_hop);
-  aubio_pitch_t* pitch;
-  {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    pitch = new_aubio_pitch(c.pitch_method.c_str(), uint_t(c.pitch_window), uint_t(c.prosody_hop), uint_t(c.sample_rate));
-  }
-  if (!pitch) throw Error("aubio could not create the '" + c.pitch_method + "' pitch tracker");
-  auto destroy = [](aubio_pitch_t* p) {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    del_aubio_pitch(p);
-  };
-  std::unique_ptr<aubio_pitch_t, decltype(destroy)> guard(pitch, destroy);
+  const auto guard = make_aubio(
+      [&] { return new_aubio_pitch(c.pitch_method.c_str(), uint_t(c.pitch_window), uint_t(c.prosody_hop), uint_t(c.sample_rate)); },
+      del_aubio_pitch, "the '" + c.pitch_method + "' pitch tracker");
+  aubio_pitch_t* pitch = guard.get();
   aubio_pitch_set_unit(pitch, "Hz");
   aubio_pitch_set_tolerance(pitch, smpl_t(c.pitch_tolerance));
   aubio_pitch_set_silence(pitch, smpl_t(c.silence_db));
@@ -263,17 +275,10 @@ std::vector<double> detect_onsets(const std::vector<float>& x, const AudioFeatur
   c.validate();
   std::vector<double> times;
   if (x.empty()) return times;
-  aubio_onset_t* onset;
-  {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    onset = new_aubio_onset(c.onset_method.c_str(), uint_t(c.onset_window), uint_t(c.onset_hop), uint_t(c.sample_rate));
-  }
-  if (!onset) throw Error("aubio could not create the '" + c.onset_method + "' onset detector");
-  auto destroy = [](aubio_onset_t* o) {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    del_aubio_onset(o);
-  };
-  std::unique_ptr<aubio_onset_t, decltype(destroy)> guard(onset, destroy);
+  const auto guard = make_aubio(
+      [&] { return new_aubio_onset(c.onset_method.c_str(), uint_t(c.onset_window), uint_t(c.onset_hop), uint_t(c.sample_rate)); },
+      del_aubio_onset, "the '" + c.onset_method + "' onset detector");
+  aubio_onset_t* onset = guard.get();
   aubio_onset_set_threshold(onset, smpl_t(c.onset_threshold));
   aubio_onset_set_silence(onset, smpl_t(c.silence_db));
   aubio_onset_set_minioi_s(onset, smpl_t(c.onset_min_interval));

@@ -57,13 +57,26 @@ void add_audio_command(CLI::App& app) {
     AudioFeatureConfig config = read_config(opt->config);
     if (!opt->wavlm.empty()) config.wavlm_module = opt->wavlm;
     const AudioProgress progress = opt->quiet ? AudioProgress{} : AudioProgress(show_progress);
-    MatrixF features;
+    const auto part = [&](double from, double span) {
+      return [=, &progress](double p) { if (progress) progress(from + span * p); };
+    };
 #ifdef FT_HAVE_ENGINE
-    features = speech_features_from_file(opt->input, config, "", {}, progress);
+    // Loaded first so a wrong module path fails before the audio is decoded.
+    std::unique_ptr<WavlmModule> wavlm;
+    if (!config.wavlm_module.empty()) {
+      if (config.sample_rate != WavlmModule::kSampleRate) throw Error("--wavlm needs the 16 kHz sample_rate");
+      wavlm = std::make_unique<WavlmModule>(WavlmModule::load(config.wavlm_module));
+    }
 #else
-    if (!config.wavlm_module.empty())
-      throw Error("--wavlm needs a build with the libtorch engine (FT_WITH_TORCH=ON)");
-    features = audio_features_from_file(opt->input, config, {}, progress);
+    if (!config.wavlm_module.empty()) throw Error("--wavlm needs a build with the libtorch engine (FT_WITH_TORCH=ON)");
+#endif
+    // Decoded once: the features, the optional WavLM slots and the pitch CSV all read these samples.
+    AudioDecodeOptions decode;
+    decode.target_rate = config.sample_rate;
+    const std::vector<float> samples = decode_audio(opt->input, decode, part(0.0, 0.2)).samples;
+    MatrixF features = compute_audio_features(samples, config, part(0.2, config.wavlm_module.empty() ? 0.8 : 0.3));
+#ifdef FT_HAVE_ENGINE
+    if (wavlm) wavlm->fill(features, samples, config.hop, part(0.5, 0.5));
 #endif
     write_npy(opt->output, NpyArray::from_matrix(features.cast<double>(), NpyDType::f32));
     int onsets = 0, voiced = 0;
@@ -75,9 +88,7 @@ void add_audio_command(CLI::App& app) {
                 features.rows() / 20.0, opt->output.c_str(), long(features.rows()), kAudioFeatureDim, onsets, voiced,
                 config.wavlm_module.empty() ? ", WavLM slots zero" : ", WavLM filled");
     if (!opt->pitch.empty()) {
-      AudioDecodeOptions decode;
-      decode.target_rate = config.sample_rate;
-      const PitchTrack track = track_pitch(decode_audio(opt->input, decode).samples, config);
+      const PitchTrack track = track_pitch(samples, config);
       std::ofstream out(opt->pitch);
       out << "time_s,f0_hz,confidence\n";
       for (size_t i = 0; i < track.f0_hz.size(); ++i)

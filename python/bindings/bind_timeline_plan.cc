@@ -2,10 +2,10 @@
 #include <pybind11/stl.h>
 
 #include "freetalker/timeline_plan.h"
+#include "timeline_convert.h"
 
 namespace py = pybind11;
 
-ft::Timeline timeline_from_python(const py::object& timeline, const std::string& base_dir);
 
 void bind_timeline_plan(py::module_& m) {
   m.def(
@@ -13,7 +13,7 @@ void bind_timeline_plan(py::module_& m) {
       [](const py::object& timeline, const std::string& base_dir, int max_frames) {
         ft::PlanConfig config;
         config.max_frames = max_frames;
-        const ft::TimelinePlan plan = ft::plan_timeline(timeline_from_python(timeline, base_dir), config);
+        const ft::TimelinePlan plan = ft::plan_timeline(ft::py_convert::timeline_from_python(timeline, base_dir), config);
         py::list clips;
         for (const auto& c : plan.clips) {
           py::dict d;

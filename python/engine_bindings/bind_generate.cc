@@ -9,6 +9,7 @@
 #include "freetalker/generate.h"
 #include "freetalker/rotations.h"
 #include "freetalker/timeline.h"
+#include "timeline_convert.h"
 
 namespace py = pybind11;
 
@@ -18,13 +19,6 @@ namespace {
 struct CancelFlag {
   std::atomic<bool> value{false};
 };
-
-ft::Timeline timeline_from(const py::object& timeline, const std::string& base_dir) {
-  if (py::isinstance<py::str>(timeline) || py::hasattr(timeline, "__fspath__"))
-    return ft::load_timeline(py::str(py::module_::import("os").attr("fspath")(timeline)));
-  const std::string text = py::module_::import("json").attr("dumps")(timeline).cast<std::string>();
-  return ft::parse_timeline(nlohmann::json::parse(text), base_dir, "timeline");
-}
 
 py::array_t<double> matrix(const ft::Matrix& m, std::vector<py::ssize_t> shape) {
   py::array_t<double> out(shape);
@@ -46,7 +40,7 @@ void bind_generate(py::module_& m) {
       [](const py::object& timeline, const std::string& model, int steps, const std::string& method,
          const py::object& seed, int max_batch, int threads, const std::string& device, bool second_take,
          const py::object& progress, std::shared_ptr<CancelFlag> cancel, const std::string& base_dir) {
-        const ft::Timeline t = timeline_from(timeline, base_dir);
+        const ft::Timeline t = ft::py_convert::timeline_from_python(timeline, base_dir);
         ft::GenerateConfig config;
         config.model = model;
         config.steps = steps;

@@ -9,17 +9,13 @@
 #include <string>
 
 #include "freetalker/error.h"
+#include "freetalker/threads.h"
 
 namespace ft {
 namespace {
 
-// splitmix64: independent streams for the second take from the clips' seeds.
-std::uint64_t mix(std::uint64_t z) {
-  z += 0x9E3779B97F4A7C15ull;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+// The second take's noise stream of a transition, apart from its first clip's first-take stream.
+constexpr std::uint64_t kSecondTakeStream = 0x5EC0D7A4Eull;
 
 // Each batch row draws from its own generator, so a clip's noise does not depend on its batch.
 std::function<torch::Tensor(at::IntArrayRef)> per_item_noise(const std::vector<std::uint64_t>& seeds) {
@@ -193,7 +189,7 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
           mask[j][w + h + r][0] = 0.085 * r;
         }
         batch_audio[j].narrow(0, 0, 2 * w + h).copy_(cond_audio.narrow(0, clips[size_t(i)].start + len - h - w, 2 * w + h));
-        seeds.push_back(mix(clips[size_t(i)].seed ^ 0x5EC0D7A4Eull));
+        seeds.push_back(mix_seed(clips[size_t(i)].seed, kSecondTakeStream));
       }
       SampleHooks s = step_hooks(2, batch + 1, batches2, steps2);
       s.noise = per_item_noise(seeds);

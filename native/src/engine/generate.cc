@@ -1,8 +1,6 @@
 // generate(): timeline → conditions → plan → DoubleTake → decode → timeline fps (SPEC §9).
 #include "freetalker/generate.h"
 
-#include <ATen/Parallel.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,28 +23,11 @@ namespace {
 
 constexpr int kModelFps = 20;
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 torch::Device device_for(const std::string& name) {
   const bool cuda = torch::cuda::is_available();
   if (name == "cuda" && !cuda) throw Error("generate: device 'cuda' requested but CUDA is not available; use cpu or auto");
   return (name == "cpu" || !cuda) ? torch::Device(torch::kCPU) : torch::Device(torch::kCUDA);
 }
-
-// Restores the caller's thread count (Python and the add-on run other work in the same process).
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads) : previous_(at::get_num_threads()) { configure_threads(threads); }
-  ~ThreadScope() { at::set_num_threads(previous_); }
-
- private:
-  int previous_;
-};
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -73,7 +54,7 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                          const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel) {
   config.validate();
   const auto started = std::chrono::steady_clock::now();
-  const ThreadScope threads(config.threads > 0 ? config.threads : 0);
+  const ThreadCountScope threads(config.threads);
   const auto report_progress = [&](const std::string& stage, double fraction, const DoubleTakeProgress* p = nullptr) {
     if (!progress) return;
     GenerateProgress e;
@@ -170,9 +151,9 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
         c.has_text = true;
         c.gamma = seg.gamma;
       }
-      c.seed = mix(seg.seed ? *seg.seed : timeline_seed, i);
+      c.seed = mix_seed(seg.seed ? *seg.seed : timeline_seed, i);
     } else {
-      c.seed = mix(timeline_seed, i);
+      c.seed = mix_seed(timeline_seed, i);
     }
     clips.push_back(c);
     clip_report.push_back({{"start_frame", p.start}, {"frames", p.length}, {"segment", p.segment}, {"padded", p.padded}});
@@ -227,11 +208,7 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
   for (size_t i = 1; i < plan.clips.size(); ++i)
     out.transitions.push_back(double(plan.clips[i].start + plan_config.handshake) / kModelFps);
   out.frame_segment.assign(size_t(frames), -1);
-  for (int f = 0; f < frames; ++f) {
-    const double t = (f + 0.5) / timeline.fps;
-    for (size_t s = 0; s < timeline.segments.size(); ++s)
-      if (t >= timeline.segments[s].start && t < timeline.segments[s].end) out.frame_segment[size_t(f)] = int(s);
-  }
+  for (int f = 0; f < frames; ++f) out.frame_segment[size_t(f)] = timeline.segment_at((f + 0.5) / timeline.fps);
   out.report = {{"model", model_path},
                 {"model_card", model.card},
                 {"text_encoder", text.type()},

@@ -3,15 +3,12 @@
 #include "freetalker/trainer.h"
 #include "freetalker/threads.h"
 
-#include <ATen/Parallel.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <random>
-#include <thread>
 
 #include "freetalker/error.h"
 #include "freetalker/model_file.h"
@@ -32,15 +29,6 @@ torch::Device resolve_device(const std::string& requested) {
     throw Error("trainer: device 'cuda' requested but CUDA is not available (this libtorch has no CUDA, or no GPU "
                 "is visible); use device 'cpu' or 'auto'");
   return cuda ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
-}
-
-// A resumed run must not replay the batches and noise of the steps before its checkpoint, so the
-// random streams are keyed by (seed, first step), mixed by splitmix64.
-std::uint64_t stream_seed(std::uint64_t seed, int first_step) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(first_step) + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
 }
 
 nlohmann::json config_json(const TrainerConfig& c) {
@@ -131,20 +119,6 @@ int stored_step(const ModelBundle& model, const std::string& path) {
   return found->get<int>();
 }
 
-// The intra-op thread count is process-wide: restore the caller's when training ends (the Python
-// binding and tests run other work in the same process).
-class ThreadCountScope {
- public:
-  // configure_threads also keeps OpenBLAS single-threaded; with both threaded on a small machine their
-  // OpenMP threads spin-wait on each other (measured: 2.2 vs 48 steps/s for a tiny model on 2 cores).
-  explicit ThreadCountScope(int threads) : previous_(at::get_num_threads()) { configure_threads(threads); }
-  ~ThreadCountScope() { at::set_num_threads(previous_); }
-  ThreadCountScope(const ThreadCountScope&) = delete;
-  ThreadCountScope& operator=(const ThreadCountScope&) = delete;
-
- private:
-  int previous_;
-};
 
 TextMode choose_text_mode(const TrainerConfig& config, const TrainingDataset& data, const ModelBundle& model,
                           bool resumed) {
@@ -205,8 +179,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
                      const std::atomic<bool>* cancel) {
   config.validate();
   const torch::Device device = resolve_device(config.device);
-  const unsigned cores = std::thread::hardware_concurrency();
-  const ThreadCountScope threads(config.threads > 0 ? config.threads : static_cast<int>(std::max(1u, cores)));
+  const ThreadCountScope threads(config.threads);  // 0 = all cores
 
   TrainingDataset data = TrainingDataset::load(config.dataset, "train");
   if (data.fps != kModelFps)
@@ -290,7 +263,8 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   const torch::Tensor signal_scale = on_device(schedule.sqrt_alphas_cumprod);
   const torch::Tensor noise_scale = on_device(schedule.sqrt_one_minus_alphas_cumprod);
 
-  const std::uint64_t seed = stream_seed(config.seed, step);
+  // A resumed run must not replay the batches and noise of the steps before its checkpoint.
+  const std::uint64_t seed = mix_seed(config.seed, static_cast<std::uint64_t>(step));
   std::mt19937_64 rng(seed);
   torch::manual_seed(seed);  // timesteps, noise and dropout (CPU and CUDA generators)
 
