@@ -34,7 +34,7 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$JOBS"
 status[native]=$?
 
 echo "== python (pytest) =="
-PYTHONPATH="$ROOT/$BUILD_DIR/python" FT_BUILD_DIR="$ROOT/$BUILD_DIR" /usr/bin/python3 -m pytest -q tests/python
+PYTHONPATH="$ROOT/$BUILD_DIR/python" FT_BUILD_DIR="$ROOT/$BUILD_DIR" /usr/bin/python3 -m pytest -q tests/python tests/addon_core
 status[python]=$?
 
 echo "== blender (blender -b) =="

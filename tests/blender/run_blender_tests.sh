@@ -35,3 +35,10 @@ echo "Blender BVH import test passed"
 shared="${FT_SHARED_DIR:-$repo/../shared}"
 "$blender" -b --factory-startup --python-exit-code 1 -P "$repo/tests/blender/test_module_in_blender.py" -- "$build" "$shared"
 echo "Blender module test passed"
+
+# 4. The add-on (addon/freetalker_blender): pytest inside Blender through tests/blender/run.py — register
+#    cycles, the SMPL-X rig, generate with the tiny model, cancel/error leave the scene unchanged, the
+#    headless CLI (Workbench frame, movie with speech), BVH/npz/FBX exports, the zip install.
+FT_BUILD_DIR="$(cd "$build" && pwd)" "$blender" -b --factory-startup --python-exit-code 1 \
+  -P "$repo/tests/blender/run.py" -- "$repo/tests/blender/addon" -q
+echo "Blender add-on tests passed"

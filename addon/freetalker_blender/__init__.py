@@ -1,0 +1,48 @@
+"""FreeTalker for Blender: generate a speaker's whole-body SMPL-X motion from a timeline of text and speech.
+
+Layout (docs/ADDON.md): `core/` is bpy-free logic tested by plain pytest; `blender/` is everything
+that imports bpy. Blender 3.x reads `bl_info`; 4.2+ reads blender_manifest.toml (same version).
+"""
+
+bl_info = {
+    "name": "FreeTalker",
+    "author": "FreeTalker developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "3D Viewport > Sidebar > FreeTalker",
+    "description": "Speech- and text-driven whole-body SMPL-X motion (diffusion + DoubleTake) on a timeline",
+    "category": "Animation",
+}
+
+VERSION = bl_info["version"]
+
+if "bpy" in locals():  # "Reload Scripts": re-import our modules, children before the modules using them
+    import importlib
+    import sys
+
+    for name in sorted((n for n in sys.modules if n.startswith(__name__ + ".")), key=len, reverse=True):
+        importlib.reload(sys.modules[name])
+
+try:
+    import bpy  # noqa: F401  (also marks the reload branch above)
+except ImportError:  # plain Python (tests/addon_core, pipeline scripts): only core/ is usable
+    bpy = None
+
+if bpy is not None:
+    from .blender import cli, ops_export, ops_generate, ops_segments, panels, prefs, props
+
+    _modules = (prefs, props, ops_segments, ops_generate, ops_export, panels, cli)
+_registered = []
+
+
+def register():
+    if _registered:  # already on (a -P script run next to the enabled add-on)
+        return
+    for module in _modules:
+        module.register()
+        _registered.append(module)
+
+
+def unregister():
+    while _registered:
+        _registered.pop().unregister()

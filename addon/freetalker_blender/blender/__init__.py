@@ -1,0 +1,1 @@
+"""Everything that imports bpy: properties, operators, panels, rig, keyframes, sound strips, compat, CLI."""

@@ -1,0 +1,240 @@
+"""Headless batch: `blender -b [scene.blend] -P <add-on>/cli.py -- TIMELINE.json [options]`.
+
+Runs the same synchronous generate function as the Generate button (timers never fire in
+background mode), creates the rig if the scene has none, places the sound strips, optionally
+exports, saves and renders (audio muxed into movies). `main(argv)` returns the exit status: 0 on
+success, 1 on any failure (with one readable line on stderr), 2 for bad arguments.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+
+import bpy
+
+from ..core import bone_map, timeline as timeline_rules
+from . import compat, exports, generate, native, rig as rig_module
+
+ENGINES = ("WORKBENCH", "EEVEE", "CYCLES")
+
+
+class CliError(Exception):
+    pass
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="blender -b [scene.blend] -P cli.py --",
+                                description="Generate FreeTalker motion for a timeline inside Blender.")
+    p.add_argument("timeline", help="timeline JSON (docs/TIMELINE.md); relative audio paths are next to it")
+    p.add_argument("--save", metavar="OUT.blend", help="save the scene")
+    p.add_argument("--render", metavar="OUT", help="render: a movie (.mp4/.mkv, with the speech) or one image (.png)")
+    p.add_argument("--engine", default="WORKBENCH", type=str.upper, choices=ENGINES)
+    p.add_argument("--resolution", default="640x360", help="WIDTHxHEIGHT (default 640x360)")
+    p.add_argument("--frame", type=int, help="the frame an image render shows (default: the middle of the motion)")
+    p.add_argument("--steps", type=int, help="denoising steps (default: the scene's setting, Draft = 50)")
+    p.add_argument("--method", choices=("ddpm", "ddim"), help="sampler (default: the scene's setting)")
+    p.add_argument("--seed", type=int, help="seed (default: the timeline's)")
+    p.add_argument("--threads", type=int, help="CPU threads (0 = all)")
+    p.add_argument("--model", help="model file (.ftm); default: preferences, else the bundled default model")
+    p.add_argument("--bvh", metavar="OUT.bvh", help="also export the motion as SMPL-X BVH")
+    p.add_argument("--npz", metavar="OUT.npz", help="also export the motion as AMASS-style npz")
+    p.add_argument("--fbx", metavar="OUT.fbx", help="also export rig + motion as FBX")
+    return p
+
+
+def read_timeline(path: str) -> dict:
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except OSError as e:
+        raise CliError(f"{path}: cannot open the timeline file ({e.strerror})") from None
+    except json.JSONDecodeError as e:
+        raise CliError(f"{path}: not valid JSON ({e})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("segments"), list) or not data["segments"]:
+        raise CliError(f"{path}: a timeline is a JSON object with a non-empty 'segments' array")
+    return data
+
+
+def set_scene_fps(scene, fps: float):
+    whole = max(1, int(math.ceil(fps - 1e-9)))
+    scene.render.fps, scene.render.fps_base = whole, whole / fps
+
+
+def load_segments(scene, data: dict, base_dir: str):
+    settings = scene.freetalker
+    try:
+        segments = timeline_rules.segments_from_timeline(data, base_dir, scene.frame_start)
+    except (KeyError, TypeError, ValueError) as e:
+        raise CliError(f"timeline segments: {e}") from None
+    largest = 2 ** 31 - 1  # Blender integer properties are 32-bit
+    for where, seed in [("the timeline", data.get("seed", 0))] + [(f"segment {i + 1}", s.seed)
+                                                                  for i, s in enumerate(segments)]:
+        if seed is not None and not (isinstance(seed, int) and 0 <= seed <= largest):
+            raise CliError(f"{where}: seed {seed!r} must be an integer in [0, {largest}] inside Blender")
+    settings.segments.clear()
+    for s in segments:
+        item = settings.segments.add()
+        item.start_frame, item.end_frame, item.text = s.start_frame, s.end_frame, s.text
+        item.audio, item.audio_offset, item.gamma = s.audio, s.audio_offset, s.gamma
+        item.use_seed = s.seed is not None
+        item.seed = int(s.seed or 0)
+    settings.seed = int(data.get("seed", 0))
+
+
+def stage_empty_scene(context, rig):
+    """A camera that follows the pelvis, a sun and a floor, for scenes the CLI started from nothing."""
+    scene = context.scene
+    camera = bpy.data.objects.new("FreeTalker camera", bpy.data.cameras.new("FreeTalker camera"))
+    camera.location = (0.0, -5.0, 0.6)
+    follow = camera.constraints.new("COPY_LOCATION")  # keeps the speaker in frame wherever they walk
+    follow.target, follow.subtarget, follow.use_offset, follow.use_z = rig, bone_map.PELVIS, True, False
+    track = camera.constraints.new("TRACK_TO")
+    track.target, track.subtarget = rig, bone_map.PELVIS
+    track.track_axis, track.up_axis = "TRACK_NEGATIVE_Z", "UP_Y"
+    scene.collection.objects.link(camera)
+    scene.camera = camera
+    sun = bpy.data.objects.new("FreeTalker sun", bpy.data.lights.new("FreeTalker sun", "SUN"))
+    sun.rotation_euler = (0.7, 0.1, 0.5)
+    scene.collection.objects.link(sun)
+    # SMPL-X rest joints put the pelvis 0.35 m below the origin: the floor goes under the rest feet.
+    floor = min(bone.head_local.z for bone in rig.data.bones) - 0.03
+    bpy.ops.mesh.primitive_plane_add(size=40.0, location=(0.0, 0.0, floor))
+    context.active_object.name = "FreeTalker floor"
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("FreeTalker world")
+    scene.world.color = (0.35, 0.37, 0.4)
+    context.view_layer.objects.active = rig
+
+
+def configure_render(scene, path: str, engine: str, resolution: str):
+    try:
+        width, height = (int(v) for v in resolution.lower().split("x"))
+        assert width > 0 and height > 0
+    except (ValueError, AssertionError):
+        raise CliError(f"--resolution {resolution!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    render = scene.render
+    render.engine = compat.render_engine_id(engine)
+    render.resolution_x, render.resolution_y, render.resolution_percentage = width, height, 100
+    if engine == "CYCLES":
+        scene.cycles.samples = 16
+        scene.cycles.device = "CPU"
+    extension = os.path.splitext(path)[1].lower()
+    if extension in (".mp4", ".mkv", ".mov", ".avi"):
+        render.image_settings.file_format = "FFMPEG"
+        render.ffmpeg.format = {".mp4": "MPEG4", ".mkv": "MKV", ".mov": "QUICKTIME", ".avi": "AVI"}[extension]
+        render.ffmpeg.codec = "H264"
+        render.ffmpeg.constant_rate_factor = "MEDIUM"
+        render.ffmpeg.audio_codec = "AAC"  # the speech strips are muxed into the movie
+        render.ffmpeg.audio_channels = "MONO"
+        return True
+    if extension not in (".png", ".jpg", ".jpeg"):
+        raise CliError(f"--render {path}: use a movie (.mp4, .mkv, .mov, .avi) or an image (.png, .jpg)")
+    render.image_settings.file_format = "PNG" if extension == ".png" else "JPEG"
+    return False
+
+
+def render_to(scene, path: str, movie: bool, frame):
+    path = os.path.abspath(path)
+    scene.render.filepath = path
+    scene.render.use_file_extension = False
+    if movie:
+        bpy.ops.render.render(animation=True)
+        written = scene.render.frame_path(frame=scene.frame_start)
+        if written != path and os.path.isfile(written):  # Blender may add the frame range to the name
+            os.replace(written, path)
+    else:
+        scene.frame_set(frame)
+        bpy.ops.render.render(write_still=True)
+    if not os.path.isfile(path) or os.path.getsize(path) == 0:
+        raise CliError(f"rendering wrote nothing to {path}")
+
+
+def run(args) -> None:
+    data = read_timeline(args.timeline)
+    if not bpy.data.filepath:  # no .blend given: start from an empty scene, not Blender's cube
+        bpy.ops.wm.read_homefile(use_empty=True)
+    context = bpy.context
+    scene = context.scene
+    fps = float(data.get("fps", compat.scene_fps(scene)))
+    if abs(fps - compat.scene_fps(scene)) > 1e-9:
+        print(f"FreeTalker: scene frame rate set to the timeline's {fps:g} fps")
+        set_scene_fps(scene, fps)
+    load_segments(scene, data, os.path.dirname(os.path.abspath(args.timeline)))
+    try:
+        names = list(native.load().smplx_skeleton().names)
+    except native.NativeModuleMissing as e:
+        raise CliError(str(e)) from None
+    rig = rig_module.find_rig(scene, names)
+    staged = False
+    if rig is None:
+        rig = rig_module.create_rig(context)
+        print(f"FreeTalker: added the rig {rig.name}")
+        staged = scene.camera is None
+        if staged:
+            stage_empty_scene(context, rig)
+    scene.freetalker.target = rig
+
+    def progress(stage, fraction):
+        print(f"FreeTalker: {stage} {100 * fraction:3.0f}%", flush=True)
+
+    def warn(text):
+        print(f"FreeTalker: warning: {text}", flush=True)
+
+    action = generate.generate_now(scene, progress=progress, warn=warn, steps=args.steps, seed=args.seed,
+                                   method=args.method, threads=args.threads, model=args.model)
+    first, last = (int(round(v)) for v in action.frame_range)
+    scene.frame_start, scene.frame_end = first, last
+    print(f"FreeTalker: {action.name} on {rig.name}: {scene.freetalker.last_report}")
+    for path in (args.bvh, args.npz, args.fbx):
+        if path:
+            exports.export(rig, path)
+            print(f"FreeTalker: wrote {path}")
+    movie = configure_render(scene, args.render, args.engine, args.resolution) if args.render else False
+    if args.save:
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))
+        print(f"FreeTalker: saved {args.save}")
+    if args.render:
+        frame = args.frame if args.frame is not None else (first + last) // 2
+        render_to(scene, args.render, movie, frame)
+        print(f"FreeTalker: rendered {args.render}")
+
+
+def main(argv) -> int:
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as e:  # argparse already printed the usage and the problem
+        return int(e.code or 0) and 2
+    try:
+        run(args)
+    except (CliError, generate.GenerationError, exports.ExportError, native.NativeModuleMissing) as e:
+        print(f"freetalker: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("freetalker: cancelled", file=sys.stderr)
+        return 130
+    except Exception as e:  # anything unexpected: still one line, not a traceback
+        print(f"freetalker: error: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def argv_after_double_dash(argv=None):
+    argv = sys.argv if argv is None else argv
+    return argv[argv.index("--") + 1:] if "--" in argv else []
+
+
+_command_handles = []
+
+
+def register():
+    """Blender 4.2+ also runs the CLI as `blender -c freetalker TIMELINE.json [options]` (not in 3.4)."""
+    if hasattr(bpy.utils, "register_cli_command"):
+        _command_handles.append(bpy.utils.register_cli_command("freetalker", main))
+
+
+def unregister():
+    while _command_handles:
+        bpy.utils.unregister_cli_command(_command_handles.pop())

@@ -1,0 +1,122 @@
+"""Blender version differences, all in one place (Blender 3.4 → 5.x).
+
+- Actions: before 4.4 an action owns its F-curves (`action.fcurves`, `action.groups`). 4.4 added
+  slotted (layered) actions, where F-curves live in a channelbag for a slot of a keyframe strip;
+  the legacy `Action.fcurves` only reaches the first slot and is gone in 5.0.
+- Sequencer: `sequence_editor.sequences` became `strips` in 4.4 (the old name is gone in 5.0).
+- Eevee's engine id was BLENDER_EEVEE_NEXT from 4.2 to 4.x and is BLENDER_EEVEE before and after.
+"""
+from __future__ import annotations
+
+import bpy
+
+
+def has_slotted_actions() -> bool:
+    # 4.2/4.3 carry an experimental, differently shaped layered-action API; 4.4 made slots the real one.
+    return bpy.app.version >= (4, 4, 0)
+
+
+class ChannelWriter:
+    """Creates grouped F-curves in an action, whichever action API this Blender has."""
+
+    def __init__(self, fcurves, groups, legacy: bool):
+        self._fcurves, self._groups, self._legacy = fcurves, groups, legacy
+        self._group_by_name = {}
+
+    def new_fcurve(self, data_path: str, index: int, group: str):
+        if self._legacy:
+            return self._fcurves.new(data_path, index=index, action_group=group)
+        fcurve = self._fcurves.new(data_path, index=index)
+        if group not in self._group_by_name:
+            self._group_by_name[group] = self._groups.new(group)
+        fcurve.group = self._group_by_name[group]
+        return fcurve
+
+
+def new_object_action(obj, name: str):
+    """A new, empty action for `obj` → (action, slot or None, ChannelWriter). Not yet assigned."""
+    action = bpy.data.actions.new(name)
+    if not has_slotted_actions():
+        action.id_root = "OBJECT"
+        return action, None, ChannelWriter(action.fcurves, action.groups, legacy=True)
+    slot = action.slots.new(id_type="OBJECT", name=obj.name)
+    channelbag = None
+    try:
+        from bpy_extras import anim_utils
+        if hasattr(anim_utils, "action_ensure_channelbag_for_slot"):
+            channelbag = anim_utils.action_ensure_channelbag_for_slot(action, slot)
+    except ImportError:
+        pass
+    if channelbag is None:  # 4.4: build the layer and strip by hand
+        layer = action.layers.new("Layer")
+        strip = layer.strips.new(type="KEYFRAME")
+        channelbag = strip.channelbag(slot, ensure=True) if hasattr(strip, "channelbag") else strip.channelbags.new(slot)
+    return action, slot, ChannelWriter(channelbag.fcurves, channelbag.groups, legacy=False)
+
+
+def assign_action(obj, action, slot=None):
+    if obj.animation_data is None:
+        obj.animation_data_create()
+    obj.animation_data.action = action
+    if slot is not None and hasattr(obj.animation_data, "action_slot"):
+        obj.animation_data.action_slot = slot
+
+
+def current_action(obj):
+    return obj.animation_data.action if obj.animation_data else None
+
+
+def current_slot(obj):
+    if obj.animation_data is None:
+        return None
+    return getattr(obj.animation_data, "action_slot", None)
+
+
+def action_fcurves(action, slot=None) -> list:
+    """The F-curves of `action` that animate `slot` (all of them on Blender < 4.4)."""
+    if not has_slotted_actions():
+        return list(action.fcurves)
+    curves = []
+    for layer in action.layers:
+        for strip in layer.strips:
+            for bag in getattr(strip, "channelbags", []):
+                if slot is None or bag.slot_handle == slot.handle:
+                    curves.extend(bag.fcurves)
+    return curves
+
+
+def strips(scene, create: bool = False):
+    """The scene's top-level sequencer strips collection (None without a sequence editor unless create)."""
+    if scene.sequence_editor is None:
+        if not create:
+            return None
+        scene.sequence_editor_create()
+    editor = scene.sequence_editor
+    return editor.strips if hasattr(editor, "strips") else editor.sequences
+
+
+def all_strips(scene) -> list:
+    if scene.sequence_editor is None:
+        return []
+    editor = scene.sequence_editor
+    return list(editor.strips_all if hasattr(editor, "strips_all") else editor.sequences_all)
+
+
+def active_strip(scene):
+    if scene.sequence_editor is None:
+        return None
+    editor = scene.sequence_editor
+    return getattr(editor, "active_strip", None)
+
+
+def render_engine_id(name: str) -> str:
+    """WORKBENCH / EEVEE / CYCLES → this Blender's engine identifier."""
+    name = name.upper()
+    if name != "EEVEE":
+        return "BLENDER_WORKBENCH" if name == "WORKBENCH" else name
+    engines = {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
+    return "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in engines else "BLENDER_EEVEE"
+
+
+def scene_fps(scene) -> float:
+    return scene.render.fps / scene.render.fps_base

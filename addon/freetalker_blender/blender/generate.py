@@ -1,0 +1,231 @@
+"""One generation, start to finish: scene → request → native generate → a NEW action on the rig.
+
+The three steps are separate so the modal UI operator can run `run()` on a worker thread while the
+headless CLI and background scripts call `generate_now()`, which does all three synchronously
+(timers and modal operators never run in `blender -b`). Only `gather()` and `apply()` touch bpy,
+and `apply()` is all-or-nothing: when it fails, the scene is put back as it was.
+"""
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import sys
+from dataclasses import dataclass, field
+
+import bpy
+
+from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
+from . import compat, keyframes, native, prefs, rig as rig_module, timeline_sync
+
+
+class GenerationError(Exception):
+    """A problem worth telling the user in one sentence (never shown as a traceback)."""
+
+
+@dataclass
+class Request:
+    timeline: dict
+    segments: list
+    origin_frame: int
+    fps: float
+    model: str
+    steps: int
+    method: str
+    seed: int
+    threads: int
+    rig_name: str
+    warnings: list = field(default_factory=list)
+
+
+def resolved_model_path(model: str = "") -> str:
+    """The model file generate() will read: the given one, the preferences', else the bundled default.
+
+    Mirrors the native default_model_path() (assets/models/default.ftm, else tiny-random.ftm) without
+    loading the torch engine, so panels can show it while drawing.
+    """
+    chosen = model or prefs.get().model_path
+    if chosen:
+        return bpy.path.abspath(chosen)
+    models = os.path.join(native.load().assets_dir(), "models")
+    default = os.path.join(models, "default.ftm")
+    return default if os.path.isfile(default) else os.path.join(models, "tiny-random.ftm")
+
+
+_vocabularies: dict = {}
+
+
+def unknown_words_function(model_path: str):
+    """prompt → words the model's text encoder never saw, or None when the model has no builtin vocabulary."""
+    text = vocabulary.vocabulary_json(model_path)
+    if text is None:
+        return None
+    if text not in _vocabularies:
+        _vocabularies.clear()
+        _vocabularies[text] = native.load().TextVocabulary.from_json(text)
+    return _vocabularies[text].unknown_words
+
+
+def problems(scene, model: str = "") -> list:
+    """Everything wrong with (errors) or worth knowing about (warnings) the scene's segment list."""
+    settings = scene.freetalker
+    try:
+        unknown = unknown_words_function(resolved_model_path(model))
+    except native.NativeModuleMissing:
+        unknown = None
+    return segment_rules.validate(settings.core_segments(), compat.scene_fps(scene), scene.frame_start, unknown)
+
+
+def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) -> Request:
+    """Reads and checks everything a generation needs; GenerationError with a readable message if anything is off."""
+    settings = scene.freetalker
+    try:
+        ft = native.load_engine()
+    except native.NativeModuleMissing as e:
+        raise GenerationError(str(e)) from None
+    joint_names = list(ft.smplx_skeleton().names)
+    rig = rig_module.find_rig(scene, joint_names)
+    if rig is None:
+        raise GenerationError("no SMPL-X rig in the scene: use Add SMPL-X Rig, or choose an armature with SMPL-X "
+                              "bone names as the Rig")
+    mapping = bone_map.map_joints_to_bones(joint_names, [b.name for b in rig.data.bones])
+    if mapping[0] is None:
+        raise GenerationError(f'the rig "{rig.name}" has no "{bone_map.PELVIS}" bone: it needs SMPL-X bone names')
+    unmapped = bone_map.missing_joints(joint_names, mapping)
+    model_path = resolved_model_path(model or "")
+    if not os.path.isfile(model_path):
+        raise GenerationError(f'model file "{model_path}" not found (add-on preferences → Model file)')
+    found = problems(scene, model or "")
+    blocking = segment_rules.errors(found)
+    if blocking:
+        more = f" (and {len(blocking) - 3} more)" if len(blocking) > 3 else ""
+        raise GenerationError("; ".join(str(p) for p in blocking[:3]) + more)
+    fps = compat.scene_fps(scene)
+    segments = settings.core_segments()
+    request_timeline = timeline.build_timeline(segments, fps, scene.frame_start,
+                                               settings.seed if seed is None else seed)
+    try:
+        ft.load_timeline(request_timeline)  # the native checks too, so nothing reaches generate() unchecked
+    except ValueError as e:
+        raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
+    warnings = [str(p) for p in found if p.severity == "warning"]
+    if unmapped:
+        listed = ", ".join(unmapped[:4]) + (", …" if len(unmapped) > 4 else "")
+        warnings.append(f'the rig "{rig.name}" has no bones for {len(unmapped)} SMPL-X joints ({listed}): '
+                        "they are not animated")
+    return Request(
+        timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=model_path,
+        steps=int(steps if steps is not None else settings.steps),
+        method=(method or settings.method).lower(),
+        seed=int(settings.seed if seed is None else seed),
+        threads=int(settings.threads if threads is None else threads),
+        rig_name=rig.name, warnings=warnings)
+
+
+def run(request: Request, progress=None, cancel=None) -> dict:
+    """The native generation. Touches no bpy, so it may run on a worker thread (the GIL is released)."""
+    ft = sys.modules["freetalker"]
+    try:
+        return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
+                           seed=request.seed, threads=request.threads, progress=progress, cancel=cancel)
+    except (ValueError, RuntimeError) as e:
+        raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
+
+
+def action_name() -> str:
+    return "FreeTalker " + datetime.datetime.now().strftime("%Y-%m-%d %H:%M:%S")
+
+
+def apply(scene, request: Request, result: dict):
+    """Writes `result` as a new action on the request's rig, marks transitions, places sound strips."""
+    rig = scene.objects.get(request.rig_name)
+    if rig is None or rig.type != "ARMATURE":
+        raise GenerationError(f'the rig "{request.rig_name}" is no longer in the scene')
+    ft = native.load()
+    joint_names = list(ft.smplx_skeleton().names)
+    mapping = bone_map.map_joints_to_bones(joint_names, [b.name for b in rig.data.bones])
+    if mapping[0] is None:
+        raise GenerationError(f'the rig "{rig.name}" has no "{bone_map.PELVIS}" bone')
+
+    rotations, translation = result["rotations"], result["translation"]
+    frame_segment = result["segment"]
+    fps = compat.scene_fps(scene)
+    if abs(float(result["fps"]) - fps) > 1e-6:  # the scene's fps changed while it ran: resample, never decimate
+        rotations, translation = resample.resample(rotations, translation, float(result["fps"]), fps)
+        frame_segment = resample.resample_indices(frame_segment, float(result["fps"]), fps, len(rotations))
+    rest = rig_module.bone_rest_quaternions(rig, mapping)
+    skeleton_rest = rig_module.skeleton_layout(ft)[2]
+    pose = rig_pose.pose_rotations(rotations, rest)
+    locations = rig_pose.pelvis_locations(translation, rest[0], rig_module.rig_scale(rig, mapping, skeleton_rest))
+    frames = keyframe_arrays.key_frames(request.origin_frame, len(pose))
+    channels = keyframe_arrays.pose_channels(frames, mapping, pose, mapping[0], locations)
+    transitions = timeline.transitions(frame_segment, request.origin_frame)
+
+    saved_timeline = timeline_sync.snapshot(scene)
+    previous, previous_slot = compat.current_action(rig), compat.current_slot(rig)
+    previous_fake_user = previous.use_fake_user if previous is not None else None
+    modes = {b.name: b.rotation_mode for b in rig.pose.bones}
+    settings, previous_report = scene.freetalker, scene.freetalker.last_report
+    action = None
+    try:
+        action, slot = keyframes.write_action(rig, action_name(), channels)
+        action["freetalker"] = json.dumps(_take_info(request, result, transitions, len(pose)))
+        if previous is not None:
+            previous.use_fake_user = True  # earlier takes survive with a fake user, as the issue asks
+        compat.assign_action(rig, action, slot)
+        for name in mapping:
+            if name is not None:
+                rig.pose.bones[name].rotation_mode = "QUATERNION"
+        timeline_sync.sync(scene, request.segments)
+        timeline_sync.mark_transitions(scene, transitions)
+        settings.last_report = summary(request, result, len(pose), len(transitions))
+    except Exception as e:
+        timeline_sync.restore(scene, saved_timeline)
+        if rig.animation_data is not None:
+            compat.assign_action(rig, previous, previous_slot)
+            if previous is None:
+                rig.animation_data_clear()
+        if previous is not None:
+            previous.use_fake_user = previous_fake_user
+        for name, mode in modes.items():
+            rig.pose.bones[name].rotation_mode = mode
+        settings.last_report = previous_report
+        if action is not None:
+            bpy.data.actions.remove(action)
+        raise GenerationError(f'could not write the motion onto "{rig.name}": {e}') from None
+    return action
+
+
+def _take_info(request, result, transitions, frames) -> dict:
+    report = result.get("report", {})
+    return {"steps": request.steps, "method": request.method, "seed": request.seed, "model": request.model,
+            "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
+            "transitions": [t[0] for t in transitions], "notes": report.get("notes", []),
+            "model_card": report.get("model_card", {})}
+
+
+def summary(request, result, frames, transitions) -> str:
+    report = result.get("report", {})
+    unknown = sorted({w for s in report.get("segments", []) for w in s.get("unknown_words", [])})
+    seconds = report.get("seconds", {}).get("total")
+    text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
+            f"{request.method.upper()}, seed {request.seed}, {transitions} transitions")
+    if seconds is not None:
+        text += f", {seconds:.1f} s"
+    if unknown:
+        text += "; unknown words: " + ", ".join(unknown)
+    return text
+
+
+def generate_now(scene, progress=None, cancel=None, warn=None, **overrides):
+    """gather → run → apply, synchronously; returns the new action. Raises GenerationError or KeyboardInterrupt.
+
+    `warn(text)` receives each warning (unknown words, idle segments, unmapped joints) before generating.
+    """
+    request = gather(scene, **overrides)
+    for warning in request.warnings if warn is not None else ():
+        warn(warning)
+    result = run(request, progress=progress, cancel=cancel)
+    if cancel is not None and cancel.is_set():
+        raise KeyboardInterrupt
+    return apply(scene, request, result)

@@ -1,0 +1,161 @@
+"""The FreeTalker sidebar tab in the 3D viewport (N panel): Rig, Segments, Settings, Generate, Export.
+
+Drawing only; every action is an operator, every value a scene property.
+"""
+from __future__ import annotations
+
+import os
+
+import bpy
+
+from ..core import segments as segment_rules
+from . import generate, ops_generate
+
+
+class FREETALKER_UL_segments(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index=0):
+        row = layout.row(align=True)
+        has_audio, has_text = bool(item.audio), bool(item.text.strip())
+        row.label(text=f"{index + 1}", icon="SPEAKER" if has_audio else ("TEXT" if has_text else "PAUSE"))
+        row.label(text=f"{item.start_frame}–{item.end_frame}")
+        what = item.text.strip() or (os.path.basename(item.audio) if has_audio else "idle")
+        row.label(text=what)
+        if has_audio and has_text:
+            row.label(text=f"γ {item.gamma:.2f}")
+
+
+class _Panel:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "FreeTalker"
+
+
+class FREETALKER_PT_main(_Panel, bpy.types.Panel):
+    bl_label = "FreeTalker"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.freetalker
+        row = layout.row(align=True)
+        row.prop(settings, "target")
+        row.operator("freetalker.add_rig", text="", icon="ADD")
+
+
+class FREETALKER_PT_segments(_Panel, bpy.types.Panel):
+    bl_label = "Segments"
+    bl_parent_id = "FREETALKER_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.freetalker
+        row = layout.row()
+        row.template_list("FREETALKER_UL_segments", "", settings, "segments", settings, "active_segment", rows=4)
+        buttons = row.column(align=True)
+        buttons.operator("freetalker.segment_add", text="", icon="ADD")
+        buttons.operator("freetalker.segment_remove", text="", icon="REMOVE")
+        buttons.operator("freetalker.segment_duplicate", text="", icon="DUPLICATE")
+        buttons.separator()
+        buttons.operator("freetalker.segment_move", text="", icon="TRIA_UP").direction = "UP"
+        buttons.operator("freetalker.segment_move", text="", icon="TRIA_DOWN").direction = "DOWN"
+        row = layout.row(align=True)
+        row.operator("freetalker.segment_add_range", text="From Frame Range", icon="PREVIEW_RANGE")
+        row.operator("freetalker.segment_add_strip", text="From Sound Strip", icon="SOUND")
+        if 0 <= settings.active_segment < len(settings.segments):
+            segment = settings.segments[settings.active_segment]
+            box = layout.box()
+            row = box.row(align=True)
+            row.prop(segment, "start_frame")
+            row.prop(segment, "end_frame")
+            box.prop(segment, "text")
+            box.prop(segment, "audio")
+            if segment.audio:
+                box.prop(segment, "audio_offset")
+            box.prop(segment, "gamma", slider=True)
+            row = box.row(align=True)
+            row.prop(segment, "use_seed")
+            sub = row.row()
+            sub.enabled = segment.use_seed
+            sub.prop(segment, "seed")
+        layout.operator("freetalker.timeline_sync", icon="MARKER_HLT")
+        _draw_problems(layout, generate.problems(context.scene))
+
+
+def _draw_problems(layout, problems):
+    if not problems:
+        return
+    box = layout.box()
+    for problem in problems[:8]:
+        box.label(text=str(problem), icon="ERROR" if problem.severity == "error" else "INFO")
+    if len(problems) > 8:
+        box.label(text=f"… and {len(problems) - 8} more")
+    if segment_rules.errors(problems):
+        box.label(text="Fix the errors above to generate.")
+
+
+class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
+    bl_label = "Settings"
+    bl_parent_id = "FREETALKER_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.scene.freetalker
+        layout.prop(settings, "steps_preset")
+        if settings.steps_preset == "CUSTOM":
+            layout.prop(settings, "custom_steps")
+        layout.prop(settings, "method")
+        layout.prop(settings, "default_gamma", slider=True)
+        layout.prop(settings, "seed")
+        layout.prop(settings, "threads")
+        try:
+            model = generate.resolved_model_path()
+        except Exception as e:  # the panel still draws when the native module is missing
+            layout.label(text=str(e), icon="ERROR")
+            return
+        layout.label(text=f"Model: {os.path.basename(model)} (add-on preferences)", icon="FILE")
+
+
+class FREETALKER_PT_generate(_Panel, bpy.types.Panel):
+    bl_label = "Generate"
+    bl_parent_id = "FREETALKER_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.freetalker
+        if ops_generate.is_running():
+            if hasattr(layout, "progress"):  # Blender 4.0+: a real progress bar
+                layout.progress(factor=ops_generate.job_fraction(), type="BAR", text=ops_generate.job_status())
+            else:
+                layout.label(text=ops_generate.job_status(), icon="TIME")
+            layout.operator("freetalker.cancel", icon="CANCEL")
+            return
+        layout.operator("freetalker.generate", icon="PLAY")
+        if settings.last_report:
+            layout.label(text=settings.last_report, icon="CHECKMARK")
+
+
+class FREETALKER_PT_export(_Panel, bpy.types.Panel):
+    bl_label = "Export"
+    bl_parent_id = "FREETALKER_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        row = self.layout.row(align=True)
+        row.operator("freetalker.export_bvh", text="BVH")
+        row.operator("freetalker.export_npz", text="AMASS npz")
+        row.operator("freetalker.export_fbx", text="FBX")
+
+
+classes = (FREETALKER_UL_segments, FREETALKER_PT_main, FREETALKER_PT_segments, FREETALKER_PT_settings,
+           FREETALKER_PT_generate, FREETALKER_PT_export)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+
+
+def unregister():
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

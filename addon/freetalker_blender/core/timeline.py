@@ -1,0 +1,62 @@
+"""Segment list → the timeline JSON dict of docs/TIMELINE.md, and the generated motion's frames back to the scene.
+
+Scene frame `origin_frame` (the scene's start frame) is the timeline's 0 s; motion frame i lands on
+scene frame origin_frame + i. Segments keep their list order in the JSON, so the native report and
+errors name them by the same positions as the UI list.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def build_timeline(segments, fps: float, origin_frame: int = 0, seed: int = 0) -> dict:
+    """The timeline dict for `freetalker.generate` / `freetalker.load_timeline` (frames relative to the origin)."""
+    out = []
+    for s in segments:
+        entry = {"start_frame": int(s.start_frame - origin_frame), "end_frame": int(s.end_frame - origin_frame),
+                 "gamma": float(s.gamma)}
+        if s.has_text:
+            entry["text"] = s.text.strip()
+        if s.has_audio:
+            entry["audio"] = s.audio
+            if s.audio_offset > 0:
+                entry["audio_offset"] = float(s.audio_offset)
+        if s.seed is not None:
+            entry["seed"] = int(s.seed)
+        out.append(entry)
+    return {"fps": float(fps), "seed": int(seed), "segments": out}
+
+
+def timeline_frames(segments, origin_frame: int = 0) -> int:
+    """Frames the generated motion will have: from the origin to the end of the last segment."""
+    return max((s.end_frame for s in segments), default=origin_frame) - origin_frame
+
+
+def transitions(frame_segment, origin_frame: int = 0) -> list:
+    """Where the active segment changes: [(scene frame, segment before, segment after)], −1 meaning a gap."""
+    seg = np.asarray(frame_segment)
+    if len(seg) < 2:
+        return []
+    change = np.nonzero(seg[1:] != seg[:-1])[0] + 1
+    return [(int(origin_frame + f), int(seg[f - 1]), int(seg[f])) for f in change]
+
+
+def segments_from_timeline(timeline: dict, base_dir: str = "", origin_frame: int = 0):
+    """A timeline dict (seconds or frames) → Segment list in scene frames, for the headless CLI's JSON input."""
+    from .segments import Segment
+    import os
+
+    fps = float(timeline.get("fps", 30))
+    out = []
+    for entry in timeline.get("segments", []):
+        if "start_frame" in entry:
+            start, end = int(entry["start_frame"]), int(entry["end_frame"])
+        else:
+            start, end = int(round(float(entry["start"]) * fps)), int(round(float(entry["end"]) * fps))
+        audio = entry.get("audio", "")
+        if audio and not os.path.isabs(audio):
+            audio = os.path.normpath(os.path.join(base_dir, audio))
+        out.append(Segment(start + origin_frame, end + origin_frame, entry.get("text", ""), audio,
+                           float(entry.get("audio_offset", 0.0)), float(entry.get("gamma", 1.0)),
+                           entry.get("seed")))
+    return out

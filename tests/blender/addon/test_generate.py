@@ -1,0 +1,224 @@
+"""Generate with the real native module and the tiny model: a new action, keys per frame, correct pose,
+earlier actions kept, cancel and errors leave the scene as it was."""
+import json
+
+import bpy
+import numpy as np
+import pytest
+
+import freetalker as ft
+from conftest import FAST, add_segment
+from freetalker_blender.blender import generate
+from freetalker_blender.core import axes
+
+
+def make_scene(scene, speech_wav=None):
+    bpy.ops.freetalker.add_rig()
+    scene.frame_start = 1
+    add_segment(scene, 1, 73, text="a person waves")                   # 3 s at 24 fps
+    if speech_wav:
+        add_segment(scene, 73, 145, audio=speech_wav, text="talks with both hands", gamma=0.5)
+    else:
+        add_segment(scene, 73, 145, text="walks forward")
+    return scene.freetalker.target
+
+
+def scene_state(scene):
+    """What a user could notice changed: actions, the rig's action, markers, strips and every setting."""
+    settings = scene.freetalker
+    strips = sorted(s.name for s in scene.sequence_editor.sequences_all) if scene.sequence_editor else []
+    rig = settings.target
+    return {
+        "actions": sorted((a.name, a.use_fake_user) for a in bpy.data.actions),
+        "rig_action": rig.animation_data.action.name if rig and rig.animation_data and rig.animation_data.action else None,
+        "markers": sorted((m.name, m.frame) for m in scene.timeline_markers),
+        "strips": strips,
+        "settings": {k: getattr(settings, k) for k in ("seed", "threads", "steps_preset", "custom_steps", "method",
+                                                        "default_gamma", "last_report", "active_segment")},
+        "segments": [(s.start_frame, s.end_frame, s.text, s.audio, s.gamma) for s in settings.segments],
+        "modes": [pb.rotation_mode for pb in rig.pose.bones] if rig else [],
+        "frames": (scene.frame_start, scene.frame_end, scene.frame_current),
+    }
+
+
+def test_generate_operator_writes_a_new_action_with_a_key_per_frame(fresh_scene):
+    rig = make_scene(fresh_scene)
+    assert bpy.ops.freetalker.generate() == {"FINISHED"}
+    action = rig.animation_data.action
+    assert action is not None and action.name.startswith("FreeTalker ")
+    frames = 144  # [1, 145) at 24 fps
+    assert tuple(action.frame_range) == (1.0, 144.0)
+    curves = list(action.fcurves)
+    assert len(curves) == 55 * 4 + 3
+    assert all(len(c.keyframe_points) == frames for c in curves)
+    locations = [c for c in curves if c.data_path == 'pose.bones["pelvis"].location']
+    assert sorted(c.array_index for c in locations) == [0, 1, 2]
+    assert len({c.group.name for c in curves}) == 55
+    info = json.loads(action["freetalker"])
+    assert info["steps"] == 4 and info["frames"] == frames and info["first_frame"] == 1
+    assert "144 frames (6.0 s) at 24 fps, 4 steps DDIM" in fresh_scene.freetalker.last_report
+    # The transition between the two segments is marked on the timeline.
+    assert any(m.name == "FT transition" for m in fresh_scene.timeline_markers)
+
+
+def test_posed_rig_matches_the_generated_joints(fresh_scene):
+    rig = make_scene(fresh_scene)
+    request = generate.gather(fresh_scene, **FAST)
+    result = generate.run(request)
+    generate.apply(fresh_scene, request, result)
+    expected = axes.vectors_to_blender(result["joints"])
+    names = list(ft.smplx_skeleton().names)
+    for t in (0, 40, 143):
+        fresh_scene.frame_set(1 + t)
+        heads = np.array([tuple(rig.matrix_world @ rig.pose.bones[n].head) for n in names])
+        assert np.allclose(heads, expected[t], atol=2e-4), (t, np.abs(heads - expected[t]).max())
+
+
+def test_any_armature_with_smplx_names_can_be_the_target(fresh_scene):
+    """A rig whose bones all point along +Y with random rolls and Meshcapade eye names."""
+    names = list(ft.smplx_skeleton().names)
+    rest = axes.vectors_to_blender(np.asarray(ft.smplx_skeleton().rest))
+    armature = bpy.data.armatures.new("Other")
+    rig = bpy.data.objects.new("Other", armature)
+    fresh_scene.collection.objects.link(rig)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode="EDIT")
+    rng = np.random.default_rng(5)
+    edit = []
+    for j, name in enumerate(names):
+        bone = armature.edit_bones.new({"left_eye_smplhf": "left_eye", "right_eye_smplhf": "right_eye"}.get(name, name))
+        bone.head, bone.tail = tuple(rest[j]), tuple(rest[j] + [0.0, 0.05, 0.0])
+        bone.roll = float(rng.uniform(-3, 3))
+        parent = ft.smplx_skeleton().parents[j]
+        bone.parent = edit[parent] if parent >= 0 else None
+        edit.append(bone)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    fresh_scene.freetalker.target = rig
+    add_segment(fresh_scene, 1, 97, text="bows")
+    request = generate.gather(fresh_scene, **FAST)
+    result = generate.run(request)
+    generate.apply(fresh_scene, request, result)
+    fresh_scene.frame_set(50)
+    heads = np.array([tuple(rig.pose.bones[b.name].head) for b in armature.bones])
+    order = [names.index({"left_eye": "left_eye_smplhf", "right_eye": "right_eye_smplhf"}.get(b.name, b.name))
+             for b in armature.bones]
+    assert np.allclose(heads, axes.vectors_to_blender(result["joints"][49])[order], atol=2e-4)
+
+
+def test_an_earlier_action_survives_with_a_fake_user(fresh_scene):
+    rig = make_scene(fresh_scene)
+    rig.pose.bones["head"].keyframe_insert("rotation_quaternion", frame=1)
+    hand_keyed = rig.animation_data.action
+    hand_keyed.name = "Hand keyed"
+    assert bpy.ops.freetalker.generate() == {"FINISHED"}
+    first = rig.animation_data.action
+    assert bpy.ops.freetalker.generate() == {"FINISHED"}
+    second = rig.animation_data.action
+    assert len({hand_keyed.name, first.name, second.name}) == 3
+    assert bpy.data.actions["Hand keyed"].use_fake_user and first.use_fake_user
+    assert len(bpy.data.actions["Hand keyed"].fcurves) == 4  # untouched
+
+
+def test_cancel_leaves_the_scene_exactly_as_it_was(fresh_scene, speech_wav):
+    rig = make_scene(fresh_scene, speech_wav)
+    rig.pose.bones["head"].keyframe_insert("rotation_quaternion", frame=1)
+    fresh_scene.timeline_markers.new("mine", frame=5)
+    before = scene_state(fresh_scene)
+    cancel = ft.CancelFlag()
+    seen = []
+
+    def press_escape(stage, fraction):  # the user cancels as soon as the first progress arrives
+        seen.append(stage)
+        cancel.set()
+
+    with pytest.raises(KeyboardInterrupt):
+        generate.generate_now(fresh_scene, progress=press_escape, cancel=cancel, **FAST)
+    assert seen and scene_state(fresh_scene) == before
+
+
+def test_the_worker_thread_path_cancels_cleanly(fresh_scene):
+    """What the modal operator does: run() on a GenerationJob thread, cancel from the main thread."""
+    from freetalker_blender.core.generation_job import CANCELLED, GenerationJob
+    make_scene(fresh_scene)
+    before = scene_state(fresh_scene)
+    request = generate.gather(fresh_scene, steps=400, method="ddpm", threads=1, model=FAST["model"])
+    job = GenerationJob(lambda progress, cancel: generate.run(request, progress, cancel), ft.CancelFlag()).start()
+    job.cancel()
+    assert job.wait(60) and job.state == CANCELLED and job.result is None
+    assert scene_state(fresh_scene) == before
+
+
+def test_invalid_segments_are_reported_not_raised_as_tracebacks(fresh_scene, tmp_path):
+    make_scene(fresh_scene)
+    add_segment(fresh_scene, 100, 180, text="bows")                               # overlaps segment 2
+    add_segment(fresh_scene, 200, 260, audio=str(tmp_path / "gone.wav"))          # missing file
+    before = scene_state(fresh_scene)
+    with pytest.raises(RuntimeError) as raised:  # how bpy.ops surfaces an operator's ERROR report
+        bpy.ops.freetalker.generate()
+    message = str(raised.value)
+    assert "segment 3: frames [100, 180) overlap segment 2 [73, 145)" in message
+    assert 'segment 4: audio file "' in message and "gone.wav" in message
+    assert "Traceback" not in message
+    assert scene_state(fresh_scene) == before
+
+
+def test_problems_show_unknown_words_before_generating(fresh_scene):
+    make_scene(fresh_scene)
+    fresh_scene.freetalker.segments[0].text = "a person zorblaxes"
+    warnings = [str(p) for p in generate.problems(fresh_scene, FAST["model"]) if p.severity == "warning"]
+    assert warnings == ["segment 1: the model has never seen: zorblaxes"]
+
+
+def test_no_rig_is_a_readable_error(fresh_scene):
+    add_segment(fresh_scene, 1, 97, text="waves")
+    with pytest.raises(RuntimeError, match="no SMPL-X rig in the scene"):
+        bpy.ops.freetalker.generate()
+    assert not bpy.data.actions
+
+
+def test_a_target_without_smplx_bones_is_refused_before_generating(fresh_scene):
+    armature = bpy.data.armatures.new("Plain")
+    plain = bpy.data.objects.new("Plain", armature)
+    fresh_scene.collection.objects.link(plain)
+    bpy.context.view_layer.objects.active = plain
+    bpy.ops.object.mode_set(mode="EDIT")
+    bone = armature.edit_bones.new("Bone")
+    bone.head, bone.tail = (0, 0, 0), (0, 0, 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    fresh_scene.freetalker.target = plain
+    add_segment(fresh_scene, 1, 97, text="waves")
+    with pytest.raises(RuntimeError, match='the rig "Plain" has no "pelvis" bone: it needs SMPL-X bone names'):
+        bpy.ops.freetalker.generate()
+    assert not bpy.data.actions
+
+
+def test_failure_while_applying_restores_the_scene(fresh_scene):
+    rig = make_scene(fresh_scene)
+    request = generate.gather(fresh_scene, **FAST)
+    result = generate.run(request)
+    before = scene_state(fresh_scene)
+    broken = dict(result, report={"notes": [object()]})  # not JSON: fails after the new action exists
+    with pytest.raises(generate.GenerationError, match='could not write the motion onto "SMPLX-neutral"'):
+        generate.apply(fresh_scene, request, broken)
+    assert scene_state(fresh_scene) == before and rig.animation_data is None
+
+
+def test_audio_segments_become_sound_strips(fresh_scene, speech_wav):
+    make_scene(fresh_scene, speech_wav)
+    fresh_scene.freetalker.segments[1].audio_offset = 0.5
+    assert bpy.ops.freetalker.generate() == {"FINISHED"}
+    strips = [s for s in fresh_scene.sequence_editor.sequences_all if s.name.startswith("FT ")]
+    assert len(strips) == 1 and strips[0].type == "SOUND"
+    assert strips[0].frame_final_start == 73 and strips[0].frame_final_end <= 145
+    assert strips[0].frame_offset_start == 12  # 0.5 s at 24 fps: playback starts where the segment's speech does
+
+
+def test_scene_fps_changed_while_generating_is_resampled(fresh_scene):
+    rig = make_scene(fresh_scene)
+    request = generate.gather(fresh_scene, **FAST)
+    result = generate.run(request)
+    fresh_scene.render.fps = 30  # the user changed the frame rate while the worker ran
+    generate.apply(fresh_scene, request, result)
+    action = rig.animation_data.action
+    assert tuple(action.frame_range) == (1.0, 180.0)  # 6 s at 30 fps
+    assert all(len(c.keyframe_points) == 180 for c in action.fcurves)
