@@ -1,4 +1,4 @@
-// CPU threading and seed streams for the torch engine: call once before heavy work (training, sampling, benchmarks).
+// CPU threading for the torch engine: call once before heavy work (training, sampling, benchmarks).
 //
 //   ft::configure_threads(0);   // all cores for torch's own parallelism, BLAS single-threaded
 //   { ft::ThreadCountScope scope(2); ... }   // the same, restoring the caller's count at scope exit
@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+
+#include "freetalker/seeds.h"  // mix_seed, long declared here
 
 namespace ft {
 
@@ -27,9 +29,5 @@ class ThreadCountScope {
  private:
   int previous_;
 };
-
-// splitmix64 of seed + φ·(stream + 1): independent, reproducible random streams from one seed (a
-// resumed training run keyed by its first step, a generated clip by its index, a second take by a tag).
-std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream);
 
 }  // namespace ft

@@ -20,11 +20,4 @@ int configure_threads(int threads) {
 ThreadCountScope::ThreadCountScope(int threads) : previous_(at::get_num_threads()) { configure_threads(threads); }
 ThreadCountScope::~ThreadCountScope() { at::set_num_threads(previous_); }
 
-std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 }  // namespace ft
