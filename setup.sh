@@ -11,9 +11,11 @@ PACKAGES=(
   libsndfile1-dev libsoxr-dev libaubio-dev libfftw3-dev libpcre2-dev
   espeak-ng praat   # test speech and the reference pitch tracker the audio tests compare against
   pybind11-dev python3-dev python3-numpy python3-pytest
+  python3-matplotlib   # tools/render_contact_sheet.py (the choreographer contact sheet in docs/images/)
   libgtest-dev
   clang-14 libclang-rt-14-dev
   blender
+  xvfb   # a virtual display: tests/blender/addon/test_modal_ui.py runs the add-on's modal operator in a window
   python3-torch   # benchmarks/bench_sampler.py compares against a Python torch loop (never imported by Blender)
 )
 

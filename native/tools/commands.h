@@ -9,6 +9,8 @@ namespace ft::cli {
 void add_features_command(CLI::App& app);
 void add_audio_command(CLI::App& app);
 void add_info_command(CLI::App& app);
+void add_convert_command(CLI::App& app);  // torch-free: dataset converters
+void add_synth_command(CLI::App& app);    // torch-free: the procedural choreographer corpus
 void add_train_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_bench_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_text_command(CLI::App& app);   // needs the torch engine (FT_HAVE_ENGINE)
