@@ -130,6 +130,11 @@ Matrix encode_features(const Skeleton& skeleton, const MotionClip& clip, Canonic
 }
 
 DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, double fps) {
+  DecodeState state;
+  return decode_features(skeleton, features, fps, state);
+}
+
+DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, double fps, DecodeState& state) {
   check_skeleton(skeleton, "decode_features");
   if (features.cols() != L::kDim)
     throw Error("decode_features: expected 659 columns, got " + std::to_string(features.cols()));
@@ -140,12 +145,15 @@ DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, 
   const std::vector<Vec3> pelvis_children_rest = {skeleton.offset(kLeftHip), skeleton.offset(kRightHip),
                                                   skeleton.offset(kSpine1)};
   const Vec3 rest_pelvis = skeleton.rest_position(0);
-  double heading = 0.0;
-  Vec3 root_ground = Vec3::Zero();
+  double& heading = state.heading;
+  Vec3& root_ground = state.root_ground;
   for (int t = 0; t < rows; ++t) {
-    if (t > 0) {
-      heading += features(t - 1, L::kRootYawVelocity);
-      const Vec3 local_velocity(features(t - 1, L::kRootVelocity), 0.0, features(t - 1, L::kRootVelocity + 1));
+    // Row t − 1's velocities carry the root from frame t − 1 to frame t.
+    if (t > 0 || state.has_previous) {
+      const bool carried = t == 0;
+      heading += carried ? state.previous_yaw_velocity : features(t - 1, L::kRootYawVelocity);
+      const Vec3 local_velocity(carried ? state.previous_velocity_x : features(t - 1, L::kRootVelocity), 0.0,
+                                carried ? state.previous_velocity_z : features(t - 1, L::kRootVelocity + 1));
       root_ground += quat_about_y(heading) * local_velocity;
     }
     const Mat3 from_heading = quat_about_y(heading).toRotationMatrix();
@@ -162,6 +170,12 @@ DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, 
     for (int j : {kLeftHip, kRightHip, kSpine1}) observed.push_back(get(out.positions, t, 3 * j) - root);
     out.clip.set_rotation(t, 0, quat_from_matrix(kabsch(pelvis_children_rest, observed)));
     out.clip.translation.row(t) = (root - rest_pelvis).transpose();
+  }
+  if (rows > 0) {
+    state.has_previous = true;
+    state.previous_yaw_velocity = features(rows - 1, L::kRootYawVelocity);
+    state.previous_velocity_x = features(rows - 1, L::kRootVelocity);
+    state.previous_velocity_z = features(rows - 1, L::kRootVelocity + 1);
   }
   return out;
 }

@@ -2,7 +2,8 @@
 // Wall time and peak memory of one generate() (SPEC §9 benchmark): the paper's demo layout (7 segments,
 // 630 frames at 20 fps) or an audio-only talk of M minutes (the audio file repeated from offset 0).
 // Without --model a paper-size model with random weights is written to a temporary file first.
-// freetalker bench seams --audio WAV [--model M]: DoubleTake vs naive concatenation at the transitions.
+// freetalker bench seams (--audio WAV | --timeline T.json) [--model M]: DoubleTake vs naive concatenation
+// at the transitions, on the demo layout or any timeline.
 #ifdef FT_HAVE_ENGINE
 
 #include <sys/resource.h>
@@ -20,6 +21,7 @@
 #include "freetalker/error.h"
 #include "freetalker/generate.h"
 #include "freetalker/model_file.h"
+#include "freetalker/seam_metrics.h"
 #include "freetalker/text_encoder.h"
 #include "freetalker/timeline.h"
 
@@ -68,43 +70,6 @@ nlohmann::json speech_layout(const std::string& audio, double minutes) {
   return {{"fps", 30}, {"seed", 1}, {"segments", segments}};
 }
 
-// Mean joint speed per frame (m/frame) between output frames f and f + 1.
-std::vector<double> joint_speeds(const GeneratedMotion& m) {
-  std::vector<double> speed;
-  for (int f = 0; f + 1 < m.positions.rows(); ++f) {
-    double sum = 0;
-    for (int j = 0; j < 55; ++j) sum += (m.positions.block(f + 1, 3 * j, 1, 3) - m.positions.block(f, 3 * j, 1, 3)).norm();
-    speed.push_back(sum / 55);
-  }
-  return speed;
-}
-
-// For each transition: the largest joint-speed change within ±3 frames of it, over the median change
-// farther than 0.5 s from every transition. 1 = a seam looks like any other frame.
-std::vector<double> seam_ratios(const GeneratedMotion& m) {
-  const std::vector<double> speed = joint_speeds(m);
-  std::vector<double> change, inside;
-  for (size_t f = 1; f < speed.size(); ++f) change.push_back(std::abs(speed[f] - speed[f - 1]));
-  const auto near = [&](size_t f, double radius) {
-    for (double t : m.transitions)
-      if (std::abs(double(f) / m.fps - t) <= radius) return true;
-    return false;
-  };
-  for (size_t f = 0; f < change.size(); ++f)
-    if (!near(f, 0.5)) inside.push_back(change[f]);
-  std::sort(inside.begin(), inside.end());
-  const double median = inside.empty() ? 1.0 : std::max(1e-12, inside[inside.size() / 2]);
-  std::vector<double> ratios;
-  for (double t : m.transitions) {
-    const long centre = std::lround(t * m.fps);
-    double worst = 0;
-    for (long f = centre - 3; f <= centre + 3; ++f)
-      if (f >= 0 && f < long(change.size())) worst = std::max(worst, change[size_t(f)]);
-    ratios.push_back(worst / median);
-  }
-  return ratios;
-}
-
 std::string model_or_random(const std::string& model, std::filesystem::path& scratch) {
   if (!model.empty()) return model;
   scratch = std::filesystem::temp_directory_path() / ("freetalker-bench-" + std::to_string(::getpid()));
@@ -121,12 +86,15 @@ std::string model_or_random(const std::string& model, std::filesystem::path& scr
 
 void add_bench_seams_command(CLI::App& bench) {
   struct Options {
-    std::string audio, model, method = "ddpm";
+    std::string audio, timeline, model, method = "ddpm";
     int steps = 50, threads = 0;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* sub = bench.add_subcommand("seams", "Seam smoothness of DoubleTake vs naive concatenation on the demo layout");
-  sub->add_option("--audio", opt->audio, "speech file for the audio segments")->required()->check(CLI::ExistingFile);
+  CLI::App* sub = bench.add_subcommand("seams", "Seam smoothness of DoubleTake vs naive concatenation");
+  auto* audio = sub->add_option("--audio", opt->audio, "speech file for the demo layout's audio segments")->check(CLI::ExistingFile);
+  auto* timeline = sub->add_option("--timeline", opt->timeline, "measure this timeline instead of the demo layout")
+                       ->check(CLI::ExistingFile);
+  audio->excludes(timeline);
   sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights — a trained model is what matters)");
   sub->add_option("--steps", opt->steps, "denoising steps")->capture_default_str();
   sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
@@ -138,22 +106,25 @@ void add_bench_seams_command(CLI::App& bench) {
     config.steps = opt->steps;
     config.method = opt->method;
     config.threads = opt->threads;
-    const Timeline timeline = parse_timeline(demo_layout(std::filesystem::absolute(opt->audio).string()), "", "bench-demo");
+    if (opt->audio.empty() && opt->timeline.empty()) throw Error("bench seams: give --audio (demo layout) or --timeline");
+    const Timeline timeline = opt->timeline.empty()
+                                  ? parse_timeline(demo_layout(std::filesystem::absolute(opt->audio).string()), "", "bench-demo")
+                                  : load_timeline(opt->timeline);
     const GeneratedMotion joined = generate(timeline, config);
     config.handshakes = false;
     const GeneratedMotion naive = generate(timeline, config);
     if (!scratch.empty()) std::filesystem::remove_all(scratch);
-    std::printf("bench seams: demo layout, %zu transitions, %d %s steps, model %s\n", joined.transitions.size(), opt->steps,
+    std::printf("bench seams: %s, %zu transitions, %d %s steps, model %s\n",
+                opt->timeline.empty() ? "demo layout" : opt->timeline.c_str(), joined.transitions.size(), opt->steps,
                 opt->method.c_str(), opt->model.empty() ? "paper-size random weights" : opt->model.c_str());
-    std::printf("  joint-speed change at each transition / median change inside segments:\n");
-    const std::vector<double> a = seam_ratios(joined), b = seam_ratios(naive);
-    double mean_a = 0, mean_b = 0;
-    for (size_t i = 0; i < a.size(); ++i) {
-      std::printf("    transition %zu at %5.2f s: DoubleTake %6.2f   naive %6.2f\n", i + 1, joined.transitions[i], a[i], b[i]);
-      mean_a += a[i] / a.size();
-      mean_b += b[i] / b.size();
-    }
-    std::printf("  mean: DoubleTake %.2f, naive concatenation %.2f\n", mean_a, mean_b);
+    const SeamReport a = measure_seams(joined.positions, joined.fps, joined.transitions);
+    const SeamReport b = measure_seams(naive.positions, naive.fps, naive.transitions);
+    std::printf("  largest joint-velocity jump within ±3 frames of each transition / median jump elsewhere:\n");
+    for (size_t i = 0; i < a.ratios.size(); ++i)
+      std::printf("    transition %2zu at %6.2f s: DoubleTake %6.2f   naive %6.2f\n", i + 1, joined.transitions[i], a.ratios[i],
+                  b.ratios[i]);
+    std::printf("  mean: DoubleTake %.2f, naive concatenation %.2f (worst %.2f vs %.2f; median jump %.2g vs %.2g m/frame²)\n",
+                a.mean_ratio, b.mean_ratio, a.worst_ratio, b.worst_ratio, a.median_jump, b.median_jump);
   });
 }
 

@@ -137,3 +137,27 @@ TEST(MotionFeatures, Beat2RoundTripWithinOneMillimetreAndHalfDegree) {
 }
 
 }  // namespace
+
+// generate() decodes a long talk chunk by chunk: the pieces must join into exactly the whole.
+namespace {
+TEST(MotionFeatures, ChunkedDecodeEqualsWholeDecode) {
+  const ft::Skeleton s = ft::Skeleton::smplx_neutral();
+  const ft::SmplxMotion m = ft::read_smplx_npz(ft_test::shared_path("data/beat2/2_scott_0_1_1.npz"));
+  ft::MotionClip clip = ft::resample(m.clip, 20.0);
+  for (int t = 0; t < clip.frames(); ++t)  // a walk in a circle, so heading and position both integrate
+    clip.translation.row(t) += ft::Vec3(std::sin(0.01 * t), 0, std::cos(0.01 * t) - 1).transpose();
+  const ft::Matrix f = ft::encode_features(s, clip);
+  const ft::DecodedMotion whole = ft::decode_features(s, f, 20.0);
+  ft::DecodeState state;
+  int at = 0;
+  for (int chunk : {1, 177, 400, 61}) {
+    const int n = std::min<int>(chunk, int(f.rows()) - at);
+    const ft::DecodedMotion part = ft::decode_features(s, f.middleRows(at, n), 20.0, state);
+    EXPECT_LT((part.positions - whole.positions.middleRows(at, n)).cwiseAbs().maxCoeff(), 1e-9) << "chunk at " << at;
+    EXPECT_LT((part.clip.translation - whole.clip.translation.middleRows(at, n)).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((part.clip.rotations - whole.clip.rotations.middleRows(at, n)).cwiseAbs().maxCoeff(), 1e-12);
+    at += n;
+  }
+  EXPECT_EQ(at, std::min<int>(639, int(f.rows())));
+}
+}  // namespace

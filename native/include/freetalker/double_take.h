@@ -14,8 +14,10 @@
 // code; audio is always taken from the output frames the motion covers (the official second take
 // shifts it by h: we do not).
 //
-// Batches: the clips of a take run together in batches of max_batch (memory stays flat for a long
-// talk). Where a batch boundary cuts a chain, the later batch's first handshake copies the earlier
+// Windows: the talk goes through in windows of max_batch clips — the window's first take in one batched
+// forward, then the second take of every transition whose two clips are sampled, then each finished
+// clip is handed to DoubleTakeIo::emit and dropped — so memory holds about two windows of clips however
+// long the talk (progress alternates between take 1 and take 2). Where a window boundary cuts a chain, the later batch's first handshake copies the earlier
 // batch's last clip (stored per step: steps × h × 659 floats), so the chain stays continuous; the
 // blend there is one-sided and the second take smooths it like every other transition.
 // Reproducible: each clip draws its noise from its own generator seeded by TakeClip::seed; the same
@@ -67,6 +69,20 @@ struct DoubleTakeHooks {
   std::function<void(const DoubleTakeProgress&)> progress;
   const std::atomic<bool>* cancel = nullptr;  // checked every step; throws ft::Cancelled
 };
+
+// Where DoubleTake reads speech and writes motion, so a long talk never has to exist whole in memory.
+struct DoubleTakeIo {
+  int total = 0;  // output frames (20 fps) the clips cover
+  // Rows [from, from + count) of the per-frame audio features: [count, audio_dim] float (zeros = no speech).
+  std::function<torch::Tensor(int from, int count)> audio;
+  // Finished rows in order, each call continuing the last: rows [from, from + n) of the [total, motion_dim]
+  // normalised motion.
+  std::function<void(int from, const torch::Tensor& rows)> emit;
+};
+
+// The streaming form: rows go to io.emit as their clips finish.
+void double_take(Denoiser net, const NoiseSchedule& schedule, const std::vector<TakeClip>& clips, const DoubleTakeIo& io,
+                 const DoubleTakeConfig& config, const DoubleTakeHooks& hooks = {});
 
 // Clips must chain: clips[0].start == 0, clips[i].start == clips[i−1].start + clips[i−1].length − h,
 // and the last clip ends at audio.size(0) (= the total). A single clip needs no handshake. Clips after

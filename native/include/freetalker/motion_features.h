@@ -60,6 +60,16 @@ struct DecodedMotion {
 // their rest offsets, so it is exact for encoded motion and the best rigid fit for generated rows.
 DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, double fps = 20.0);
 
+// Where the root trajectory stands between two chunks of rows, so a long motion can be decoded in
+// pieces: decoding rows [0, n) and then [n, m) with the same state equals decoding [0, m) at once.
+struct DecodeState {
+  double heading = 0.0;            // integrated yaw, radians
+  Vec3 root_ground = Vec3::Zero(); // integrated ground position (y unused)
+  bool has_previous = false;       // whether a previous chunk ended before these rows
+  double previous_yaw_velocity = 0.0, previous_velocity_x = 0.0, previous_velocity_z = 0.0;  // its last row's
+};
+DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, double fps, DecodeState& state);
+
 // The input clip moved into the canonical frame that encode_features reported.
 MotionClip canonicalize(const Skeleton& skeleton, const MotionClip& clip, const Canonicalization& canonicalization);
 

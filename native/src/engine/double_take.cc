@@ -32,12 +32,6 @@ struct Job {
   int units_done = 0, units_total = 0;
 };
 
-torch::Tensor rows(const torch::Tensor& audio, int64_t from, int64_t count, int64_t padded_to) {
-  torch::Tensor out = torch::zeros({padded_to, audio.size(1)}, audio.options());
-  out.narrow(0, 0, count).copy_(audio.narrow(0, from, count));
-  return out;
-}
-
 }  // namespace
 
 void DoubleTakeConfig::validate() const {
@@ -64,13 +58,29 @@ torch::Tensor unfold_clips(const std::vector<torch::Tensor>& clips, int h) {
 
 torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std::vector<TakeClip>& clips,
                           const torch::Tensor& audio, const DoubleTakeConfig& config, const DoubleTakeHooks& hooks) {
+  const int audio_dim = net->config().audio_dim;
+  if (audio.dim() != 2 || audio.size(1) != audio_dim)
+    throw Error("DoubleTake: audio must be [frames, " + std::to_string(audio_dim) + "]");
+  const torch::Tensor source = audio.to(torch::kCPU, torch::kFloat32).contiguous();
+  torch::Tensor result;
+  DoubleTakeIo io;
+  io.total = int(audio.size(0));
+  io.audio = [&](int from, int count) { return source.narrow(0, from, count); };
+  io.emit = [&](int from, const torch::Tensor& rows) {
+    if (!result.defined()) result = torch::zeros({io.total, rows.size(1)}, rows.options());
+    result.narrow(0, from, rows.size(0)).copy_(rows);
+  };
+  double_take(net, schedule, clips, io, config, hooks);
+  return result;
+}
+
+void double_take(Denoiser net, const NoiseSchedule& schedule, const std::vector<TakeClip>& clips, const DoubleTakeIo& io,
+                 const DoubleTakeConfig& config, const DoubleTakeHooks& hooks) {
   config.validate();
   const DenoiserConfig& model = net->config();
   const int h = config.handshake, b = config.blend, K = int(clips.size());
   if (K == 0) throw Error("DoubleTake: no clips");
-  if (audio.dim() != 2 || audio.size(1) != model.audio_dim)
-    throw Error("DoubleTake: audio must be [frames, " + std::to_string(model.audio_dim) + "]");
-  const int64_t total = audio.size(0);
+  if (!io.audio || !io.emit) throw Error("DoubleTake: io needs an audio source and an emit sink");
   for (int i = 0; i < K; ++i) {
     const TakeClip& c = clips[size_t(i)];
     const std::string name = "DoubleTake: clip " + std::to_string(i);
@@ -83,20 +93,43 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
     if (c.has_text && (!c.text.defined() || c.text.numel() != model.text_dim))
       throw Error(name + ": text must hold " + std::to_string(model.text_dim) + " values");
   }
-  if (clips.back().start + clips.back().length != total)
+  if (clips.back().start + clips.back().length != io.total)
     throw Error("DoubleTake: the clips end at frame " + std::to_string(clips.back().start + clips.back().length) +
-                " but the audio has " + std::to_string(total) + " frames");
+                " but the audio has " + std::to_string(io.total) + " frames");
 
   const auto options = torch::TensorOptions().dtype(config.sampler.dtype).device(config.sampler.device);
-  const torch::Tensor cond_audio = audio.to(options);
+  const auto audio_rows = [&](int from, int count) {
+    const torch::Tensor r = io.audio(from, count);
+    if (r.dim() != 2 || r.size(0) != count || r.size(1) != model.audio_dim)
+      throw Error("DoubleTake: the audio source returned the wrong shape for rows " + std::to_string(from) + "+" +
+                  std::to_string(count));
+    return r.to(options);
+  };
   const int D = model.motion_dim;
   const int steps1 = config.sampler.steps;
   const int steps2 = std::max(1, int(std::lround(config.second_take_fraction * steps1)));
-  const int batches1 = (K + config.max_batch - 1) / config.max_batch;
   const int pairs = config.second_take && config.handshakes ? K - 1 : 0;
-  const int batches2 = (pairs + config.max_batch - 1) / config.max_batch;
+
+  // The talk goes through in windows of max_batch clips: first take of the window, second take of the
+  // transitions whose two clips are now sampled, then every clip whose transitions are done is written
+  // out and dropped. So memory holds about two windows, however long the talk.
+  std::vector<int> width(static_cast<size_t>(std::max(pairs, 0)));
+  int frames = 0, sandwich = 0;
+  for (const TakeClip& c : clips) frames = std::max(frames, c.length);  // padding: a clip's result is batch-independent
+  for (int i = 0; i < pairs; ++i) {
+    const int w = std::min({(model.max_frames - h) / 2, clips[size_t(i)].length - 2 * h, clips[size_t(i) + 1].length - 2 * h});
+    if (w < b) throw Error("DoubleTake: clips " + std::to_string(i) + " and " + std::to_string(i + 1) + " are too short for the blend");
+    width[size_t(i)] = w;
+    sandwich = std::max(sandwich, 2 * w + h);
+  }
+  const int windows = (K + config.max_batch - 1) / config.max_batch;
+  int batches2 = 0;
+  for (int window = 0; window < windows; ++window) {
+    const int lo = window * config.max_batch, n = std::min(config.max_batch, K - lo);
+    if (std::min(lo + n - 2, pairs - 1) >= std::max(0, lo - 1)) ++batches2;
+  }
   Job job;
-  job.units_total = steps1 * batches1 + steps2 * batches2;
+  job.units_total = steps1 * windows + steps2 * batches2;
   const auto step_hooks = [&](int take, int batch, int batches, int steps) {
     SampleHooks s;
     s.cancel = hooks.cancel;
@@ -115,13 +148,16 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
     return s;
   };
 
-  // ---- First take: every clip, padded to the longest so a clip's result does not depend on its batch.
-  int frames = 0;
-  for (const TakeClip& c : clips) frames = std::max(frames, c.length);
   std::vector<torch::Tensor> first(static_cast<size_t>(K));
-  std::vector<torch::Tensor> boundary_tail;  // per schedule index: the previous batch's last clip tail
-  for (int batch = 0; batch * config.max_batch < K; ++batch) {
-    const int lo = batch * config.max_batch, n = std::min(config.max_batch, K - lo);
+  // Second-take rows of transition i (b before, h handshake, b after), written into clips i and i + 1
+  // only when those are emitted, so every sandwich is built from the first take as it was (as the
+  // official code does).
+  std::vector<torch::Tensor> regenerated(static_cast<size_t>(std::max(pairs, 0)));
+  std::vector<torch::Tensor> boundary_tail;  // per schedule index: the previous window's last clip tail
+  int emitted = 0, batch2 = 0;
+  for (int window = 0; window < windows; ++window) {
+    const int lo = window * config.max_batch, n = std::min(config.max_batch, K - lo);
+    // ---- First take of the window's clips.
     torch::Tensor text = torch::zeros({n, model.text_dim}, options), batch_audio = torch::zeros({n, frames, model.audio_dim}, options);
     std::vector<bool> has_text(static_cast<size_t>(n));
     std::vector<double> gamma(static_cast<size_t>(n));
@@ -131,10 +167,10 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
       if (c.has_text) text[j].copy_(c.text.reshape({-1}).to(options));
       has_text[size_t(j)] = c.has_text;
       gamma[size_t(j)] = c.gamma;
-      batch_audio[j].copy_(rows(cond_audio, c.start, c.length, frames));
+      batch_audio[j].narrow(0, 0, c.length).copy_(audio_rows(c.start, c.length));
       seeds.push_back(c.seed);
     }
-    SampleHooks s = step_hooks(1, batch + 1, batches1, steps1);
+    SampleHooks s = step_hooks(1, window + 1, windows, steps1);
     s.noise = per_item_noise(seeds);
     std::vector<torch::Tensor> tails(static_cast<size_t>(steps1));
     const bool continues = lo > 0;
@@ -153,65 +189,56 @@ torch::Tensor double_take(Denoiser net, const NoiseSchedule& schedule, const std
     };
     SamplerConfig sampler = config.sampler;
     sampler.start_fraction = 1.0;
-    const torch::Tensor out = sample(guided_predictor(net, {text, has_text, batch_audio, gamma}), {n, frames, D}, schedule,
-                                     sampler, s);
-    for (int j = 0; j < n; ++j) first[size_t(lo + j)] = out[j].narrow(0, 0, clips[size_t(lo + j)].length).clone();
+    const torch::Tensor sampled = sample(guided_predictor(net, {text, has_text, batch_audio, gamma}), {n, frames, D}, schedule,
+                                         sampler, s);
+    for (int j = 0; j < n; ++j) first[size_t(lo + j)] = sampled[j].narrow(0, 0, clips[size_t(lo + j)].length).clone();
     boundary_tail = std::move(tails);
-  }
-  boundary_tail.clear();
 
-  // ---- Second take over each transition: [W rows of clip i | handshake | W rows of clip i+1].
-  // Every sandwich is built from the first take as it was (as the official code does); the regenerated
-  // rows of each transition (b + h + b of them) are kept aside and written back after the last batch,
-  // so no second copy of the whole take is needed.
-  std::vector<torch::Tensor>& out = first;
-  std::vector<torch::Tensor> regenerated(static_cast<size_t>(pairs));
-  if (pairs > 0) {
-    std::vector<int> width(static_cast<size_t>(pairs));
-    int sandwich = 0;
-    for (int i = 0; i < pairs; ++i) {
-      const int w = std::min({(model.max_frames - h) / 2, clips[size_t(i)].length - 2 * h, clips[size_t(i) + 1].length - 2 * h});
-      if (w < b) throw Error("DoubleTake: clips " + std::to_string(i) + " and " + std::to_string(i + 1) + " are too short for the blend");
-      width[size_t(i)] = w;
-      sandwich = std::max(sandwich, 2 * w + h);
-    }
-    for (int batch = 0; batch * config.max_batch < pairs; ++batch) {
-      const int lo = batch * config.max_batch, n = std::min(config.max_batch, pairs - lo);
-      torch::Tensor target = torch::zeros({n, sandwich, D}, options), mask = torch::ones({n, sandwich, 1}, options);
-      torch::Tensor batch_audio = torch::zeros({n, sandwich, model.audio_dim}, options);
-      std::vector<std::uint64_t> seeds;
-      for (int j = 0; j < n; ++j) {
-        const int i = lo + j, w = width[size_t(i)], len = clips[size_t(i)].length;
+    // ---- Second take of the transitions between sampled clips: [W rows of clip i | handshake | W rows of clip i+1].
+    const int p0 = std::max(0, lo - 1), p1 = std::min(lo + n - 2, pairs - 1), count = p1 - p0 + 1;
+    if (count > 0) {
+      torch::Tensor target = torch::zeros({count, sandwich, D}, options), mask = torch::ones({count, sandwich, 1}, options);
+      torch::Tensor pair_audio = torch::zeros({count, sandwich, model.audio_dim}, options);
+      std::vector<std::uint64_t> pair_seeds;
+      for (int j = 0; j < count; ++j) {
+        const int i = p0 + j, w = width[size_t(i)], len = clips[size_t(i)].length;
         target[j].narrow(0, 0, w + h).copy_(first[size_t(i)].narrow(0, len - h - w, w + h));
         target[j].narrow(0, w + h, w).copy_(first[size_t(i) + 1].narrow(0, h, w));
         for (int r = 0; r < b; ++r) {
           mask[j][w - b + r][0] = 0.85 - 0.085 * r;  // the official ramps
           mask[j][w + h + r][0] = 0.085 * r;
         }
-        batch_audio[j].narrow(0, 0, 2 * w + h).copy_(cond_audio.narrow(0, clips[size_t(i)].start + len - h - w, 2 * w + h));
-        seeds.push_back(mix_seed(clips[size_t(i)].seed, kSecondTakeStream));
+        pair_audio[j].narrow(0, 0, 2 * w + h).copy_(audio_rows(clips[size_t(i)].start + len - h - w, 2 * w + h));
+        pair_seeds.push_back(mix_seed(clips[size_t(i)].seed, kSecondTakeStream));
       }
-      SampleHooks s = step_hooks(2, batch + 1, batches2, steps2);
-      s.noise = per_item_noise(seeds);
-      s.inpaint_mask = mask;
-      s.inpaint_target = target;
-      s.x_start = target;
-      SamplerConfig sampler = config.sampler;
-      sampler.start_fraction = config.second_take_fraction;
+      SampleHooks s2 = step_hooks(2, ++batch2, batches2, steps2);
+      s2.noise = per_item_noise(pair_seeds);
+      s2.inpaint_mask = mask;
+      s2.inpaint_target = target;
+      s2.x_start = target;
+      SamplerConfig sampler2 = config.sampler;
+      sampler2.start_fraction = config.second_take_fraction;
       // Speech-only guidance, as the official second take (text zeroed, scale 0).
-      const GuidedConditions speech{torch::zeros({n, model.text_dim}, options), std::vector<bool>(size_t(n), false),
-                                    batch_audio, std::vector<double>(size_t(n), 0.0)};
-      const torch::Tensor second = sample(guided_predictor(net, speech), {n, sandwich, D}, schedule, sampler, s);
-      for (int j = 0; j < n; ++j) regenerated[size_t(lo + j)] = second[j].narrow(0, width[size_t(lo + j)] - b, 2 * b + h).clone();
+      const GuidedConditions speech{torch::zeros({count, model.text_dim}, options), std::vector<bool>(size_t(count), false),
+                                    pair_audio, std::vector<double>(size_t(count), 0.0)};
+      const torch::Tensor second = sample(guided_predictor(net, speech), {count, sandwich, D}, schedule, sampler2, s2);
+      for (int j = 0; j < count; ++j)
+        regenerated[size_t(p0 + j)] = second[j].narrow(0, width[size_t(p0 + j)] - b, 2 * b + h).clone();
     }
-    for (int i = 0; i < pairs; ++i) {
-      const int len = clips[size_t(i)].length;
-      const torch::Tensor& r = regenerated[size_t(i)];  // rows: b before, h handshake, b after
-      out[size_t(i)].narrow(0, len - h - b, b + h).copy_(r.narrow(0, 0, b + h));
-      out[size_t(i) + 1].narrow(0, 0, h + b).copy_(r.narrow(0, b, h + b));
+
+    // ---- Emit every clip whose transitions are done (the window's last waits for the next window).
+    const int last_final = lo + n == K || pairs == 0 ? lo + n - 1 : lo + n - 2;
+    for (; emitted <= last_final; ++emitted) {
+      const int c = emitted, len = clips[size_t(c)].length;
+      torch::Tensor& clip = first[size_t(c)];
+      if (pairs > 0 && c > 0) clip.narrow(0, 0, h + b).copy_(regenerated[size_t(c) - 1].narrow(0, b, h + b));
+      if (pairs > 0 && c < K - 1) clip.narrow(0, len - h - b, b + h).copy_(regenerated[size_t(c)].narrow(0, 0, b + h));
+      const int from = c == 0 ? 0 : h;  // unfold: clip c's first h rows are clip c−1's handshake
+      io.emit(clips[size_t(c)].start + from, clip.narrow(0, from, len - from));
+      clip = torch::Tensor();
+      if (pairs > 0 && c > 0) regenerated[size_t(c) - 1] = torch::Tensor();
     }
   }
-  return unfold_clips(out, h);
 }
 
 }  // namespace ft

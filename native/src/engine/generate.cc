@@ -12,6 +12,7 @@
 #include "freetalker/kinematics.h"
 #include "freetalker/model_file.h"
 #include "freetalker/motion_features.h"
+#include "freetalker/motion_stream.h"
 #include "freetalker/skeleton.h"
 #include "freetalker/text_encoder.h"
 #include "freetalker/threads.h"
@@ -86,7 +87,12 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
   // ---- Conditions: speech features per output frame, one embedding per text segment.
   report_progress("conditions", 0.0);
   const auto conditions_started = std::chrono::steady_clock::now();
-  torch::Tensor audio = torch::zeros({total, model.config.audio_dim});
+  // Speech per output frame, looked up when a window of clips needs it (no whole-talk array).
+  struct AudioSpan {
+    int first_frame, end_frame, first_row;
+    const MatrixF* features;
+  };
+  std::vector<AudioSpan> spans;
   std::map<std::string, MatrixF> decoded;
   nlohmann::json segments = nlohmann::json::array();
   std::vector<torch::Tensor> embedding(timeline.segments.size());
@@ -114,13 +120,11 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
       }
       const MatrixF& feats = found->second;
       const int offset = int(std::lround(seg.audio_offset * kModelFps));
-      int used = 0;
-      for (int f = f0; f < f1; ++f) {
-        const int row = offset + (f - f0);
-        if (row < 0 || row >= feats.rows()) continue;
-        std::copy(feats.row(row).data(), feats.row(row).data() + feats.cols(), audio[f].data_ptr<float>());
-        ++used;
-      }
+      // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
+      const int first = std::min(f1, std::max(f0, f0 - offset));
+      const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
+      if (last > first) spans.push_back({first, last, offset + (first - f0), &feats});
+      const int used = last - first;
       info["audio_frames"] = used;
       if (used < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
     }
@@ -172,39 +176,41 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
   hooks.progress = [&](const DoubleTakeProgress& p) {
     report_progress(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  const auto sampling_started = std::chrono::steady_clock::now();
-  torch::Tensor normalised = double_take(model.denoiser, NoiseSchedule::cosine(model.config.diffusion_steps), clips,
-                                         audio.to(device), take, hooks)
-                                 .to(torch::kCPU, torch::kFloat)
-                                 .contiguous();
-  const double sampling_seconds = seconds_since(sampling_started);
-  audio = torch::Tensor();  // whole-talk arrays go before decoding makes its own
-  decoded.clear();
-
-  // ---- Decode at 20 fps, then the timeline's fps. De-normalised straight into one double matrix.
-  report_progress("decoding", 0.96);
-  const Eigen::Map<const MatrixF> x(normalised.data_ptr<float>(), normalised.size(0), normalised.size(1));
+  DoubleTakeIo io;
+  io.total = total;
+  io.audio = [&](int from, int count) {
+    torch::Tensor rows = torch::zeros({count, model.config.audio_dim});
+    for (const AudioSpan& span : spans) {
+      const int a = std::max(from, span.first_frame), z = std::min(from + count, span.end_frame);
+      if (z <= a) continue;
+      const float* src = span.features->row(span.first_row + (a - span.first_frame)).data();
+      std::copy(src, src + std::size_t(z - a) * std::size_t(model.config.audio_dim), rows[a - from].data_ptr<float>());
+    }
+    return rows;
+  };
+  // Decoded at 20 fps, resampled to the timeline's fps and posed as each window's clips finish.
   const torch::Tensor mean = model.mean.to(torch::kDouble).contiguous(), std = model.std.to(torch::kDouble).contiguous();
-  const Eigen::Map<const Eigen::RowVectorXd> mu(mean.data_ptr<double>(), mean.numel()), sigma(std.data_ptr<double>(), std.numel());
-  Matrix rows = (x.cast<double>().array().rowwise() * sigma.array()).rowwise() + mu.array();
-  normalised = torch::Tensor();
+  const int frames = timeline.output_frames();
   const Skeleton skeleton = Skeleton::smplx_neutral();
-  const DecodedMotion decoded_motion = decode_features(skeleton, rows, kModelFps);
+  StreamingDecoder decoder(skeleton, Eigen::Map<const Eigen::RowVectorXd>(mean.data_ptr<double>(), mean.numel()),
+                           Eigen::Map<const Eigen::RowVectorXd>(std.data_ptr<double>(), std.numel()), kModelFps, timeline.fps,
+                           frames, total);
+  double decoding_seconds = 0;
+  io.emit = [&](int, const torch::Tensor& rows) {
+    const auto decode_started = std::chrono::steady_clock::now();
+    const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
+    decoder.push(Eigen::Map<const MatrixF>(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1)));
+    decoding_seconds += seconds_since(decode_started);
+  };
+  const auto sampling_started = std::chrono::steady_clock::now();
+  double_take(model.denoiser, NoiseSchedule::cosine(model.config.diffusion_steps), clips, io, take, hooks);
+  const double sampling_seconds = seconds_since(sampling_started) - decoding_seconds;
+  report_progress("decoding", 0.96);
+  spans.clear();
+  decoded.clear();
   GeneratedMotion out;
   out.fps = timeline.fps;
-  out.clip = resample(decoded_motion.clip, timeline.fps);
-  const int frames = timeline.output_frames();
-  if (out.clip.frames() != frames) {
-    // The resampler keeps the duration of the 20 fps frames; the timeline's length is authoritative.
-    MotionClip exact(frames, out.clip.joints(), timeline.fps);
-    for (int f = 0; f < frames; ++f) {
-      const int from = std::min(f, out.clip.frames() - 1);
-      exact.rotations.row(f) = out.clip.rotations.row(from);
-      exact.translation.row(f) = out.clip.translation.row(from);
-    }
-    out.clip = exact;
-  }
-  out.positions = forward_kinematics(skeleton, out.clip);
+  decoder.finish(out.clip, out.positions);
   for (size_t i = 1; i < plan.clips.size(); ++i)
     out.transitions.push_back(double(plan.clips[i].start + plan_config.handshake) / kModelFps);
   out.frame_segment.assign(size_t(frames), -1);
@@ -223,6 +229,7 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                 {"clips", clip_report},
                 {"notes", plan.notes},
                 {"seconds", {{"conditions", conditions_seconds}, {"sampling", sampling_seconds},
+                             {"decoding", decoding_seconds},
                              {"total", seconds_since(started)}}}};
   report_progress("done", 1.0);
   return out;

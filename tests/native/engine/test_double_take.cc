@@ -1,5 +1,5 @@
-// DoubleTake: chaining rules, reproducibility, batching, progress and cancel. (Seam quality needs a
-// trained model: measured with the default model, issue 7.)
+// DoubleTake: chaining rules, reproducibility, windows and streaming, progress and cancel. (Seam
+// quality needs a trained model: tests/native/engine/test_seams.cc.)
 #include "freetalker/double_take.h"
 
 #include <gtest/gtest.h>
@@ -72,7 +72,49 @@ TEST(DoubleTake, UnfoldsToTheTimelineLengthWithSharedHandshakes) {
   ASSERT_FALSE(fractions.empty());
   EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
   EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
-  EXPECT_EQ(fractions.size(), size_t(10 * 2 + 9 * 1));  // take 1: 2 batches × 10 steps; take 2: 1 × 9
+  // Two windows of ≤ 3 clips, each: a first take (10 steps) and the second take of its transitions (9).
+  EXPECT_EQ(fractions.size(), size_t(10 * 2 + 9 * 2));
+}
+
+TEST(DoubleTake, StreamsFinishedRowsWindowByWindow) {
+  ft::Denoiser net = tiny_net();
+  const auto clips = chain({100, 90, 120, 80, 100, 110, 90});
+  const int total = total_of(clips);
+  const torch::Tensor audio = torch::randn({total, 1133});
+  ft::DoubleTakeConfig config = fast_config();
+  config.max_batch = 2;
+  const auto schedule = ft::NoiseSchedule::cosine(100);
+  const torch::Tensor whole = ft::double_take(net, schedule, clips, audio, config);
+
+  struct Emitted {
+    int from, rows, audio_requests_before;
+  };
+  std::vector<Emitted> emitted;
+  int audio_requests = 0, largest_request = 0;
+  torch::Tensor joined = torch::zeros({total, 659});
+  ft::DoubleTakeIo io;
+  io.total = total;
+  io.audio = [&](int from, int count) {
+    ++audio_requests;
+    largest_request = std::max(largest_request, count);
+    return audio.narrow(0, from, count);
+  };
+  io.emit = [&](int from, const torch::Tensor& rows) {
+    emitted.push_back({from, int(rows.size(0)), audio_requests});
+    joined.narrow(0, from, rows.size(0)).copy_(rows);
+  };
+  ft::double_take(net, schedule, clips, io, config);
+  EXPECT_TRUE(torch::equal(joined, whole)) << "streaming and the whole-tensor form give the same motion";
+  ASSERT_EQ(emitted.size(), clips.size());  // one call per clip, in order, contiguous
+  int at = 0;
+  for (const Emitted& e : emitted) {
+    EXPECT_EQ(e.from, at);
+    at += e.rows;
+  }
+  EXPECT_EQ(at, total);
+  // The first clip is out before the last window asked for its speech: nothing waits for the whole talk.
+  EXPECT_LT(emitted.front().audio_requests_before, audio_requests / 2);
+  EXPECT_LE(largest_request, 120);
 }
 
 TEST(DoubleTake, SeededForAGivenBatchSize) {
