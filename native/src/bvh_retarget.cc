@@ -12,9 +12,8 @@
 #include <set>
 #include <sstream>
 
-#include <Eigen/SVD>
-
 #include "freetalker/error.h"
+#include "freetalker/rotations.h"
 
 namespace ft {
 namespace fs = std::filesystem;
@@ -38,16 +37,6 @@ std::string read_text(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
-}
-
-// Least-squares rotation R with R·from_i ≈ to_i (Kabsch on unit directions).
-Quat kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
-  Mat3 h = Mat3::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) h += from[i].normalized() * to[i].normalized().transpose();
-  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 d = Mat3::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return Quat(Mat3(svd.matrixV() * d * svd.matrixU().transpose())).normalized();
 }
 
 // The signed coordinate axis closest to v: 0..2 = +X..+Z, 3..5 = −X..−Z.
@@ -245,7 +234,7 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
   {
     std::vector<Vec3> from, to;
     for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(rest_w[src[c]] - rest_w[src[0]]);
-    align[0] = kabsch(from, to);
+    align[0] = align_directions(from, to);
   }
   // Each alignment starts from its nearest mapped ancestor's and adds only the swing this bone needs:
   // one bone's direction cannot tell its twist, and inheriting keeps a chain (arm, fingers) consistent,
@@ -297,7 +286,7 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
     {
       std::vector<Vec3> from, to;
       for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(p_src[src[c]] - p_src[src[0]]);
-      g[0] = kabsch(from, to);
+      g[0] = align_directions(from, to);
     }
     for (int j = 1; j < J; ++j) {
       const int s = src[j];

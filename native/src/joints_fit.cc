@@ -6,7 +6,6 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 
 #include "freetalker/error.h"
 #include "freetalker/rotations.h"
@@ -45,15 +44,6 @@ void body_fk(const Skeleton& s, const Pose& pose, std::array<Vec3, J>& p, std::a
 Quat exp_map(const Vec3& v) { return quat_from_axis_angle(v); }
 Vec3 log_map(const Quat& q) { return axis_angle_from_quat(q); }
 
-Quat kabsch(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
-  Mat3 h = Mat3::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) h += from[i].normalized() * to[i].normalized().transpose();
-  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 d = Mat3::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return Quat(Mat3(svd.matrixV() * d * svd.matrixU().transpose())).normalized();
-}
-
 // Frame-0 start: the pelvis from its children's directions, then each bone swung onto its target
 // direction down the tree (no twist) — close enough for LM to converge.
 Pose aligned_pose(const Skeleton& s, const std::array<Vec3, J>& target) {
@@ -61,7 +51,7 @@ Pose aligned_pose(const Skeleton& s, const std::array<Vec3, J>& target) {
   pose.translation = target[0] - s.rest_position(0);
   std::vector<Vec3> from, to;
   for (int c : {1, 2, 3}) from.push_back(s.offset(c)), to.push_back(target[c] - target[0]);
-  pose.local[0] = kabsch(from, to);
+  pose.local[0] = align_directions(from, to);
   std::array<Quat, J> g;
   g[0] = pose.local[0];
   for (int j = 1; j < J; ++j) {

@@ -49,16 +49,6 @@ std::vector<double> smoothed_headings(const Matrix& P, double sigma) {
 void put(Matrix& m, int row, int col, const Vec3& v) { m.block<1, 3>(row, col) = v.transpose(); }
 Vec3 get(const Matrix& m, int row, int col) { return m.block<1, 3>(row, col).transpose(); }
 
-// Best rotation R with R·rest_k ≈ observed_k (Kabsch, no scaling, reflection-safe).
-Mat3 kabsch(const std::vector<Vec3>& rest, const std::vector<Vec3>& observed) {
-  Mat3 h = Mat3::Zero();
-  for (std::size_t k = 0; k < rest.size(); ++k) h += observed[k] * rest[k].transpose();
-  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 d = Mat3::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
-}
-
 void check_skeleton(const Skeleton& skeleton, const char* what) {
   if (skeleton.num_joints() != L::kJoints)
     throw Error(std::string(what) + ": the 659-d representation needs the 55-joint SMPL-X skeleton, got " +
@@ -168,7 +158,7 @@ DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, 
     }
     std::vector<Vec3> observed;
     for (int j : {kLeftHip, kRightHip, kSpine1}) observed.push_back(get(out.positions, t, 3 * j) - root);
-    out.clip.set_rotation(t, 0, quat_from_matrix(kabsch(pelvis_children_rest, observed)));
+    out.clip.set_rotation(t, 0, quat_from_matrix(kabsch_rotation(pelvis_children_rest, observed)));
     out.clip.translation.row(t) = (root - rest_pelvis).transpose();
   }
   if (rows > 0) {

@@ -1,5 +1,7 @@
 #include "freetalker/rotations.h"
 
+#include <Eigen/SVD>
+
 #include <cmath>
 #include <string>
 
@@ -122,6 +124,22 @@ Matrix quats_from_rot6d(const Matrix& six) {
     for (Eigen::Index j = 0; j < k; ++j)
       quat_to_wxyz(quat_from_matrix(matrix_from_rot6d(six.block<1, 6>(r, 6 * j).transpose())), &out(r, 4 * j));
   return out;
+}
+
+Mat3 kabsch_rotation(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+  Mat3 h = Mat3::Zero();
+  for (std::size_t k = 0; k < from.size() && k < to.size(); ++k) h += to[k] * from[k].transpose();
+  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 d = Mat3::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+Quat align_directions(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+  std::vector<Vec3> a, b;
+  for (const Vec3& v : from) a.push_back(v.normalized());
+  for (const Vec3& v : to) b.push_back(v.normalized());
+  return Quat(kabsch_rotation(a, b)).normalized();
 }
 
 }  // namespace ft

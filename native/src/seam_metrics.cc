@@ -5,12 +5,14 @@
 #include <string>
 
 #include "freetalker/error.h"
+#include "gaussian_filter.h"
 
 namespace ft {
 
 void SeamConfig::validate() const {
   if (window_frames < 0) throw Error("SeamConfig: 'window_frames' must be ≥ 0");
   if (!(exclusion_seconds >= 0)) throw Error("SeamConfig: 'exclusion_seconds' must be ≥ 0");
+  if (!(smoothing_seconds >= 0)) throw Error("SeamConfig: 'smoothing_seconds' must be ≥ 0");
 }
 
 std::vector<double> joint_velocity_jumps(const Matrix& positions) {
@@ -31,7 +33,17 @@ SeamReport measure_seams(const Matrix& positions, double fps, const std::vector<
   if (!(fps > 0)) throw Error("measure_seams: fps must be > 0");
   if (positions.cols() % 3 != 0 || positions.cols() == 0)
     throw Error("measure_seams: positions need 3 columns per joint, got " + std::to_string(positions.cols()));
-  const std::vector<double> jump = joint_velocity_jumps(positions);
+  Matrix smoothed;
+  if (config.smoothing_seconds > 0) {
+    smoothed = positions;
+    std::vector<Vec3> track(size_t(positions.rows()));
+    for (Eigen::Index j = 0; j < positions.cols() / 3; ++j) {
+      for (Eigen::Index f = 0; f < positions.rows(); ++f) track[size_t(f)] = positions.block<1, 3>(f, 3 * j).transpose();
+      track = detail::gaussian_smooth(track, config.smoothing_seconds * fps);
+      for (Eigen::Index f = 0; f < positions.rows(); ++f) smoothed.block<1, 3>(f, 3 * j) = track[size_t(f)].transpose();
+    }
+  }
+  const std::vector<double> jump = joint_velocity_jumps(config.smoothing_seconds > 0 ? smoothed : positions);
   const auto near_seam = [&](Eigen::Index f) {
     for (double t : transitions)
       if (std::abs(double(f) / fps - t) <= config.exclusion_seconds) return true;

@@ -88,6 +88,7 @@ void add_bench_seams_command(CLI::App& bench) {
   struct Options {
     std::string audio, timeline, model, method = "ddpm";
     int steps = 50, threads = 0;
+    double smooth = 0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = bench.add_subcommand("seams", "Seam smoothness of DoubleTake vs naive concatenation");
@@ -99,6 +100,7 @@ void add_bench_seams_command(CLI::App& bench) {
   sub->add_option("--steps", opt->steps, "denoising steps")->capture_default_str();
   sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
   sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--smooth", opt->smooth, "also measure on positions low-passed by a Gaussian of this σ (seconds)");
   sub->callback([opt] {
     std::filesystem::path scratch;
     GenerateConfig config;
@@ -125,6 +127,16 @@ void add_bench_seams_command(CLI::App& bench) {
                   b.ratios[i]);
     std::printf("  mean: DoubleTake %.2f, naive concatenation %.2f (worst %.2f vs %.2f; median jump %.2g vs %.2g m/frame²)\n",
                 a.mean_ratio, b.mean_ratio, a.worst_ratio, b.worst_ratio, a.median_jump, b.median_jump);
+    if (opt->smooth > 0) {
+      SeamConfig smoothed;
+      smoothed.smoothing_seconds = opt->smooth;
+      const SeamReport c = measure_seams(joined.positions, joined.fps, joined.transitions, smoothed);
+      const SeamReport d = measure_seams(naive.positions, naive.fps, naive.transitions, smoothed);
+      std::printf("  low-passed (σ %.3g s): ", opt->smooth);
+      for (size_t i = 0; i < c.ratios.size(); ++i) std::printf("%s%.1f/%.1f", i ? ", " : "", c.ratios[i], d.ratios[i]);
+      std::printf("\n  low-passed mean: DoubleTake %.2f, naive concatenation %.2f (worst %.2f vs %.2f)\n", c.mean_ratio,
+                  d.mean_ratio, c.worst_ratio, d.worst_ratio);
+    }
   });
 }
 

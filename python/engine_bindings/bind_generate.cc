@@ -69,6 +69,7 @@ void bind_generate(py::module_& m) {
         out["poses"] = matrix(ft::axis_angles_from_quats(motion.clip.rotations), {frames, joints * 3});
         out["joints"] = matrix(motion.positions, {frames, joints, 3});
         out["segment"] = py::array_t<int>(py::ssize_t(motion.frame_segment.size()), motion.frame_segment.data());
+        out["transitions"] = motion.transitions;
         out["report"] = py::module_::import("json").attr("loads")(motion.report.dump());
         return out;
       },
@@ -77,7 +78,8 @@ void bind_generate(py::module_& m) {
       py::arg("second_take") = true, py::arg("progress") = py::none(), py::arg("cancel") = nullptr,
       py::arg("base_dir") = "",
       "Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,\n"
-      "translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), report).\n"
+      "translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), transitions (seconds\n"
+      "where clips hand over), report).\n"
       "progress(stage, fraction) is called from the worker; set a CancelFlag to stop (KeyboardInterrupt).\n"
       "The GIL is released while it runs.");
 }

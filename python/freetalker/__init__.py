@@ -119,7 +119,8 @@ def generate(timeline, model: str = "", steps: int = 50, **options):
     """Generate one motion for a timeline (a path to its JSON, or the dict; docs/TIMELINE.md).
 
     Returns a dict: fps, rotations (T, 55, 4) wxyz, translation (T, 3), poses (T, 165) axis-angle,
-    joints (T, 55, 3), segment (T,) and report (per-segment frames, gamma, unknown words; clips; timings).
+    joints (T, 55, 3), segment (T,), transitions (seconds where consecutive clips hand over) and
+    report (per-segment frames, gamma, unknown words; clips; timings).
     Options: method ("ddpm"/"ddim"), seed, max_batch, threads, device, second_take, progress(stage,
     fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on first use.
     """

@@ -55,6 +55,8 @@ def test_generate_returns_the_motion_as_numpy(timeline):
     assert m["poses"].shape == (450, 165) and m["joints"].shape == (450, 55, 3)
     assert np.allclose(np.linalg.norm(m["rotations"], axis=-1), 1.0)
     assert list(np.unique(m["segment"])) == [-1, 0, 1, 2]
+    clips = m["report"]["clips"]  # a transition 20 handshake frames into every clip after the first
+    assert m["transitions"] == pytest.approx([(c["start_frame"] + 20) / 20 for c in clips[1:]])
     assert m["report"]["segments"][0]["unknown_words"] == ["and"]
     assert stages[0][0] == "conditions" and stages[-1] == ("done", 1.0)
     again = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", threads=1)

@@ -157,12 +157,4 @@ classes = (FREETALKER_OT_segment_add_range, FREETALKER_OT_segment_add_strip, FRE
            FREETALKER_OT_segment_remove, FREETALKER_OT_segment_duplicate, FREETALKER_OT_segment_move,
            FREETALKER_OT_timeline_sync)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -150,12 +150,4 @@ class FREETALKER_PT_export(_Panel, bpy.types.Panel):
 classes = (FREETALKER_UL_segments, FREETALKER_PT_main, FREETALKER_PT_segments, FREETALKER_PT_settings,
            FREETALKER_PT_generate, FREETALKER_PT_export)
 
-
-def register():
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister():
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

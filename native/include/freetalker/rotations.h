@@ -8,6 +8,8 @@
 // Batched forms work on ft::Matrix rows: N×3 axis-angle ↔ N×4 quaternions, N×4 ↔ N×6.
 #pragma once
 
+#include <vector>
+
 #include "freetalker/types.h"
 
 namespace ft {
@@ -22,6 +24,10 @@ Mat3 matrix_from_rot6d(const Vec6& six);   // Gram–Schmidt; throws ft::Error o
 Quat slerp(const Quat& a, const Quat& b, double t);  // shortest arc, t in [0, 1]
 Quat quat_about_y(double angle);           // rotation by `angle` radians about +Y
 double angle_between(const Quat& a, const Quat& b);  // geodesic angle in radians, [0, π]
+// Kabsch: the rotation R with R·from_k ≈ to_k in least squares (no scaling, never a reflection).
+Mat3 kabsch_rotation(const std::vector<Vec3>& from, const std::vector<Vec3>& to);
+// The same on unit directions (each vector normalised first), as a quaternion: bone-direction fits.
+Quat align_directions(const std::vector<Vec3>& from, const std::vector<Vec3>& to);
 
 // (w, x, y, z) packing used by every ft::Matrix of quaternions.
 inline Quat quat_from_wxyz(const double* p) { return Quat(p[0], p[1], p[2], p[3]); }

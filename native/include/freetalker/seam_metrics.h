@@ -21,6 +21,9 @@ namespace ft {
 struct SeamConfig {
   int window_frames = 3;
   double exclusion_seconds = 0.5;
+  // Gaussian low-pass (σ, seconds) on the positions first: 0 = none. Frame-to-frame jitter (an
+  // under-trained model's) otherwise swamps the reference; a pose snap survives a short σ.
+  double smoothing_seconds = 0.0;
   void validate() const;  // throws ft::Error naming the bad field
 };
 
