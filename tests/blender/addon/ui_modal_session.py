@@ -17,7 +17,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build")), "python"))
 import freetalker_blender  # noqa: E402
-from freetalker_blender.blender import ops_generate  # noqa: E402
+from freetalker_blender.blender import generate, ops_generate  # noqa: E402
 
 OUT = sys.argv[sys.argv.index("--") + 1]
 log = {"events": []}
@@ -56,6 +56,17 @@ def tick():
         return None
 
 
+def paced(run):
+    """The same native run with every progress report 20 ms late, so a cancel cannot miss it on a fast machine."""
+    def paced_run(request, progress=None, cancel=None):
+        def late(stage, fraction):
+            time.sleep(0.02)
+            if progress:
+                progress(stage, fraction)
+        return run(request, late, cancel)
+    return paced_run
+
+
 def step():
     scene = bpy.context.scene
     rig = scene.freetalker.target
@@ -81,7 +92,8 @@ def step():
         log["actions_before_cancel"] = sorted(a.name for a in bpy.data.actions)
         log["markers_before_cancel"] = sorted((m.name, m.frame) for m in scene.timeline_markers)
         log["report_before_cancel"] = scene.freetalker.last_report
-        scene.freetalker.steps_preset = "FINAL"  # 1000 steps: long enough to press Esc in the middle
+        scene.freetalker.steps_preset = "FINAL"  # 1000 steps: long enough to press Esc in the middle ...
+        generate.run = paced(generate.run)  # ... even where the tiny model would finish between two ticks
         note("first generation finished")
         log["second_invoke"] = sorted(invoke_generate())
         state["phase"] = "cancel"
