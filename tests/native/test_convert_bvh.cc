@@ -214,8 +214,8 @@ FootStats foot_stats(const std::string& file) {
   return stats;
 }
 
-TEST(ConvertBvhRetarget, CmuWalkKeepsFeetOnTheFloorAndTravel) {
-  const FootStats s = foot_stats(ft_test::shared_path("data/cmu/131_01.bvh"));
+void expect_feet_on_the_floor_and_travel(const std::string& file) {
+  const FootStats s = foot_stats(ft_test::shared_path(file));
   EXPECT_GT(s.contact_frames, 40);
   EXPECT_LT(s.spread_p95, 0.03);
   EXPECT_LT(s.source_gap_p95, 0.04);  // measured 3.0 cm (walk, crouching steps), 1.5 cm (jumps)
@@ -225,16 +225,9 @@ TEST(ConvertBvhRetarget, CmuWalkKeepsFeetOnTheFloorAndTravel) {
   EXPECT_LT(s.worst_bone_deg, 3.0);
 }
 
-TEST(ConvertBvhRetarget, CmuJumpsKeepFeetOnTheFloorAndTravel) {
-  const FootStats s = foot_stats(ft_test::shared_path("data/cmu/01_01.bvh"));
-  EXPECT_GT(s.contact_frames, 40);
-  EXPECT_LT(s.spread_p95, 0.03);
-  EXPECT_LT(s.source_gap_p95, 0.04);  // measured 3.0 cm (walk, crouching steps), 1.5 cm (jumps)
-  EXPECT_LT(s.offset_mean, 0.08);
-  EXPECT_NEAR(s.travel_ratio, 1.0, 0.05);
-  EXPECT_LT(s.heading_error_deg, 5.0);
-  EXPECT_LT(s.worst_bone_deg, 3.0);
-}
+TEST(ConvertBvhRetarget, CmuWalkKeepsFeetOnTheFloorAndTravel) { expect_feet_on_the_floor_and_travel("data/cmu/131_01.bvh"); }
+
+TEST(ConvertBvhRetarget, CmuJumpsKeepFeetOnTheFloorAndTravel) { expect_feet_on_the_floor_and_travel("data/cmu/01_01.bvh"); }
 
 TEST(ConvertBvhRetarget, BeatExcerptMapsFingersAndStandsUpright) {
   const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
