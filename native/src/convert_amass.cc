@@ -182,11 +182,13 @@ ConvertSummary convert_amass(const std::string& dir, const AmassConvertOptions& 
   if (!missing.empty())
     writer.note(std::to_string(missing.size()) + " index rows name AMASS files not under " + dir + " (first: " + missing[0] + ")");
   const Skeleton skeleton = Skeleton::smplx_neutral();
-  for (const auto& [file, rows] : work) {
+  for (const auto& item : work) {
+    const fs::path& file = item.first;  // not a structured binding: the lambdas below capture it
+    const std::vector<IndexRow>& rows = item.second;
     const std::string recording = fs::relative(file, root).string();
     writer.begin(file.string());
     MotionClip clip;
-    try {
+    const bool read = writer.attempt(file.string(), [&] {
       const SmplxMotion motion = read_amass_npz(file.string());
       UpAxis up;
       try {
@@ -200,14 +202,10 @@ ConvertSummary convert_amass(const std::string& dir, const AmassConvertOptions& 
         if (trim >= clip.frames()) throw Error("shorter than HumanML3D's " + std::to_string(trim / kFps) + " s head trim");
         clip = frames_of(clip, trim, clip.frames());
       }
-    } catch (const Cancelled&) {
-      throw;
-    } catch (const Error& e) {
-      writer.skip(file.string(), e.what());
-      continue;
-    }
+    });
+    if (!read) continue;
     for (const IndexRow& row : rows) {
-      try {
+      writer.attempt(file.string() + " [" + row.name + "]", [&] {
         const auto [first, last] = python_slice(clip.frames(), row.start, row.end);
         if (last - first < 2) throw Error("index range [" + std::to_string(row.start) + ", " + std::to_string(row.end) +
                                           ") leaves " + std::to_string(last - first) + " frames");
@@ -224,26 +222,20 @@ ConvertSummary convert_amass(const std::string& dir, const AmassConvertOptions& 
             continue;
           }
           // A caption of a span: HumanML3D's motion[int(from·20):int(to·20)] as its own clip.
-          const auto [a, b] = python_slice(range.frames(), static_cast<int>(caption.from * kFps), static_cast<int>(caption.to * kFps));
+          const std::pair<int, int> slice =
+              python_slice(range.frames(), static_cast<int>(caption.from * kFps), static_cast<int>(caption.to * kFps));
+          const int a = slice.first, b = slice.second;  // plain ints: a lambda below captures them
           DatasetClip span;
           span.id = row.name + "_" + std::to_string(part++);
           span.captions = {caption.text};
-          try {
+          writer.attempt(file.string() + " [" + span.id + "]", [&] {
             if (b - a < 2) throw Error("tagged span leaves fewer than 2 frames");
             span.motion = dataset_motion_features(skeleton, frames_of(range, a, b));
             writer.add(recording, std::move(span));
-          } catch (const Cancelled&) {
-            throw;
-          } catch (const Error& e) {
-            writer.skip(file.string() + " [" + span.id + "]", e.what());
-          }
+          });
         }
         writer.add(recording, std::move(whole));
-      } catch (const Cancelled&) {
-        throw;
-      } catch (const Error& e) {
-        writer.skip(file.string() + " [" + row.name + "]", e.what());
-      }
+      });
     }
   }
   return writer.finish();

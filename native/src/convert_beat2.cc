@@ -81,7 +81,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
   for (const auto& file : npz_files) {
     const std::string stem = file.stem().string();
     writer.begin(file.string());
-    try {
+    writer.attempt(file.string(), [&] {
       // The npz's betas are not used: every clip is on the neutral zero-shape skeleton, as in the
       // official pipeline (official-code-notes §1.1), so bone lengths agree across the dataset.
       const SmplxMotion motion = read_smplx_npz(file.string());
@@ -100,13 +100,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
         if (wav.empty()) {
           writer.note(stem + ": no " + stem + ".wav in " + wave_folder.string() + "; motion only");
         } else {
-          try {
-            out.audio = audio_features_from_file(wav.string(), options.audio_features, {}, {}, options.cancel);
-          } catch (const Cancelled&) {
-            throw;
-          } catch (const Error& e) {
-            throw Error(std::string("audio: ") + e.what());
-          }
+          out.audio = dataset_audio_features(wav.string(), options);
         }
       }
       const fs::path grid = find_sibling(grid_folder, stem, {".TextGrid", ".textgrid"});
@@ -117,11 +111,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
         writer.write_side_file("transcripts/" + dataset_clip_id(stem) + ".txt", text.str() + "\n");
       }
       writer.add(stem, std::move(out));
-    } catch (const Cancelled&) {
-      throw;
-    } catch (const Error& e) {
-      writer.skip(file.string(), e.what());
-    }
+    });
   }
   return writer.finish();
 }

@@ -86,7 +86,7 @@ ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConve
   for (const auto& file : files) {
     const std::string stem = fs::path(file).stem().string();
     writer.begin(file);
-    try {
+    writer.attempt(file, [&] {
       const BvhFile bvh = read_bvh(file);
       const BoneMap map = automatic ? choose_bone_map(bvh, skeleton) : fixed_map;
       const RetargetResult retargeted = retarget_bvh(bvh, skeleton, map, bvh_options.retarget);
@@ -100,13 +100,7 @@ ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConve
         for (const fs::path& folder : folders) {
           const fs::path wav = folder / (stem + ".wav");
           if (!fs::is_regular_file(wav)) continue;
-          try {
-            clip.audio = audio_features_from_file(wav.string(), options.audio_features, {}, {}, options.cancel);
-          } catch (const Cancelled&) {
-            throw;
-          } catch (const Error& e) {
-            throw Error(std::string("audio: ") + e.what());
-          }
+          clip.audio = dataset_audio_features(wav.string(), options);
           break;
         }
       }
@@ -116,11 +110,7 @@ ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConve
                     stem.c_str(), retargeted.bone_map.c_str(), retargeted.mapped_joints, retargeted.units.c_str(),
                     retargeted.source_up.c_str(), retargeted.source_height_m, retargeted.root_scale);
       writer.note(remark);
-    } catch (const Cancelled&) {
-      throw;
-    } catch (const Error& e) {
-      writer.skip(file, e.what());
-    }
+    });
   }
   return writer.finish();
 }

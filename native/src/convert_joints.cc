@@ -39,7 +39,7 @@ ConvertSummary convert_joints(const std::vector<std::string>& files, const Joint
   for (const auto& file : files) {
     const std::string stem = fs::path(file).stem().string();
     writer.begin(file);
-    try {
+    writer.attempt(file, [&] {
       const Matrix positions = read_joint_positions(file);
       const JointsFit fit = fit_smplx_to_joints(skeleton, positions, joints.fps, joints.fit, {}, options.cancel);
       DatasetClip clip;
@@ -58,11 +58,7 @@ ConvertSummary convert_joints(const std::vector<std::string>& files, const Joint
                     100 * fit.max_error_m, 100 * fit.bone_length_mismatch_m);
       writer.add(stem, std::move(clip));
       writer.note(remark);
-    } catch (const Cancelled&) {
-      throw;
-    } catch (const Error& e) {
-      writer.skip(file, e.what());
-    }
+    });
   }
   return writer.finish();
 }

@@ -92,6 +92,16 @@ std::string dataset_clip_id(const std::string& name) {
   return id.empty() ? "clip" : id;
 }
 
+MatrixF dataset_audio_features(const std::string& path, const ConvertOptions& options) {
+  try {
+    return audio_features_from_file(path, options.audio_features, {}, {}, options.cancel);
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(std::string("audio: ") + e.what());
+  }
+}
+
 MatrixF dataset_motion_features(const Skeleton& skeleton, const MotionClip& clip_20fps) {
   return encode_features(skeleton, clip_20fps).cast<float>();
 }
@@ -178,6 +188,18 @@ void DatasetWriter::begin(const std::string& item) {
   if (s.started) ++s.done;
   s.started = true;
   if (s.options.progress) s.options.progress({s.done, s.total, item});
+}
+
+bool DatasetWriter::attempt(const std::string& item, const std::function<void()>& work) {
+  try {
+    work();
+    return true;
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    skip(item, e.what());
+    return false;
+  }
 }
 
 void DatasetWriter::skip(const std::string& file, const std::string& reason) {

@@ -97,6 +97,8 @@ std::string dataset_clip_id(const std::string& name);
 
 // 20 fps clip → (T−1) × 659 float32 features (Y-up, 55-joint input; throws for < 2 frames).
 MatrixF dataset_motion_features(const Skeleton& skeleton, const MotionClip& clip_20fps);
+// The clip's 1133-d speech rows from a recording (options.audio_features); errors read "audio: …".
+MatrixF dataset_audio_features(const std::string& path, const ConvertOptions& options);
 
 // Writes clips of one converter run. Splits are fixed up front from the recording list, so statistics
 // over the train split accumulate clip by clip and no clip has to stay in memory.
@@ -112,6 +114,8 @@ class DatasetWriter {
   // Writes the clip (motion required; audio trimmed with motion to the shorter of the two).
   void add(const std::string& recording, DatasetClip clip);
   void skip(const std::string& file, const std::string& reason);  // a leading "file: " in reason is dropped
+  // Runs one item's work: an ft::Error skips `item` with its message (false), a cancel propagates.
+  bool attempt(const std::string& item, const std::function<void()>& work);
   void note(const std::string& remark);
   // A side file of the dataset (e.g. "transcripts/<id>.txt"), staged and moved in with the clips.
   void write_side_file(const std::string& relative_path, const std::string& text);
