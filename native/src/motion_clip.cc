@@ -1,5 +1,6 @@
 #include "freetalker/motion_clip.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -37,22 +38,32 @@ void MotionClip::validate() const {
     }
 }
 
+int resampled_frame_count(int in_frames, double in_fps, double out_fps) {
+  if (in_frames <= 0) return 0;
+  // The small epsilon keeps e.g. 30→20 fps of 31 frames at exactly 21 frames despite rounding.
+  return static_cast<int>(std::floor((in_frames - 1) * out_fps / in_fps + 1e-9)) + 1;
+}
+
+ResampleTap resample_tap(int out_frame, int in_frames, double in_fps, double out_fps) {
+  const double src = out_frame * in_fps / out_fps;
+  ResampleTap tap;
+  tap.i0 = static_cast<int>(std::floor(src));
+  if (tap.i0 >= in_frames - 1) tap.i0 = std::max(0, in_frames - 2);
+  tap.i1 = std::min(tap.i0 + 1, in_frames - 1);
+  tap.u = std::clamp(src - tap.i0, 0.0, 1.0);
+  return tap;
+}
+
 MotionClip resample(const MotionClip& clip, double fps) {
   clip.validate();
   if (!(fps > 0.0) || !std::isfinite(fps)) throw Error("resample: target fps must be positive");
   const int in_frames = clip.frames();
-  if (in_frames == 0) return MotionClip(0, clip.joints(), fps);
-  // The small epsilon keeps e.g. 30→20 fps of 31 frames at exactly 21 frames despite rounding.
-  const int out_frames = static_cast<int>(std::floor((in_frames - 1) * fps / clip.fps + 1e-9)) + 1;
-  MotionClip out(out_frames, clip.joints(), fps);
-  for (int k = 0; k < out_frames; ++k) {
-    const double src = k * clip.fps / fps;
-    int i0 = static_cast<int>(std::floor(src));
-    if (i0 >= in_frames - 1) i0 = std::max(0, in_frames - 2);
-    const int i1 = std::min(i0 + 1, in_frames - 1);
-    const double u = std::clamp(src - i0, 0.0, 1.0);
-    out.translation.row(k) = (1.0 - u) * clip.translation.row(i0) + u * clip.translation.row(i1);
-    for (int j = 0; j < clip.joints(); ++j) out.set_rotation(k, j, slerp(clip.rotation(i0, j), clip.rotation(i1, j), u));
+  MotionClip out(resampled_frame_count(in_frames, clip.fps, fps), clip.joints(), fps);
+  for (int k = 0; k < out.frames(); ++k) {
+    const ResampleTap tap = resample_tap(k, in_frames, clip.fps, fps);
+    out.translation.row(k) = (1.0 - tap.u) * clip.translation.row(tap.i0) + tap.u * clip.translation.row(tap.i1);
+    for (int j = 0; j < clip.joints(); ++j)
+      out.set_rotation(k, j, slerp(clip.rotation(tap.i0, j), clip.rotation(tap.i1, j), tap.u));
   }
   return out;
 }

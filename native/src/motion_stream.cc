@@ -27,8 +27,7 @@ StreamingDecoder::StreamingDecoder(Skeleton skeleton, Eigen::RowVectorXd mean, E
   if (out_frames < 0 || total_rows < 1) throw Error("StreamingDecoder: needs ≥ 1 row and ≥ 0 output frames");
   if (mean_.size() != FeatureLayout::kDim || std_.size() != FeatureLayout::kDim)
     throw Error("StreamingDecoder: mean and std must hold 659 values");
-  // As resample(): the frames the model's rows span at the output rate.
-  resampled_frames_ = int(std::floor((total_rows - 1) * out_fps / model_fps + 1e-9)) + 1;
+  resampled_frames_ = resampled_frame_count(total_rows, model_fps, out_fps);  // as resample() of all rows
 }
 
 void StreamingDecoder::push(const MatrixF& normalised_rows) {
@@ -49,7 +48,7 @@ void StreamingDecoder::push(const MatrixF& normalised_rows) {
 }
 
 void StreamingDecoder::emit_ready(const MotionClip& decoded, int first_row) {
-  const int in_frames = total_rows_, last = first_row + decoded.frames() - 1;  // model frames [first_row − 1, last] at hand
+  const int last = first_row + decoded.frames() - 1;  // model frames [first_row − 1, last] are at hand
   const auto frame = [&](int i, int joint) {
     return i < first_row ? previous_.rotation(0, joint) : decoded.rotation(i - first_row, joint);
   };
@@ -60,14 +59,10 @@ void StreamingDecoder::emit_ready(const MotionClip& decoded, int first_row) {
   const int limit = std::min(resampled_frames_, out_frames_);
   const int from = next_frame_;
   for (; next_frame_ < limit; ++next_frame_) {
-    const double src = next_frame_ * model_fps_ / out_fps_;
-    int i0 = int(std::floor(src));
-    if (i0 >= in_frames - 1) i0 = std::max(0, in_frames - 2);
-    const int i1 = std::min(i0 + 1, in_frames - 1);
-    if (i1 > last) break;
-    const double u = std::clamp(src - i0, 0.0, 1.0);
-    out_.translation.row(next_frame_) = ((1.0 - u) * translation(i0) + u * translation(i1)).transpose();
-    for (int j = 0; j < 55; ++j) out_.set_rotation(next_frame_, j, slerp(frame(i0, j), frame(i1, j), u));
+    const ResampleTap tap = resample_tap(next_frame_, total_rows_, model_fps_, out_fps_);
+    if (tap.i1 > last) break;
+    out_.translation.row(next_frame_) = ((1.0 - tap.u) * translation(tap.i0) + tap.u * translation(tap.i1)).transpose();
+    for (int j = 0; j < 55; ++j) out_.set_rotation(next_frame_, j, slerp(frame(tap.i0, j), frame(tap.i1, j), tap.u));
   }
   if (rows_ == total_rows_)  // past the model's end: hold the last frame, as generate() always has
     for (; next_frame_ < out_frames_; ++next_frame_) {

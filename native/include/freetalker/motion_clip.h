@@ -33,4 +33,13 @@ struct MotionClip {
 // the same duration: frame k sits at time k / fps, frames = floor((T − 1) · fps / fps_in) + 1.
 MotionClip resample(const MotionClip& clip, double fps);
 
+// resample()'s arithmetic, for code that resamples a stream chunk by chunk (motion_stream.h):
+// how many frames it gives, and which two input frames (and weight u of the second) output frame k blends.
+int resampled_frame_count(int in_frames, double in_fps, double out_fps);
+struct ResampleTap {
+  int i0 = 0, i1 = 0;
+  double u = 0;
+};
+ResampleTap resample_tap(int out_frame, int in_frames, double in_fps, double out_fps);
+
 }  // namespace ft

@@ -27,7 +27,6 @@ class StreamingDecoder {
   StreamingDecoder(Skeleton skeleton, Eigen::RowVectorXd mean, Eigen::RowVectorXd std, double model_fps, double out_fps,
                    int out_frames, int total_rows);
   void push(const MatrixF& normalised_rows);  // throws ft::Error past total_rows or on a wrong width
-  int rows_pushed() const { return rows_; }
   // Throws ft::Error unless every row was pushed. Moves the result out; the decoder is spent after.
   void finish(MotionClip& clip, Matrix& positions);
 
