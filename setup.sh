@@ -12,6 +12,7 @@ PACKAGES=(
   espeak-ng praat   # test speech and the reference pitch tracker the audio tests compare against
   pybind11-dev python3-dev python3-numpy python3-pytest
   python3-matplotlib   # tools/render_contact_sheet.py (the choreographer contact sheet in docs/images/)
+  libplplot-dev plplot-driver-cairo   # `freetalker eval` writes its PNG plots with PLplot's pngcairo device
   libgtest-dev
   clang-14 libclang-rt-14-dev
   blender

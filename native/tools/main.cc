@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   ft::cli::add_bench_command(app);
   ft::cli::add_text_command(app);
   ft::cli::add_generate_command(app);
+  ft::cli::add_eval_command(app);
 #endif
   try {
     app.parse(argc, argv);

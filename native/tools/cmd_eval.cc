@@ -1,0 +1,173 @@
+// freetalker eval MODEL --data DIR [--out DIR] [--split test] [--clips N] [--steps N] [--method ddpm|ddim]
+//   [--baselines untrained,nearest] [--prompts FILE] [--seed S] [--batch B] [--threads N] [--no-plots] [-q]
+// SPEC §15 metrics of a model and two baselines on a dataset's held-out split (evaluation.h): prints a
+// table, writes OUT/eval.json and PNG plots. Ctrl-C stops cleanly (nothing written), exit code 130.
+#ifdef FT_HAVE_ENGINE
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "eval_plots.h"
+#include "freetalker/error.h"
+#include "freetalker/evaluation.h"
+#include "freetalker/evaluation_engine.h"
+
+namespace ft::cli {
+namespace {
+
+std::atomic<bool> interrupted{false};
+
+extern "C" void on_eval_interrupt(int) {
+  interrupted.store(true);
+  static const char message[] = "\nfreetalker: interrupted, stopping at the next clip batch (Ctrl-C again to abort)\n";
+  [[maybe_unused]] const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
+  std::signal(SIGINT, SIG_DFL);
+}
+
+std::string cell(const nlohmann::json& j, const char* format) {
+  if (!j.is_number()) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, j.get<double>());
+  return buf;
+}
+
+// The JSON value at a "/"-separated path, or null.
+nlohmann::json at(const nlohmann::json& j, const std::string& pointer) {
+  const nlohmann::json::json_pointer p(pointer);
+  return j.contains(p) ? j[p] : nlohmann::json();
+}
+
+void print_table(const nlohmann::json& report) {
+  struct Row {
+    const char* label;
+    const char* pointer;
+    const char* format;
+  };
+  const Row rows[] = {{"acceleration / GT", "/held_out/acceleration/ratio", "%.2f"},
+                      {"jerk / GT", "/held_out/jerk/ratio", "%.2f"},
+                      {"FD kinetic (lower better)", "/held_out/frechet_kinetic", "%.1f"},
+                      {"diversity", "/held_out/diversity", "%.2f"},
+                      {"foot skating", "/held_out/foot_skating", "%.3f"},
+                      {"SSIM text clips", "/held_out/ssim/mean", "%.3f"},
+                      {"beat consistency", "/held_out/beat_consistency/mean", "%.3f"},
+                      {"action accuracy (test captions)", "/held_out/action_accuracy/accuracy", "%.3f"},
+                      {"action accuracy (held-out phrasings)", "/phrasings/accuracy", "%.3f"},
+                      {"seams DoubleTake", "/seams/mean", "%.1f"},
+                      {"seams naive", "/seams/naive_mean", "%.1f"}};
+  const nlohmann::json& subjects = report["subjects"];
+  const nlohmann::json& gt = report["ground_truth"];
+  std::printf("\n%-38s %12s", "metric", "ground truth");
+  for (const auto& s : subjects.items()) std::printf(" %18s", s.key().c_str());
+  std::printf("\n");
+  for (const Row& r : rows) {
+    std::string reference = "-";
+    const std::string p = r.pointer;
+    if (p.rfind("/held_out/", 0) == 0) {
+      const std::string inner = p.substr(std::string("/held_out").size());
+      if (inner == "/acceleration/ratio" || inner == "/jerk/ratio") reference = "1.00";
+      else if (inner == "/diversity") reference = cell(at(gt, "/diversity_ground_truth"), r.format);
+      else if (inner == "/beat_consistency/mean") reference = cell(at(gt, "/beat_consistency/ground_truth"), r.format);
+      else if (inner == "/ssim/mean") reference = "1.000";
+      else if (inner == "/frechet_kinetic") reference = "0.0";
+      else reference = cell(at(gt, inner), r.format);
+    }
+    std::printf("%-38s %12s", r.label, reference.c_str());
+    for (const auto& s : subjects.items()) std::printf(" %18s", cell(at(s.value(), p), r.format).c_str());
+    std::printf("\n");
+  }
+  for (const auto& s : subjects.items()) {
+    const nlohmann::json curve = at(s.value(), "/gamma_sweep/curve");
+    if (!curve.is_array()) continue;
+    std::printf("\ngamma sweep, %s: ", s.key().c_str());
+    for (const auto& c : curve)
+      std::printf(" γ %.2f: p(action) %.2f p(speech) %.2f;", c["gamma"].get<double>(), c["p_action"].get<double>(),
+                  c["p_speech"].get<double>());
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  struct Options {
+    std::string model, out, baselines = "untrained,nearest";
+    EvalConfig config;
+    EvalSamplingConfig sampling;
+    bool no_plots = false, quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("eval", "Evaluate a model and two baselines on a dataset's held-out split (docs/EVALUATION.md)");
+  sub->add_option("model", opt->model, "model file (.ftm)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--data", opt->config.data_dir, "dataset folder (dataset.json, labels.json)")->required()->check(CLI::ExistingDirectory);
+  sub->add_option("-o,--out", opt->out, "folder for eval.json and the plots (default: eval-<model name>)");
+  sub->add_option("--split", opt->config.split, "held-out split")->capture_default_str();
+  sub->add_option("--clips", opt->config.clips_per_source, "held-out clips per source (0 = all)")->capture_default_str();
+  sub->add_option("--steps", opt->sampling.steps, "respaced sampling steps")->capture_default_str();
+  sub->add_option("--method", opt->sampling.method, "ddpm or ddim")->capture_default_str();
+  sub->add_option("--batch", opt->sampling.max_batch, "clips per batched forward")->capture_default_str();
+  sub->add_option("--threads", opt->sampling.threads, "CPU threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--seed", opt->config.seed, "seed of the held-out choice and the sampling noise")->capture_default_str();
+  sub->add_option("--baselines", opt->baselines, "comma-separated: untrained, nearest (or none)")->capture_default_str();
+  sub->add_option("--prompts", opt->config.prompts_file, "held-out phrasings JSON (default assets/eval/heldout_prompts.json)");
+  sub->add_option("--sweep-clips", opt->config.sweep_clips, "speech clips per γ-sweep action")->capture_default_str();
+  sub->add_option("--seam-segments", opt->config.seam_segments, "text segments of the seam timeline (0 = off)")->capture_default_str();
+  sub->add_flag("--no-plots", opt->no_plots, "write eval.json only");
+  sub->add_flag("-q,--quiet", opt->quiet, "no progress line");
+  sub->callback([opt] {
+    const auto started = std::chrono::steady_clock::now();
+    opt->sampling.validate();
+    opt->config.max_frames = std::min(opt->config.max_frames, model_max_frames(opt->model));
+    std::vector<EvalSubject> subjects;
+    subjects.push_back(model_subject("model", opt->model, opt->sampling));
+    std::stringstream list(opt->baselines);
+    for (std::string name; std::getline(list, name, ',');) {
+      if (name == "untrained") subjects.push_back(untrained_subject("untrained", opt->model, opt->sampling));
+      else if (name == "nearest") subjects.push_back(nearest_neighbour_subject(TrainingDataset::load(opt->config.data_dir, "train")));
+      else if (name != "none" && !name.empty()) throw Error("eval: unknown baseline '" + name + "' (untrained, nearest or none)");
+    }
+    const std::string out = opt->out.empty() ? "eval-" + std::filesystem::path(opt->model).stem().string() : opt->out;
+    interrupted.store(false);
+    auto previous = std::signal(SIGINT, on_eval_interrupt);
+    nlohmann::json report;
+    try {
+      report = evaluate(opt->config, subjects, [&](const EvalProgress& p) {
+        if (!opt->quiet) std::fprintf(stderr, "\r%-50s %3.0f%%", p.stage.c_str(), 100 * p.fraction), std::fflush(stderr);
+      }, &interrupted);
+    } catch (const Cancelled&) {
+      std::signal(SIGINT, previous);
+      std::fprintf(stderr, "\nfreetalker eval: cancelled, nothing written\n");
+      std::exit(130);
+    }
+    std::signal(SIGINT, previous);
+    if (!opt->quiet) std::fprintf(stderr, "\n");
+    report["model"] = opt->model;
+    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"batch", opt->sampling.max_batch}};
+    report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::filesystem::create_directories(out);
+    const std::string json_path = (std::filesystem::path(out) / "eval.json").string();
+    {
+      std::ofstream f(json_path + ".tmp");
+      if (!(f << report.dump(2) << "\n").flush()) throw Error(json_path + ": cannot write");
+    }
+    std::filesystem::rename(json_path + ".tmp", json_path);
+    std::printf("freetalker eval: %s on %s (%s split, %d held-out clips, %d %s steps) in %.0f s\n", opt->model.c_str(),
+                opt->config.data_dir.c_str(), opt->config.split.c_str(), report["held_out_clips"].get<int>(), opt->sampling.steps,
+                opt->sampling.method.c_str(), report["seconds"].get<double>());
+    print_table(report);
+    std::printf("\nwrote %s\n", json_path.c_str());
+    if (!opt->no_plots)
+      for (const std::string& png : write_eval_plots(report, out)) std::printf("wrote %s\n", png.c_str());
+  });
+}
+
+}  // namespace ft::cli
+#endif
