@@ -12,6 +12,7 @@
 #include "freetalker/action_classifier.h"
 #include "freetalker/audio_features.h"
 #include "freetalker/error.h"
+#include "freetalker/kinematics.h"
 #include "freetalker/motion_features.h"
 #include "freetalker/motion_metrics.h"
 #include "freetalker/seeds.h"
@@ -80,8 +81,10 @@ std::map<std::string, std::vector<std::string>> load_prompts(const std::string& 
 
 Matrix to_double(const MatrixF& m) { return m.cast<double>(); }
 
+// What the rig shows: forward kinematics of the decoded rotations and root (as generate() poses its
+// output), not the ric channels' own positions, which a generated row need not keep consistent.
 Matrix decode_positions(const Skeleton& skeleton, const Matrix& features) {
-  return decode_features(skeleton, features, kFps).positions;
+  return forward_kinematics(skeleton, decode_features(skeleton, features, kFps).clip);
 }
 
 int quantized_frames(int rows, const EvalConfig& config) {
@@ -331,6 +334,15 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
       positions.push_back(decode_positions(skeleton, features[i]));
     }
     r["held_out"] = set_metrics(positions, items, classifier, mean, std, &features);
+    json by_source = json::object();   // text and speech clips behave differently: keep them apart too
+    for (const auto& entry : per_source.items()) {
+      std::vector<Matrix> sub_positions, sub_features;
+      std::vector<HeldOutItem> sub_items;
+      for (size_t i = 0; i < items.size(); ++i)
+        if (items[i].source == entry.key()) sub_positions.push_back(positions[i]), sub_features.push_back(features[i]), sub_items.push_back(items[i]);
+      if (sub_items.size() >= 2) by_source[entry.key()] = set_metrics(sub_positions, sub_items, classifier, mean, std, &sub_features);
+    }
+    r["held_out_by_source"] = by_source;
 
     // Held-out phrasings.
     report(subject.name + ": held-out phrasings", base + 0.4 * per_subject);

@@ -7,6 +7,7 @@
 #include "freetalker/audio_features.h"
 #include "freetalker/error.h"
 #include "freetalker/evaluation.h"
+#include "freetalker/kinematics.h"
 #include "freetalker/motion_features.h"
 #include "freetalker/skeleton.h"
 #include "freetalker/text_tokenizer.h"
@@ -145,7 +146,7 @@ EvalSubject nearest_neighbour_subject(const TrainingDataset& train) {
     for (const auto& p : parts) features.middleRows(at, p.rows()) = p, at += int(p.rows());
     DecodedMotion d = decode_features(Skeleton::smplx_neutral(), features, kFps);
     m.clip = std::move(d.clip);
-    m.positions = std::move(d.positions);
+    m.positions = forward_kinematics(Skeleton::smplx_neutral(), m.clip);   // as generate() poses its output
     return m;
   };
   return subject;

@@ -22,6 +22,10 @@
 
 namespace ft {
 
+// A SampleHooks::noise source where each batch row draws from its own generator (seeded by seeds[row]),
+// so an item's motion does not depend on which batch it shares (DoubleTake, evaluation).
+std::function<torch::Tensor(at::IntArrayRef shape)> per_item_noise(const std::vector<std::uint64_t>& seeds);
+
 // x̂0 for noisy motions x_t [B, N, D] at NETWORK timesteps t [B] (int64).
 using X0Predictor = std::function<torch::Tensor(const torch::Tensor& x_t, const torch::Tensor& t)>;
 

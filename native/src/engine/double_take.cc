@@ -17,17 +17,6 @@ namespace {
 // The second take's noise stream of a transition, apart from its first clip's first-take stream.
 constexpr std::uint64_t kSecondTakeStream = 0x5EC0D7A4Eull;
 
-// Each batch row draws from its own generator, so a clip's noise does not depend on its batch.
-std::function<torch::Tensor(at::IntArrayRef)> per_item_noise(const std::vector<std::uint64_t>& seeds) {
-  auto generators = std::make_shared<std::vector<at::Generator>>();
-  for (std::uint64_t s : seeds) generators->push_back(at::detail::createCPUGenerator(s));
-  return [generators](at::IntArrayRef shape) {
-    std::vector<torch::Tensor> rows;
-    for (auto& g : *generators) rows.push_back(torch::randn(shape.slice(1), g, torch::kFloat32));
-    return torch::stack(rows);
-  };
-}
-
 struct Job {
   int units_done = 0, units_total = 0;
 };

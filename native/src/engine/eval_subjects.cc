@@ -62,8 +62,11 @@ std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& co
     SamplerConfig sampler;
     sampler.steps = std::min(config.steps, net.diffusion_steps);
     sampler.method = config.method == "ddim" ? SamplerMethod::ddim : SamplerMethod::ddpm;
-    sampler.seed = requests[first].seed;   // a batch's noise follows its first request
-    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, cond), {b, frames, net.motion_dim}, schedule, sampler);
+    std::vector<std::uint64_t> seeds;
+    for (size_t k = 0; k < count; ++k) seeds.push_back(requests[first + k].seed);
+    SampleHooks hooks;
+    hooks.noise = per_item_noise(seeds);   // a request's motion does not depend on its batch
+    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, cond), {b, frames, net.motion_dim}, schedule, sampler, hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();

@@ -5,6 +5,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -12,6 +13,16 @@
 #include "freetalker/error.h"
 
 namespace ft {
+
+std::function<torch::Tensor(at::IntArrayRef)> per_item_noise(const std::vector<std::uint64_t>& seeds) {
+  auto generators = std::make_shared<std::vector<at::Generator>>();
+  for (std::uint64_t s : seeds) generators->push_back(at::detail::createCPUGenerator(s));
+  return [generators](at::IntArrayRef shape) {
+    std::vector<torch::Tensor> rows;
+    for (auto& g : *generators) rows.push_back(torch::randn(shape.slice(1), g, torch::kFloat32));
+    return torch::stack(rows);
+  };
+}
 namespace {
 
 std::string shape_text(at::IntArrayRef shape) {
