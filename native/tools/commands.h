@@ -16,6 +16,7 @@ void add_bench_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGIN
 void add_text_command(CLI::App& app);   // needs the torch engine (FT_HAVE_ENGINE)
 void add_generate_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_eval_command(CLI::App& app);      // needs the torch engine (FT_HAVE_ENGINE)
+void add_card_command(CLI::App& app);      // needs the torch engine (FT_HAVE_ENGINE)
 void add_bench_generate_command(CLI::App& bench);  // `bench generate`, registered by add_bench_command
 void add_bench_seams_command(CLI::App& bench);     // `bench seams`, likewise
 

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   ft::cli::add_text_command(app);
   ft::cli::add_generate_command(app);
   ft::cli::add_eval_command(app);
+  ft::cli::add_card_command(app);
 #endif
   try {
     app.parse(argc, argv);
