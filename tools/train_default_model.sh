@@ -41,4 +41,5 @@ fi
   --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 60 --steps 50 --threads "${FT_THREADS:-0}"
+/usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json"
 echo "train_default_model: model $work/default.ftm, evaluation $work/eval/eval.json"

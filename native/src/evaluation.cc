@@ -149,6 +149,7 @@ void EvalConfig::validate() const {
   if (prompts_per_action < 1) bad("prompts_per_action", "must be ≥ 1");
   for (double g : gammas)
     if (!(g >= 0 && g <= 10)) bad("gammas", "must be in [0, 10]");
+  if (!(text_gamma >= 0 && text_gamma <= 10)) bad("text_gamma", "must be in [0, 10]");
   if (sweep_clips < 0) bad("sweep_clips", "must be ≥ 0");
   if (seam_segments < 0 || seam_segments == 1) bad("seam_segments", "must be 0 (off) or ≥ 2");
   if (!(seam_seconds >= 2.0)) bad("seam_seconds", "must be ≥ 2 s");
@@ -226,6 +227,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
       item.request.frames = frames;
       item.request.seed = mix_seed(config.seed, items.size());
       if (!clip.captions.empty()) item.request.text = clip.captions.front();
+      if (clip.audio.size() == 0) item.request.gamma = config.text_gamma;
       if (clip.audio.size() > 0) {
         item.request.audio = clip.audio.topRows(frames);
         item.onsets = onsets_from_audio_features(item.request.audio, kFps);
@@ -253,6 +255,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
       ClipRequest r;
       r.text = list[size_t(k)];
       r.frames = phrasing_frames;
+      r.gamma = config.text_gamma;
       r.seed = mix_seed(config.seed ^ 0x5eedULL, phrasings.size());
       phrasings.emplace_back(action, r);
     }
@@ -292,6 +295,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
       seg.start = s * config.seam_seconds;
       seg.end = (s + 1) * config.seam_seconds;
       seg.text = order[size_t(s * 7) % order.size()];   // stride 7 over the sorted actions: varied neighbours
+      seg.gamma = config.text_gamma;
       seam_timeline.segments.push_back(seg);
     }
   }
@@ -306,6 +310,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
               {"data", config.data_dir},
               {"split", config.split},
               {"seed", config.seed},
+              {"text_gamma", config.text_gamma},
               {"held_out_clips", items.size()},
               {"classifier", {{"classes", classifier.classes()}, {"training_accuracy", classifier.training_accuracy()},
                               {"clips_per_class", config.classifier_clips_per_class}}},

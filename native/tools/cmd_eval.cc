@@ -117,6 +117,8 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--threads", opt->sampling.threads, "CPU threads (0 = all cores)")->capture_default_str();
   sub->add_option("--seed", opt->config.seed, "seed of the held-out choice and the sampling noise")->capture_default_str();
   sub->add_option("--baselines", opt->baselines, "comma-separated: untrained, nearest (or none)")->capture_default_str();
+  sub->add_option("--text-gamma", opt->config.text_gamma, "γ of text-only prompts (a timeline segment's gamma; > 1 guides harder)")
+      ->capture_default_str();
   sub->add_option("--prompts", opt->config.prompts_file, "held-out phrasings JSON (default assets/eval/heldout_prompts.json)");
   sub->add_option("--sweep-clips", opt->config.sweep_clips, "speech clips per γ-sweep action")->capture_default_str();
   sub->add_option("--seam-segments", opt->config.seam_segments, "text segments of the seam timeline (0 = off)")->capture_default_str();

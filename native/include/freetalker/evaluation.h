@@ -67,6 +67,7 @@ struct EvalConfig {
   int frame_quantum = 20;                  // clip lengths rounded down to this many frames (batching)
   std::string prompts_file;                // held-out phrasings; "" = assets/eval/heldout_prompts.json
   int prompts_per_action = 2;              // phrasings used per action (≤ the file's)
+  double text_gamma = 1.0;                 // γ of text-only requests (> 1: classifier-free guidance over ∅)
   std::vector<double> gammas = {0.0, 0.25, 0.5, 0.75, 1.0};
   std::vector<std::string> sweep_actions = {"walk_forward", "wave_right", "raise_both_hands", "bow"};
   int sweep_clips = 3;                     // speech clips per sweep action

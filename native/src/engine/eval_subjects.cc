@@ -54,7 +54,7 @@ std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& co
       const ClipRequest& r = requests[first + k];
       prompts.push_back(r.text);
       cond.has_text.push_back(!r.text.empty());
-      cond.gamma.push_back(r.audio.size() > 0 ? r.gamma : 1.0);   // without speech γ has nothing to weigh
+      cond.gamma.push_back(r.gamma);
       if (r.audio.size() > 0)
         std::copy(r.audio.data(), r.audio.data() + r.audio.size(), cond.audio[int64_t(k)].data_ptr<float>());
     }

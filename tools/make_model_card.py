@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Writes the default model's card (SPEC §7: data, licence, steps, metrics) from its dataset, its
+training record and an eval.json, and merges it into the model with `freetalker card --merge`.
+
+    /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json
+"""
+import argparse
+import collections
+import json
+import os
+import subprocess
+import tempfile
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LICENCES = {
+    "synthetic_text": "procedural (this project's choreographer), no third-party data",
+    "synthetic_speech": "procedural motion; speech synthesised with espeak-ng (GPL-3.0 program, output unrestricted) "
+                        "from BEAT's English transcripts (CC BY-NC 4.0)",
+    "beat2": "BEAT2 2_scott_0_1_1, CC BY-NC 4.0 (non-commercial)",
+    "bvh": "CMU Graphics Lab Motion Capture Database 01_01 and 131_01: free for all uses, attribution requested",
+}
+
+
+def pick(d, *path):
+    for p in path:
+        if not isinstance(d, dict) or p not in d:
+            return None
+        d = d[p]
+    return d
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("model")
+    p.add_argument("--data", required=True)
+    p.add_argument("--eval", required=True)
+    p.add_argument("--cli", default=os.path.join(ROOT, os.environ.get("FT_BUILD_DIR", "build"), "bin", "freetalker"))
+    a = p.parse_args()
+    manifest = json.loads(str(np.load(a.model)["manifest"]))
+    training = manifest.get("training", {})
+    dataset = json.load(open(os.path.join(a.data, "dataset.json")))
+    report = json.load(open(a.eval))
+    minutes = collections.Counter()
+    clips = collections.Counter()
+    for c in dataset["clips"]:
+        if c["split"] == "train":
+            clips[c["source"]] += 1
+            minutes[c["source"]] += np.load(os.path.join(a.data, c["motion"]), mmap_mode="r").shape[0] / 20 / 60
+    model = pick(report, "subjects", "model") or {}
+    held = model.get("held_out", {})
+    metrics = {
+        "eval_data": "the synthetic corpus' test split (freetalker eval, docs/EVALUATION.md)",
+        "held_out_clips": report.get("held_out_clips"),
+        "acceleration_ratio_to_ground_truth": pick(held, "acceleration", "ratio"),
+        "jerk_ratio_to_ground_truth": pick(held, "jerk", "ratio"),
+        "frechet_kinetic": held.get("frechet_kinetic"),
+        "foot_skating": held.get("foot_skating"),
+        "ssim_text_clips": pick(held, "ssim", "mean"),
+        "beat_consistency": pick(held, "beat_consistency", "mean"),
+        "beat_consistency_ground_truth": pick(held, "beat_consistency", "ground_truth"),
+        "action_accuracy_test_captions": pick(held, "action_accuracy", "accuracy"),
+        "action_accuracy_heldout_phrasings": pick(model, "phrasings", "accuracy"),
+        "seams_doubletake": pick(model, "seams", "mean"),
+        "seams_naive": pick(model, "seams", "naive_mean"),
+        "sampling": report.get("sampling"),
+    }
+    card = {
+        "name": "default",
+        "description": "FreeTalker's bundled default model: a small MDM-style denoiser trained on CPU on the procedural "
+                       "choreographer corpus plus the real clips in ../shared/data. Recipe: tools/train_default_model.sh, "
+                       "docs/MODEL.md.",
+        "licence": "CC BY-NC 4.0 (non-commercial): it was trained on BEAT2 (CC BY-NC 4.0) and on speech made from "
+                   "BEAT's transcripts; the CMU clips ask for attribution.",
+        "data": {src: {"clips": clips[src], "minutes": round(minutes[src], 1), "weight": dataset.get("source_weights", {}).get(src),
+                       "licence": LICENCES.get(src, "see its SOURCES.md")} for src in sorted(clips)},
+        "recipe": "tools/train_default_model.sh (synth --clips 4000 --seed 1 --speech-fraction 0.4; convert beat2, bvh; "
+                  "train --latent 256 --layers 4 --heads 4 --ff 512 --frames 120 --batch 16 --lr 3e-4 --seed 7)",
+        "steps": training.get("step"),
+        "training_hours": round(training.get("wall_seconds", 0) / 3600, 2),
+        "training_device": training.get("device"),
+        "final_loss": (training.get("losses") or [None])[-1],
+        "metrics": metrics,
+        "limitations": "Trained for hours on 2 CPU cores, not days on GPUs; the real data is one minute of one speaker. "
+                       "See docs/MODEL.md for what it can and cannot do.",
+    }
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(card, f, indent=1)
+    try:
+        subprocess.run([a.cli, "card", a.model, "--merge", f.name], check=True)
+    finally:
+        os.unlink(f.name)
+
+
+if __name__ == "__main__":
+    main()
