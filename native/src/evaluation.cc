@@ -81,6 +81,19 @@ std::map<std::string, std::vector<std::string>> load_prompts(const std::string& 
 
 Matrix to_double(const MatrixF& m) { return m.cast<double>(); }
 
+// A coarser reading of the classifier for models that get the kind of action but not its side or
+// count: locomotion, arm gesture, head movement, standing, speaking.
+std::string action_family(const std::string& action) {
+  static const std::map<std::string, std::string> families = {
+      {"walk_forward", "locomotion"}, {"walk_backward", "locomotion"}, {"walk_left", "locomotion"},
+      {"walk_right", "locomotion"}, {"walk_circle", "locomotion"}, {"turn_left", "locomotion"},
+      {"turn_right", "locomotion"}, {"turn_around", "locomotion"}, {"step_aside_left", "locomotion"},
+      {"step_aside_right", "locomotion"}, {"nod", "head"}, {"shake_head", "head"}, {"look_around", "head"},
+      {"idle", "idle"}, {"speech", "speech"}};
+  const auto it = families.find(action);
+  return it == families.end() ? "arms" : it->second;   // waves, points, raises, clap, bow, shrug, hips, arms crossed
+}
+
 // What the rig shows: forward kinematics of the decoded rotations and root (as generate() poses its
 // output), not the ric channels' own positions, which a generated row need not keep consistent.
 Matrix decode_positions(const Skeleton& skeleton, const Matrix& features) {
@@ -355,18 +368,22 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
     for (const auto& p : phrasings) phrasing_requests.push_back(p.second);
     const std::vector<Matrix> phrased = subject.sample(phrasing_requests);
     json per_action = json::object();
-    int right = 0;
+    int right = 0, same_family = 0;
     for (size_t i = 0; i < phrasings.size(); ++i) {
       const std::string guess = classifier.predict(decode_positions(skeleton, phrased[i]));
       const bool ok = guess == phrasings[i].first;
       right += ok;
+      same_family += action_family(guess) == action_family(phrasings[i].first);
       json& a = per_action[phrasings[i].first];
       if (a.is_null()) a = {{"prompts", 0}, {"correct", 0}, {"predicted", json::array()}};
       a["prompts"] = a["prompts"].get<int>() + 1;
       a["correct"] = a["correct"].get<int>() + int(ok);
       a["predicted"].push_back(guess);
     }
-    if (!phrasings.empty()) r["phrasings"] = {{"accuracy", double(right) / double(phrasings.size())}, {"per_action", per_action}};
+    if (!phrasings.empty())
+      r["phrasings"] = {{"accuracy", double(right) / double(phrasings.size())},
+                        {"family_accuracy", double(same_family) / double(phrasings.size())},
+                        {"per_action", per_action}};
 
     // γ sweep.
     if (!sweep.empty()) {

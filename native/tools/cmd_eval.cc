@@ -61,6 +61,7 @@ void print_table(const nlohmann::json& report) {
                       {"beat consistency", "/held_out/beat_consistency/mean", "%.3f"},
                       {"action accuracy (test captions)", "/held_out/action_accuracy/accuracy", "%.3f"},
                       {"action accuracy (held-out phrasings)", "/phrasings/accuracy", "%.3f"},
+                      {"  same kind of action (5 families)", "/phrasings/family_accuracy", "%.3f"},
                       {"seams DoubleTake", "/seams/mean", "%.1f"},
                       {"seams naive", "/seams/naive_mean", "%.1f"}};
   const nlohmann::json& subjects = report["subjects"];
