@@ -19,7 +19,7 @@ for key in ("date", "time", "render_time", "memory", "hostname", "camera", "lens
             "frame_range"):
     setattr(render, "use_stamp_" + key, False)
 render.use_stamp_frame = render.use_stamp_marker = render.use_stamp_note = True
-render.stamp_note_text = "FreeTalker add-on demo (tiny random model: noise-like motion)"
+render.stamp_note_text = "FreeTalker add-on demo (default model)"
 render.stamp_font_size = 11
 scene.display.shading.color_type = "OBJECT"
 bpy.data.objects["SMPLX-proxy-neutral"].color = (0.9, 0.55, 0.3, 1.0)

@@ -6,8 +6,8 @@
 # Synthesises the speech with espeak-ng (nothing recorded is committed), copies addon_demo.json next
 # to it, and runs `blender -b -P addon/freetalker_blender/cli.py`, which writes OUT_DIR/demo.blend,
 # a Workbench preview OUT_DIR/demo.mp4 (640x360, speech muxed in) and OUT_DIR/demo.bvh.
-# OUT_DIR defaults to build-addon/demo (git-ignored). With only the tiny random-weight model in
-# assets/models/ (no trained default model yet) the motion is noise-like.
+# OUT_DIR defaults to build-addon/demo (git-ignored). It uses the bundled default model
+# (assets/models/default.ftm; docs/MODEL.md says what it can and cannot do) unless --model names one.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 out="${1:-$repo/build-addon/demo}"

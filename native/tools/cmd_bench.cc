@@ -1,3 +1,4 @@
+// freetalker bench load [MODEL…] — how long loading a model file takes (the default model: < 2 s).
 // freetalker bench sampler — per-step time of guided sampling with the paper-size denoiser, its
 // achieved GFLOP/s, and a plain GEMM of the same matrix shapes as the machine's practical limit.
 #ifdef FT_HAVE_ENGINE
@@ -5,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -17,6 +19,8 @@
 #include "freetalker/error.h"
 #include "freetalker/model_file.h"
 #include "freetalker/sampler.h"
+#include "freetalker/skeleton.h"
+#include "freetalker/text_encoder.h"
 #include "freetalker/threads.h"
 
 namespace ft::cli {
@@ -135,6 +139,25 @@ void run_sampler_bench(const BenchOptions& opt) {
   if (opt.json) std::printf("%s\n", out.dump(1).c_str());
 }
 
+// Median wall time of load_model + the text encoder (what generate() does before sampling), per file.
+void run_load_bench(const std::vector<std::string>& models, int repeats) {
+  std::printf("%-44s %10s %10s %12s\n", "model", "MiB", "params", "load (s)");
+  for (const std::string& path : models) {
+    std::vector<double> seconds;
+    std::int64_t params = 0;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ModelBundle m = load_model(path);
+      TextEncoder text = TextEncoder::from_bundle(m, std::filesystem::path(path).parent_path().string());
+      seconds.push_back(seconds_since(t0));
+      params = m.denoiser->parameter_count();
+    }
+    std::sort(seconds.begin(), seconds.end());
+    std::printf("%-44s %10.1f %10lld %12.3f\n", path.c_str(), std::filesystem::file_size(path) / 1048576.0,
+                static_cast<long long>(params), seconds[seconds.size() / 2]);
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -149,6 +172,20 @@ void add_bench_command(CLI::App& app) {
   sampler->add_option("--model", opt->model, ".ftm model (default: paper-size config, random weights)");
   sampler->add_flag("--json", opt->json, "print JSON instead of a table");
   sampler->callback([opt] { run_sampler_bench(*opt); });
+  auto load_models = std::make_shared<std::vector<std::string>>();
+  auto load_repeats = std::make_shared<int>(5);
+  CLI::App* load = bench->add_subcommand("load", "Median time to load a model file and its text encoder");
+  load->add_option("models", *load_models, ".ftm files (default: the bundled default and tiny-random)");
+  load->add_option("--repeats", *load_repeats, "loads per file")->capture_default_str();
+  load->callback([load_models, load_repeats] {
+    std::vector<std::string> models = *load_models;
+    if (models.empty()) {
+      const std::string dir = (std::filesystem::path(assets_dir()) / "models").string();
+      for (const char* name : {"default.ftm", "tiny-random.ftm"})
+        if (std::filesystem::exists(dir + "/" + name)) models.push_back(dir + "/" + name);
+    }
+    run_load_bench(models, std::max(1, *load_repeats));
+  });
   add_bench_generate_command(*bench);
   add_bench_seams_command(*bench);
 }
