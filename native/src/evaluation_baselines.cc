@@ -51,7 +51,7 @@ Eigen::RowVectorXd audio_signature(const MatrixF& audio) {
 
 struct Library {
   struct Entry {
-    Matrix motion;
+    MatrixF motion;   // float, as stored: the whole train split is held
     std::vector<std::set<std::string>> captions;
     Eigen::RowVectorXd audio;   // empty without speech
   };
@@ -89,7 +89,7 @@ struct Library {
   Matrix rows(const ClipRequest& r) const {
     const Entry& e = pick(r);
     Matrix out(r.frames, e.motion.cols());
-    for (int f = 0; f < r.frames; ++f) out.row(f) = e.motion.row(std::min<Eigen::Index>(f, e.motion.rows() - 1));
+    for (int f = 0; f < r.frames; ++f) out.row(f) = e.motion.row(std::min<Eigen::Index>(f, e.motion.rows() - 1)).cast<double>();
     return out;
   }
 };
@@ -100,7 +100,7 @@ EvalSubject nearest_neighbour_subject(const TrainingDataset& train) {
   auto library = std::make_shared<Library>();
   for (const DatasetClip& clip : train.clips) {
     Library::Entry e;
-    e.motion = clip.motion.cast<double>();
+    e.motion = clip.motion;
     for (const auto& c : clip.captions) e.captions.push_back(content_words(c));
     if (clip.audio.size() > 0 && clip.audio.cols() > kAudioOnset) e.audio = audio_signature(clip.audio);
     library->entries.push_back(std::move(e));
