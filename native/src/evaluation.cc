@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -114,7 +115,7 @@ double mean_of(const std::vector<double>& v) {
 
 // The metrics of one set of motions against its references (same order).
 json set_metrics(const std::vector<Matrix>& generated, const std::vector<HeldOutItem>& items,
-                 const ActionClassifier& classifier, const Eigen::VectorXd& mean, const Eigen::VectorXd& std,
+                 const ActionClassifier* classifier, const Eigen::VectorXd& mean, const Eigen::VectorXd& std,
                  const std::vector<Matrix>* generated_features) {
   std::vector<Matrix> reference;
   for (const auto& item : items) reference.push_back(item.positions);
@@ -132,9 +133,9 @@ json set_metrics(const std::vector<Matrix>& generated, const std::vector<HeldOut
     }
     if (generated_features && items[i].request.audio.size() == 0 && items[i].features.rows() >= 11)
       ssim.push_back(feature_ssim((*generated_features)[i], items[i].features, mean, std));
-    if (!items[i].action.empty() && classifier.class_index(items[i].action) >= 0) {
+    if (classifier && !items[i].action.empty() && classifier->class_index(items[i].action) >= 0) {
       ++labelled;
-      right += classifier.predict(generated[i]) == items[i].action;
+      right += classifier->predict(generated[i]) == items[i].action;
     }
   }
   json out = {{"clips", items.size()},
@@ -214,10 +215,12 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
     classifier_clips.push_back(decode_positions(skeleton, to_double(clip.motion.topRows(frames))));
     classifier_labels.push_back(label);
   }
-  if (taken.size() < 2)
-    throw Error(config.data_dir + ": the action classifier needs labels.json with at least two labelled actions in the train split");
-  const ActionClassifier classifier = ActionClassifier::train(classifier_clips, classifier_labels, kFps);
+  // Without labels (a converted real corpus) the classifier's stages are skipped; the rest still runs.
+  std::optional<ActionClassifier> trained;
+  if (taken.size() >= 2) trained = ActionClassifier::train(classifier_clips, classifier_labels, kFps);
   classifier_clips.clear();
+  const ActionClassifier* classifier = trained ? &*trained : nullptr;
+  const auto known = [&](const std::string& label) { return classifier && classifier->class_index(label) >= 0; };
 
   // ---- Held-out items: per source, clips shuffled by the seed, the first clips_per_source.
   std::map<std::string, std::vector<size_t>> by_source;
@@ -262,7 +265,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
   std::vector<std::pair<std::string, ClipRequest>> phrasings;   // action, request
   const int phrasing_frames = std::min(config.max_frames, 80);
   for (const auto& [action, list] : prompts) {
-    if (classifier.class_index(action) < 0) continue;
+    if (!known(action)) continue;
     for (int k = 0; k < std::min<int>(config.prompts_per_action, int(list.size())); ++k) {
       if (training_captions.count(normalize_text(list[size_t(k)]))) seen_verbatim.push_back(list[size_t(k)]);
       ClipRequest r;
@@ -282,7 +285,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
   std::vector<ClipRequest> sweep_requests;
   for (const std::string& action : config.sweep_actions) {
     const auto found = prompts.find(action);
-    if (found == prompts.end() || classifier.class_index(action) < 0 || classifier.class_index("speech") < 0) continue;
+    if (found == prompts.end() || !known(action) || !known("speech")) continue;
     for (int c = 0; c < std::min<int>(config.sweep_clips, int(speech_only.size())); ++c)
       for (double g : config.gammas) {
         const HeldOutItem& item = items[speech_only[size_t(c)]];
@@ -301,7 +304,7 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
   {
     std::vector<std::string> order;
     for (const auto& [action, list] : prompts)
-      if (classifier.class_index(action) >= 0) order.push_back(list.front());
+      if (known(action) || !classifier) order.push_back(list.front());
     for (int s = 0; s < config.seam_segments && !order.empty(); ++s) {
       TimelineSegment seg;
       seg.index = s;
@@ -325,8 +328,9 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
               {"seed", config.seed},
               {"text_gamma", config.text_gamma},
               {"held_out_clips", items.size()},
-              {"classifier", {{"classes", classifier.classes()}, {"training_accuracy", classifier.training_accuracy()},
-                              {"clips_per_class", config.classifier_clips_per_class}}},
+              {"classifier", classifier ? json{{"classes", classifier->classes()}, {"training_accuracy", classifier->training_accuracy()},
+                                               {"clips_per_class", config.classifier_clips_per_class}}
+                                        : json(nullptr)},
               {"phrasings", {{"file", prompts_path}, {"prompts", phrasings.size()}, {"seen_in_training_captions", seen_verbatim}}},
               {"ground_truth", set_metrics(gt_positions, items, classifier, mean, std, &gt_features)}};
   json per_source = json::object();
@@ -366,11 +370,11 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
     report(subject.name + ": held-out phrasings", base + 0.4 * per_subject);
     std::vector<ClipRequest> phrasing_requests;
     for (const auto& p : phrasings) phrasing_requests.push_back(p.second);
-    const std::vector<Matrix> phrased = subject.sample(phrasing_requests);
+    const std::vector<Matrix> phrased = phrasings.empty() ? std::vector<Matrix>() : subject.sample(phrasing_requests);
     json per_action = json::object();
     int right = 0, same_family = 0;
     for (size_t i = 0; i < phrasings.size(); ++i) {
-      const std::string guess = classifier.predict(decode_positions(skeleton, phrased[i]));
+      const std::string guess = classifier->predict(decode_positions(skeleton, phrased[i]));
       const bool ok = guess == phrasings[i].first;
       right += ok;
       same_family += action_family(guess) == action_family(phrasings[i].first);
@@ -395,10 +399,10 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
         for (size_t i = 0; i < sweep.size(); ++i) {
           if (sweep[i].gamma != g) continue;
           const Matrix pos = decode_positions(skeleton, swept[i]);
-          const Eigen::VectorXd p = classifier.probabilities(pos);
-          p_action.push_back(p(classifier.class_index(sweep[i].action)));
-          p_speech.push_back(p(classifier.class_index("speech")));
-          hit.push_back(classifier.classes()[size_t(std::max_element(p.data(), p.data() + p.size()) - p.data())] == sweep[i].action);
+          const Eigen::VectorXd p = classifier->probabilities(pos);
+          p_action.push_back(p(classifier->class_index(sweep[i].action)));
+          p_speech.push_back(p(classifier->class_index("speech")));
+          hit.push_back(classifier->classes()[size_t(std::max_element(p.data(), p.data() + p.size()) - p.data())] == sweep[i].action);
           beat.push_back(beat_consistency(pos, kFps, items[sweep[i].item].onsets).score);
         }
         curve.push_back({{"gamma", g}, {"p_action", mean_of(p_action)}, {"p_speech", mean_of(p_speech)},

@@ -44,13 +44,18 @@ def test_eval_writes_json_and_plots_and_the_trained_model_beats_random_weights(t
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000, name
 
 
-def test_eval_names_what_is_missing(tmp_path):
+def test_eval_without_labels_skips_the_classifier_and_names_bad_options(tmp_path):
     data = tmp_path / "synth"
     assert run("synth", "--out", data, "--clips", 60, "--seed", 2, "-q").returncode == 0
-    (data / "labels.json").unlink()
-    r = run("eval", MODEL, "--data", data, "--out", tmp_path / "eval", "--steps", 2)
-    assert r.returncode == 1
-    assert "labels.json" in r.stderr
-    assert not (tmp_path / "eval" / "eval.json").exists()
+    (data / "labels.json").unlink()   # as a converted real corpus: no action labels
+    r = run("eval", MODEL, "--data", data, "--out", tmp_path / "eval", "--steps", 2, "--baselines", "none", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    report = json.loads((tmp_path / "eval" / "eval.json").read_text())
+    assert report["classifier"] is None
+    model = report["subjects"]["model"]
+    assert "frechet_kinetic" in model["held_out"] and "action_accuracy" not in model["held_out"]
+    assert "phrasings" not in model and "gamma_sweep" not in model and "seams" in model
     r = run("eval", MODEL, "--data", data, "--baselines", "oracle", "--steps", 2)
     assert r.returncode == 1 and "oracle" in r.stderr
+    r = run("eval", MODEL, "--data", tmp_path / "nowhere", "--steps", 2)
+    assert r.returncode != 0 and "nowhere" in r.stderr

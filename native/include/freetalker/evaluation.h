@@ -21,7 +21,8 @@
 //   seams         a timeline of text segments in held-out phrasings: DoubleTake vs naive concatenation.
 // The action classifier (action_classifier.h) is trained on the train split's labelled synthetic clips
 // (labels.json next to dataset.json) once per run; its accuracy on the ground-truth test clips is the
-// ceiling the subjects are read against.
+// ceiling the subjects are read against. Without labels (a converted real corpus) the accuracy,
+// phrasings and γ-sweep stages are skipped and the report's "classifier" is null.
 #pragma once
 
 #include <atomic>
