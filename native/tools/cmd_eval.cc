@@ -4,11 +4,7 @@
 // table, writes OUT/eval.json and PNG plots. Ctrl-C stops cleanly (nothing written), exit code 130.
 #ifdef FT_HAVE_ENGINE
 
-#include <unistd.h>
-
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +12,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "eval_plots.h"
 #include "freetalker/error.h"
 #include "freetalker/evaluation.h"
@@ -23,15 +20,6 @@
 
 namespace ft::cli {
 namespace {
-
-std::atomic<bool> interrupted{false};
-
-extern "C" void on_eval_interrupt(int) {
-  interrupted.store(true);
-  static const char message[] = "\nfreetalker: interrupted, stopping at the next clip batch (Ctrl-C again to abort)\n";
-  [[maybe_unused]] const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 std::string cell(const nlohmann::json& j, const char* format) {
   if (!j.is_number()) return "-";
@@ -138,19 +126,16 @@ void add_eval_command(CLI::App& app) {
       else if (name != "none" && !name.empty()) throw Error("eval: unknown baseline '" + name + "' (untrained, nearest or none)");
     }
     const std::string out = opt->out.empty() ? "eval-" + std::filesystem::path(opt->model).stem().string() : opt->out;
-    interrupted.store(false);
-    auto previous = std::signal(SIGINT, on_eval_interrupt);
     nlohmann::json report;
     try {
+      const InterruptScope ctrl_c("stopping at the next stage");
       report = evaluate(opt->config, subjects, [&](const EvalProgress& p) {
         if (!opt->quiet) std::fprintf(stderr, "\r%-50s %3.0f%%", p.stage.c_str(), 100 * p.fraction), std::fflush(stderr);
-      }, &interrupted);
+      }, ctrl_c.flag());
     } catch (const Cancelled&) {
-      std::signal(SIGINT, previous);
       std::fprintf(stderr, "\nfreetalker eval: cancelled, nothing written\n");
-      std::exit(130);
+      throw CLI::RuntimeError(130);
     }
-    std::signal(SIGINT, previous);
     if (!opt->quiet) std::fprintf(stderr, "\n");
     report["model"] = opt->model;
     report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"batch", opt->sampling.max_batch}};

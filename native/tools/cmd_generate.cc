@@ -4,16 +4,13 @@
 // (nothing is written) with exit code 130.
 #ifdef FT_HAVE_ENGINE
 
-#include <unistd.h>
-
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "freetalker/bvh.h"
 #include "freetalker/error.h"
 #include "freetalker/generate.h"
@@ -24,15 +21,6 @@
 
 namespace ft::cli {
 namespace {
-
-std::atomic<bool> interrupted{false};
-
-extern "C" void on_generate_interrupt(int) {
-  interrupted.store(true);
-  static const char message[] = "\nfreetalker: interrupted, stopping after this step (Ctrl-C again to abort)\n";
-  [[maybe_unused]] const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 std::string extension(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
@@ -111,20 +99,14 @@ void add_generate_command(CLI::App& app) {
         std::fprintf(stderr, "\r%-12s %38d%%", p.stage.c_str(), percent);
       if (p.stage == "done") std::fprintf(stderr, "\n");
     };
-    interrupted.store(false);
-    const auto previous = std::signal(SIGINT, on_generate_interrupt);
     GeneratedMotion motion;
     try {
-      motion = generate(timeline, opt->config, progress, &interrupted);
+      const InterruptScope ctrl_c("stopping after this step");
+      motion = generate(timeline, opt->config, progress, ctrl_c.flag());
     } catch (const Cancelled&) {
-      std::signal(SIGINT, previous);
       std::fprintf(stderr, "freetalker: generation cancelled; nothing written\n");
       throw CLI::RuntimeError(130);
-    } catch (...) {
-      std::signal(SIGINT, previous);
-      throw;
     }
-    std::signal(SIGINT, previous);
     write_outputs(opt->outputs, motion);
     std::printf("%s: %d frames at %g fps (%.2f s) from %zu segments, %zu clips, %d steps in %.1f s -> %s\n",
                 opt->timeline.c_str(), motion.clip.frames(), motion.fps, motion.clip.frames() / motion.fps,

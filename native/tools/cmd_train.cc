@@ -7,10 +7,6 @@
 // same command again resumes from it.
 #ifdef FT_HAVE_ENGINE
 
-#include <unistd.h>
-
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -18,20 +14,11 @@
 #include <string>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "freetalker/trainer.h"
 
 namespace ft::cli {
 namespace {
-
-std::atomic<bool> interrupted{false};
-
-// Async-signal-safe only: set the flag, say so with write(2), and let a second Ctrl-C kill at once.
-extern "C" void on_interrupt(int) {
-  interrupted.store(true);
-  static const char message[] = "\nfreetalker: interrupted, saving a checkpoint after this step (Ctrl-C again to abort)\n";
-  [[maybe_unused]] const ssize_t ignored = write(STDERR_FILENO, message, sizeof message - 1);
-  std::signal(SIGINT, SIG_DFL);
-}
 
 std::string duration_text(double seconds) {
   const long total = static_cast<long>(seconds + 0.5);
@@ -116,16 +103,11 @@ void add_train_command(CLI::App& app) {
       std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames "
                            "are ignored)\n", config.model.c_str());
 
-    interrupted.store(false);
-    const auto previous = std::signal(SIGINT, on_interrupt);
     TrainingReport report;
-    try {
-      report = train(config, [&](const TrainingProgress& p) { print_progress(p, config.model); }, &interrupted);
-    } catch (...) {
-      std::signal(SIGINT, previous);
-      throw;
+    {
+      const InterruptScope ctrl_c("saving a checkpoint after this step");
+      report = train(config, [&](const TrainingProgress& p) { print_progress(p, config.model); }, ctrl_c.flag());
     }
-    std::signal(SIGINT, previous);
     if (report.cancelled) {
       std::fprintf(stderr, "stopped at step %d of %d: checkpoint saved to %s; run the same command again to resume\n",
                    report.steps_done, config.steps, config.model.c_str());
