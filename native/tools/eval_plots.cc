@@ -128,11 +128,15 @@ std::vector<std::string> write_eval_plots(const json& report, const std::string&
     const std::string path = (std::filesystem::path(dir) / "gamma_sweep.png").string();
     auto pls = open_png(path, 1100, 700);
     pls->adv(0);
+    double gamma_max = 1.0;
+    for (const auto& n : names)
+      if (subjects[n].contains("gamma_sweep"))
+        for (const auto& c : subjects[n]["gamma_sweep"]["curve"]) gamma_max = std::max(gamma_max, c["gamma"].get<double>());
     pls->vpor(0.1, 0.7, 0.18, 0.9);
-    pls->wind(0, 1, 0, 1);
+    pls->wind(0, gamma_max, 0, 1);
     pls->col0(1);
-    pls->box("bcnst", 0.2, 0, "bcnstv", 0.2, 0);
-    pls->lab("γ (text guidance on a speech segment)", "classifier probability",
+    pls->box("bcnst", gamma_max > 1 ? 0.5 : 0.2, 0, "bcnstv", 0.2, 0);
+    pls->lab("γ (text guidance on a speech segment; > 1 extrapolates)", "classifier probability",
              "γ sweep: prompted action (solid) vs co-speech gesture (dashed)");
     int row = 0;
     for (size_t s = 0; s < names.size(); ++s) {

@@ -142,7 +142,7 @@ TEST(Evaluate, MetricsSeparateAPerfectSubjectFromAFrozenOne) {
   EXPECT_EQ(report["phrasings"]["seen_in_training_captions"].size(), 0u);
   // The γ sweep ran at every γ for the retrieval baseline, which switches from audio to text at ½.
   const auto& curve = nn["gamma_sweep"]["curve"];
-  ASSERT_EQ(curve.size(), 5u);
+  ASSERT_EQ(curve.size(), 7u);
   EXPECT_GT(curve[0]["p_speech"].get<double>(), curve[4]["p_speech"].get<double>());
 }
 

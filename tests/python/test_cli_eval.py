@@ -36,7 +36,7 @@ def test_eval_writes_json_and_plots_and_the_trained_model_beats_random_weights(t
     assert model["ssim"]["mean"] > untrained["ssim"]["mean"] + 0.1
     # (FD is not compared here: over 16 clips it is dominated by how fast the few walking clips walk.)
     assert subjects["model"]["phrasings"]["accuracy"] > subjects["untrained"]["phrasings"]["accuracy"]
-    assert len(subjects["model"]["gamma_sweep"]["curve"]) == 5
+    assert [c["gamma"] for c in subjects["model"]["gamma_sweep"]["curve"]] == [0, 0.25, 0.5, 0.75, 1, 2, 4]
     assert subjects["model"]["seams"]["transitions"] == 3
     assert len(subjects["model"]["phrasings"]["per_action"]) == 29
     for name in ("metrics.png", "gamma_sweep.png", "phrasings.png"):

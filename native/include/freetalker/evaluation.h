@@ -16,7 +16,7 @@
 //                 accuracy with the classifier below.
 //   phrasings     every action prompted in held-out phrasings (EvalConfig::prompts_file, sentences the
 //                 corpus' templates do not write): classifier accuracy, per action.
-//   gamma_sweep   speech clips with a text prompt at γ = 0 … 1: the classifier's probability of the
+//   gamma_sweep   speech clips with a text prompt at γ = 0 … 1 (and 2, 4): the classifier's probability of the
 //                 prompted action and of "speech" (co-speech gesture), and beat consistency, per γ.
 //   seams         a timeline of text segments in held-out phrasings: DoubleTake vs naive concatenation.
 // The action classifier (action_classifier.h) is trained on the train split's labelled synthetic clips
@@ -69,7 +69,9 @@ struct EvalConfig {
   std::string prompts_file;                // held-out phrasings; "" = assets/eval/heldout_prompts.json
   int prompts_per_action = 2;              // phrasings used per action (≤ the file's)
   double text_gamma = 1.0;                 // γ of text-only requests (> 1: classifier-free guidance over ∅)
-  std::vector<double> gammas = {0.0, 0.25, 0.5, 0.75, 1.0};
+  // γ sweep: 0 … 1 is the paper's range (speech only → text fully); 2 and 4 extrapolate past the text
+  // branch (classifier-free guidance), which a small model needs to follow a prompt closely.
+  std::vector<double> gammas = {0.0, 0.25, 0.5, 0.75, 1.0, 2.0, 4.0};
   std::vector<std::string> sweep_actions = {"walk_forward", "wave_right", "raise_both_hands", "bow"};
   int sweep_clips = 3;                     // speech clips per sweep action
   int seam_segments = 8;
