@@ -3,8 +3,7 @@
     xvfb-run -a -s "-screen 0 1600x900x24" blender --factory-startup -P tools/screenshot_addon_ui.py -- OUT.png
 
 Registers the add-on from this checkout (native module from $FT_BUILD_DIR/python, default build/),
-adds the rig and three segments, generates with the bundled model (the tiny random one until a trained
-default ships), opens the sidebar's FreeTalker tab (on 3.4, by hiding the built-in Item/Tool/View tabs, which it
+adds the rig and three segments, generates with the bundled default model, opens the sidebar's FreeTalker tab (on 3.4, by hiding the built-in Item/Tool/View tabs, which it
 cannot switch away from) and saves a screenshot of the whole window.
 """
 import os

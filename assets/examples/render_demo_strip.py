@@ -30,6 +30,8 @@ proxy = next((o for o in bpy.data.objects if o.name.startswith("SMPLX-proxy")), 
 if proxy is not None:
     proxy.color = (0.9, 0.55, 0.3, 1.0)
 render.image_settings.file_format, render.image_settings.color_mode = "PNG", "RGBA"
+if scene.camera is not None and scene.camera.data.type == "PERSP":
+    scene.camera.data.lens *= 1.5   # the demo's camera frames a 16:9 stage; a tile shows the speaker
 
 fps = scene.render.fps / scene.render.fps_base
 tiles = []
