@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <set>
@@ -113,32 +114,33 @@ double mean_of(const std::vector<double>& v) {
   return s / double(v.size());
 }
 
-// The metrics of one set of motions against its references (same order).
-json set_metrics(const std::vector<Matrix>& generated, const std::vector<HeldOutItem>& items,
-                 const ActionClassifier* classifier, const Eigen::VectorXd& mean, const Eigen::VectorXd& std,
-                 const std::vector<Matrix>* generated_features) {
-  std::vector<Matrix> reference;
-  for (const auto& item : items) reference.push_back(item.positions);
+// The metrics of the motions generated for items[which[k]] (positions[which[k]], features[which[k]])
+// against those items' ground truth.
+json set_metrics(const std::vector<Matrix>& positions, const std::vector<Matrix>& features,
+                 const std::vector<HeldOutItem>& items, const std::vector<size_t>& which,
+                 const ActionClassifier* classifier, const Eigen::VectorXd& mean, const Eigen::VectorXd& std) {
+  std::vector<Matrix> generated, reference;
+  for (size_t i : which) generated.push_back(positions[i]), reference.push_back(items[i].positions);
   const SmoothnessReport gen = measure_smoothness(generated, kFps), gt = measure_smoothness(reference, kFps);
   const SmoothnessRatio ratio = smoothness_ratio(gen, gt);
   const Matrix kin_gt = kinetic_features(reference, kFps), kin_gen = kinetic_features(generated, kFps);
   const FeatureScale scale = fit_feature_scale(kin_gt);
   std::vector<double> skating, ssim, beat, beat_gt;
   int labelled = 0, right = 0;
-  for (size_t i = 0; i < items.size(); ++i) {
-    skating.push_back(measure_foot_skating(generated[i], kFps).skating_fraction);
+  for (size_t i : which) {
+    skating.push_back(measure_foot_skating(positions[i], kFps).skating_fraction);
     if (!items[i].onsets.empty()) {
-      beat.push_back(beat_consistency(generated[i], kFps, items[i].onsets).score);
+      beat.push_back(beat_consistency(positions[i], kFps, items[i].onsets).score);
       beat_gt.push_back(beat_consistency(items[i].positions, kFps, items[i].onsets).score);
     }
-    if (generated_features && items[i].request.audio.size() == 0 && items[i].features.rows() >= 11)
-      ssim.push_back(feature_ssim((*generated_features)[i], items[i].features, mean, std));
+    if (items[i].request.audio.size() == 0 && items[i].features.rows() >= 11)
+      ssim.push_back(feature_ssim(features[i], items[i].features, mean, std));
     if (classifier && !items[i].action.empty() && classifier->class_index(items[i].action) >= 0) {
       ++labelled;
-      right += classifier->predict(generated[i]) == items[i].action;
+      right += classifier->predict(positions[i]) == items[i].action;
     }
   }
-  json out = {{"clips", items.size()},
+  json out = {{"clips", which.size()},
               {"acceleration", {{"mean", gen.acceleration.mean}, {"ground_truth", gt.acceleration.mean}, {"ratio", ratio.acceleration}}},
               {"jerk", {{"mean", gen.jerk.mean}, {"ground_truth", gt.jerk.mean}, {"ratio", ratio.jerk}}},
               {"frechet_kinetic", frechet_distance(kin_gt, kin_gen)},
@@ -181,6 +183,13 @@ std::vector<double> onsets_from_audio_features(const MatrixF& audio, double fps)
 json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects,
               const std::function<void(const EvalProgress&)>& progress, const std::atomic<bool>* cancel) {
   config.validate();
+  if (progress) progress({"loading", 0.0});
+  return evaluate(config, TrainingDataset::load(config.data_dir, "train"), subjects, progress, cancel);
+}
+
+json evaluate(const EvalConfig& config, const TrainingDataset& train, const std::vector<EvalSubject>& subjects,
+              const std::function<void(const EvalProgress&)>& progress, const std::atomic<bool>* cancel) {
+  config.validate();
   if (subjects.empty()) throw Error("eval: no subjects to evaluate");
   const auto report = [&](const std::string& stage, double fraction) {
     if (progress) progress({stage, fraction});
@@ -188,7 +197,6 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
   };
   report("loading", 0.0);
   const Skeleton skeleton = Skeleton::smplx_neutral();
-  const TrainingDataset train = TrainingDataset::load(config.data_dir, "train");
   const TrainingDataset held = TrainingDataset::load(config.data_dir, config.split);
   const Labels labels = load_labels(config.data_dir);
   const std::string prompts_path = config.prompts_file.empty()
@@ -317,10 +325,12 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
   }
 
   // ---- Ground truth, for reference.
-  std::vector<Matrix> gt_positions;
-  for (const auto& item : items) gt_positions.push_back(item.positions);
-  std::vector<Matrix> gt_features;
-  for (const auto& item : items) gt_features.push_back(item.features);
+  std::vector<size_t> all(items.size());
+  std::iota(all.begin(), all.end(), size_t(0));
+  std::map<std::string, std::vector<size_t>> items_of_source;
+  for (size_t i = 0; i < items.size(); ++i) items_of_source[items[i].source].push_back(i);
+  std::vector<Matrix> gt_positions, gt_features;
+  for (const auto& item : items) gt_positions.push_back(item.positions), gt_features.push_back(item.features);
   json out = {{"format", "freetalker-eval"},
               {"version", 1},
               {"data", config.data_dir},
@@ -332,9 +342,9 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
                                                {"clips_per_class", config.classifier_clips_per_class}}
                                         : json(nullptr)},
               {"phrasings", {{"file", prompts_path}, {"prompts", phrasings.size()}, {"seen_in_training_captions", seen_verbatim}}},
-              {"ground_truth", set_metrics(gt_positions, items, classifier, mean, std, &gt_features)}};
+              {"ground_truth", set_metrics(gt_positions, gt_features, items, all, classifier, mean, std)}};
   json per_source = json::object();
-  for (const auto& item : items) per_source[item.source] = (per_source.contains(item.source) ? per_source[item.source].get<int>() : 0) + 1;
+  for (const auto& [source, which] : items_of_source) per_source[source] = which.size();
   out["held_out_sources"] = per_source;
 
   json results = json::object();
@@ -355,15 +365,10 @@ json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects
         throw Error("eval: subject '" + subject.name + "' returned a clip of the wrong shape");
       positions.push_back(decode_positions(skeleton, features[i]));
     }
-    r["held_out"] = set_metrics(positions, items, classifier, mean, std, &features);
+    r["held_out"] = set_metrics(positions, features, items, all, classifier, mean, std);
     json by_source = json::object();   // text and speech clips behave differently: keep them apart too
-    for (const auto& entry : per_source.items()) {
-      std::vector<Matrix> sub_positions, sub_features;
-      std::vector<HeldOutItem> sub_items;
-      for (size_t i = 0; i < items.size(); ++i)
-        if (items[i].source == entry.key()) sub_positions.push_back(positions[i]), sub_features.push_back(features[i]), sub_items.push_back(items[i]);
-      if (sub_items.size() >= 2) by_source[entry.key()] = set_metrics(sub_positions, sub_items, classifier, mean, std, &sub_features);
-    }
+    for (const auto& [source, which] : items_of_source)
+      if (which.size() >= 2) by_source[source] = set_metrics(positions, features, items, which, classifier, mean, std);
     r["held_out_by_source"] = by_source;
 
     // Held-out phrasings.

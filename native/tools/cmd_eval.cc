@@ -117,19 +117,20 @@ void add_eval_command(CLI::App& app) {
     const auto started = std::chrono::steady_clock::now();
     opt->sampling.validate();
     opt->config.max_frames = std::min(opt->config.max_frames, model_max_frames(opt->model));
+    const TrainingDataset train = TrainingDataset::load(opt->config.data_dir, "train");
     std::vector<EvalSubject> subjects;
     subjects.push_back(model_subject("model", opt->model, opt->sampling));
     std::stringstream list(opt->baselines);
     for (std::string name; std::getline(list, name, ',');) {
       if (name == "untrained") subjects.push_back(untrained_subject("untrained", opt->model, opt->sampling));
-      else if (name == "nearest") subjects.push_back(nearest_neighbour_subject(TrainingDataset::load(opt->config.data_dir, "train")));
+      else if (name == "nearest") subjects.push_back(nearest_neighbour_subject(train));
       else if (name != "none" && !name.empty()) throw Error("eval: unknown baseline '" + name + "' (untrained, nearest or none)");
     }
     const std::string out = opt->out.empty() ? "eval-" + std::filesystem::path(opt->model).stem().string() : opt->out;
     nlohmann::json report;
     try {
       const InterruptScope ctrl_c("stopping at the next stage");
-      report = evaluate(opt->config, subjects, [&](const EvalProgress& p) {
+      report = evaluate(opt->config, train, subjects, [&](const EvalProgress& p) {
         if (!opt->quiet) std::fprintf(stderr, "\r%-50s %3.0f%%", p.stage.c_str(), 100 * p.fraction), std::fflush(stderr);
       }, ctrl_c.flag());
     } catch (const Cancelled&) {

@@ -91,6 +91,11 @@ struct EvalProgress {
 nlohmann::json evaluate(const EvalConfig& config, const std::vector<EvalSubject>& subjects,
                         const std::function<void(const EvalProgress&)>& progress = {},
                         const std::atomic<bool>* cancel = nullptr);
+// The same with config.data_dir's train split already loaded (the retrieval baseline holds it too, so
+// the split, ~1.8 GB for the default corpus, is read once).
+nlohmann::json evaluate(const EvalConfig& config, const TrainingDataset& train, const std::vector<EvalSubject>& subjects,
+                        const std::function<void(const EvalProgress&)>& progress = {},
+                        const std::atomic<bool>* cancel = nullptr);
 
 // Baseline (b): retrieval. A request with text (and γ ≥ ½ when it also has speech) gets the train clip
 // whose captions share the most words with it (Jaccard of stemmed tokens); a speech request gets the
