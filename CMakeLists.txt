@@ -52,6 +52,10 @@ endif()
 set(FT_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 set(FT_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "the shared/ folder with real data for tests")
 
+# The pipeline's stages, one folder each under native/include/freetalker/, native/src/ and tests/native/
+# (docs/ARCHITECTURE.md). Torch is allowed only in the last two, which build the engine library.
+set(FT_CORE_STAGES base motion io conditions timeline data choreo eval)
+set(FT_TORCH_STAGES engine train)
 add_subdirectory(native)
 if(FT_BUILD_PYTHON AND NOT FT_FUZZ)
   add_subdirectory(python)

@@ -1,4 +1,9 @@
-file(GLOB FT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+# The torch-free core: every stage but engine/ and train/ (FT_CORE_STAGES, top-level CMakeLists.txt).
+set(FT_CORE_SOURCES)
+foreach(stage ${FT_CORE_STAGES})
+  file(GLOB stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.cc)
+  list(APPEND FT_CORE_SOURCES ${stage_sources})
+endforeach()
 add_library(freetalker_core STATIC ${FT_CORE_SOURCES})
 target_include_directories(freetalker_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -9,7 +14,11 @@ target_compile_options(freetalker_core PRIVATE -Wall -Wextra)
 
 # The diffusion engine: everything that includes torch, kept in its own library so the core above stays
 # torch-free (fast to build, sanitizer- and fuzzer-friendly). Each torch .cc costs ~15 s and ~1 GB.
-file(GLOB FT_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cc)
+set(FT_ENGINE_SOURCES)
+foreach(stage ${FT_TORCH_STAGES})
+  file(GLOB stage_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.cc)
+  list(APPEND FT_ENGINE_SOURCES ${stage_sources})
+endforeach()
 if(FT_WITH_TORCH AND NOT FT_FUZZ AND FT_ENGINE_SOURCES)
   add_library(freetalker_engine STATIC ${FT_ENGINE_SOURCES})
   target_include_directories(freetalker_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

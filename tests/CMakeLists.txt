@@ -1,7 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB FT_NATIVE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*.cc)
+# Test folders mirror the stages (native/CMakeLists.txt): the torch-free ones in ft_native_tests.
+set(FT_NATIVE_TEST_SOURCES)
+foreach(stage ${FT_CORE_STAGES})
+  file(GLOB stage_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/${stage}/*.cc)
+  list(APPEND FT_NATIVE_TEST_SOURCES ${stage_tests})
+endforeach()
 add_executable(ft_native_tests ${FT_NATIVE_TEST_SOURCES})
 # libsndfile writes the test signals; zlib writes gzip'd vocabularies.
 target_link_libraries(ft_native_tests PRIVATE freetalker_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
@@ -15,7 +20,11 @@ gtest_discover_tests(ft_native_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
 
 # Engine tests (libtorch) in their own binary so the core suite builds and runs without torch.
 if(TARGET freetalker_engine)
-  file(GLOB FT_ENGINE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/engine/*.cc)
+  set(FT_ENGINE_TEST_SOURCES)
+  foreach(stage ${FT_TORCH_STAGES})
+    file(GLOB stage_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/${stage}/*.cc)
+    list(APPEND FT_ENGINE_TEST_SOURCES ${stage_tests})
+  endforeach()
   if(FT_ENGINE_TEST_SOURCES)
     add_executable(ft_engine_tests ${FT_ENGINE_TEST_SOURCES})
     target_link_libraries(ft_engine_tests PRIVATE freetalker_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <cstdlib>
 
-#include "freetalker/error.h"
-#include "freetalker/npy.h"
+#include "freetalker/base/error.h"
+#include "freetalker/io/npy.h"
 
 namespace {
 

@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "freetalker/audio_features.h"
-#include "freetalker/error.h"
-#include "freetalker/npy.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/error.h"
+#include "freetalker/io/npy.h"
 #ifdef FT_HAVE_ENGINE
-#include "freetalker/wavlm.h"
+#include "freetalker/engine/wavlm.h"
 #endif
 
 namespace ft::cli {

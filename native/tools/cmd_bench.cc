@@ -16,12 +16,12 @@
 #include <vector>
 
 #include "commands.h"
-#include "freetalker/error.h"
-#include "freetalker/model_file.h"
-#include "freetalker/sampler.h"
-#include "freetalker/skeleton.h"
-#include "freetalker/text_encoder.h"
-#include "freetalker/threads.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/engine/sampler.h"
+#include "freetalker/motion/skeleton.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/engine/threads.h"
 
 namespace ft::cli {
 namespace {

@@ -17,13 +17,13 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/audio_decode.h"
-#include "freetalker/error.h"
-#include "freetalker/generate.h"
-#include "freetalker/model_file.h"
-#include "freetalker/seam_metrics.h"
-#include "freetalker/text_encoder.h"
-#include "freetalker/timeline.h"
+#include "freetalker/conditions/audio_decode.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/generate.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/eval/seam_metrics.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/timeline/timeline.h"
 
 namespace ft::cli {
 namespace {

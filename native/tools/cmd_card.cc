@@ -8,8 +8,8 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/error.h"
-#include "freetalker/model_file.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
 
 namespace ft::cli {
 

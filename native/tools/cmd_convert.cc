@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/dataset_convert.h"
-#include "freetalker/joints_fit.h"
+#include "freetalker/data/dataset_convert.h"
+#include "freetalker/data/joints_fit.h"
 
 namespace ft::cli {
 namespace {

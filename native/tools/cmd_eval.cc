@@ -14,9 +14,9 @@
 #include "commands.h"
 #include "interrupt.h"
 #include "eval_plots.h"
-#include "freetalker/error.h"
-#include "freetalker/evaluation.h"
-#include "freetalker/evaluation_engine.h"
+#include "freetalker/base/error.h"
+#include "freetalker/eval/evaluation.h"
+#include "freetalker/engine/evaluation_engine.h"
 
 namespace ft::cli {
 namespace {

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/motion_features.h"
-#include "freetalker/npy.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/io/npy.h"
 #include "motion_input.h"
 
 namespace ft::cli {

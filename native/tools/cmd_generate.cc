@@ -11,13 +11,13 @@
 
 #include "commands.h"
 #include "interrupt.h"
-#include "freetalker/bvh.h"
-#include "freetalker/error.h"
-#include "freetalker/generate.h"
-#include "freetalker/npy.h"
-#include "freetalker/skeleton.h"
-#include "freetalker/smplx_npz.h"
-#include "freetalker/timeline.h"
+#include "freetalker/io/bvh.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/generate.h"
+#include "freetalker/io/npy.h"
+#include "freetalker/motion/skeleton.h"
+#include "freetalker/io/smplx_npz.h"
+#include "freetalker/timeline/timeline.h"
 
 namespace ft::cli {
 namespace {

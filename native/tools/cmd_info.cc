@@ -5,14 +5,14 @@
 #include <string>
 
 #include "commands.h"
-#include "freetalker/audio_features.h"
-#include "freetalker/bvh.h"
-#include "freetalker/error.h"
-#include "freetalker/humanml3d.h"
-#include "freetalker/motion_features.h"
-#include "freetalker/npy.h"
-#include "freetalker/smplx_npz.h"
-#include "freetalker/world_frame.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/io/bvh.h"
+#include "freetalker/base/error.h"
+#include "freetalker/motion/humanml3d.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/io/npy.h"
+#include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/world_frame.h"
 #include "info_model.h"
 
 namespace ft::cli {

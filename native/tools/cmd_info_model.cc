@@ -3,7 +3,7 @@
 
 #include <cstdio>
 
-#include "freetalker/model_file.h"
+#include "freetalker/engine/model_file.h"
 #include "info_model.h"
 
 namespace ft::cli {

@@ -8,9 +8,9 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/error.h"
-#include "freetalker/skeleton.h"
-#include "freetalker/synthetic_dataset.h"
+#include "freetalker/base/error.h"
+#include "freetalker/motion/skeleton.h"
+#include "freetalker/choreo/synthetic_dataset.h"
 
 namespace ft::cli {
 namespace {

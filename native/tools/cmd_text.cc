@@ -7,9 +7,9 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/model_file.h"
-#include "freetalker/npy.h"
-#include "freetalker/text_encoder.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/io/npy.h"
+#include "freetalker/engine/text_encoder.h"
 
 namespace ft::cli {
 namespace {

@@ -15,7 +15,7 @@
 
 #include "commands.h"
 #include "interrupt.h"
-#include "freetalker/trainer.h"
+#include "freetalker/train/trainer.h"
 
 namespace ft::cli {
 namespace {

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace ft::cli {
 namespace {

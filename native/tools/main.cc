@@ -2,7 +2,7 @@
 #include <exception>
 
 #include "commands.h"
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"FreeTalker: speech- and text-driven whole-body motion for SMPL-X speakers"};

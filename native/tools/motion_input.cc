@@ -2,10 +2,10 @@
 
 #include <filesystem>
 
-#include "freetalker/bvh.h"
-#include "freetalker/error.h"
-#include "freetalker/smplx_npz.h"
-#include "freetalker/world_frame.h"
+#include "freetalker/io/bvh.h"
+#include "freetalker/base/error.h"
+#include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/world_frame.h"
 
 namespace ft::cli {
 

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "freetalker/motion_clip.h"
-#include "freetalker/skeleton.h"
+#include "freetalker/motion/motion_clip.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace ft::cli {
 

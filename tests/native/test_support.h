@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace ft_test {
 

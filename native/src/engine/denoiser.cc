@@ -1,5 +1,5 @@
 // The MDM-style denoiser (SPEC §7, official-code-notes §4.2).
-#include "freetalker/denoiser.h"
+#include "freetalker/engine/denoiser.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 namespace {

@@ -1,6 +1,6 @@
 // DoubleTake (official-code-notes §6) on the sampler's hooks: handshakes on x̂0 in the first take,
 // inpainted transition sandwiches in the second, rebuild and unfold.
-#include "freetalker/double_take.h"
+#include "freetalker/engine/double_take.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 
@@ -8,8 +8,8 @@
 #include <cmath>
 #include <string>
 
-#include "freetalker/error.h"
-#include "freetalker/threads.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/threads.h"
 
 namespace ft {
 namespace {

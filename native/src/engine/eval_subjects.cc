@@ -4,12 +4,12 @@
 #include <filesystem>
 #include <memory>
 
-#include "freetalker/error.h"
-#include "freetalker/evaluation_engine.h"
-#include "freetalker/model_file.h"
-#include "freetalker/sampler.h"
-#include "freetalker/text_encoder.h"
-#include "freetalker/threads.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/evaluation_engine.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/engine/sampler.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/engine/threads.h"
 
 namespace ft {
 namespace {

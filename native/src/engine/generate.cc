@@ -1,5 +1,5 @@
 // generate(): timeline → conditions → plan → DoubleTake → decode → timeline fps (SPEC §9).
-#include "freetalker/generate.h"
+#include "freetalker/engine/generate.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,17 +7,17 @@
 #include <filesystem>
 #include <map>
 
-#include "freetalker/double_take.h"
-#include "freetalker/error.h"
-#include "freetalker/kinematics.h"
-#include "freetalker/model_file.h"
-#include "freetalker/motion_features.h"
-#include "freetalker/motion_stream.h"
-#include "freetalker/skeleton.h"
-#include "freetalker/text_encoder.h"
-#include "freetalker/threads.h"
-#include "freetalker/timeline_plan.h"
-#include "freetalker/wavlm.h"
+#include "freetalker/engine/double_take.h"
+#include "freetalker/base/error.h"
+#include "freetalker/motion/kinematics.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/motion/motion_stream.h"
+#include "freetalker/motion/skeleton.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/engine/threads.h"
+#include "freetalker/timeline/timeline_plan.h"
+#include "freetalker/engine/wavlm.h"
 
 namespace ft {
 namespace {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
-#include "freetalker/sampler.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/sampler.h"
 
 namespace ft {
 namespace {

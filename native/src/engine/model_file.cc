@@ -2,7 +2,7 @@
 //
 // A model file is untrusted input: everything is checked before it is used, and each failure names
 // the file and the member at fault.
-#include "freetalker/model_file.h"
+#include "freetalker/engine/model_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -13,8 +13,8 @@
 #include <sstream>
 #include <vector>
 
-#include "freetalker/error.h"
-#include "freetalker/npy.h"
+#include "freetalker/base/error.h"
+#include "freetalker/io/npy.h"
 
 namespace ft {
 namespace {

@@ -1,6 +1,6 @@
 // DDPM ancestral sampling from x̂0, respaced DDPM and DDIM (η = 0), with inpainting (SPEC §8;
 // official-code-notes §5.2). The schedule stays in double; only the per-step scalars enter the tensors.
-#include "freetalker/sampler.h"
+#include "freetalker/engine/sampler.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 

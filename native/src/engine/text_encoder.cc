@@ -1,4 +1,4 @@
-#include "freetalker/text_encoder.h"
+#include "freetalker/engine/text_encoder.h"
 
 #include <torch/script.h>
 
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <optional>
 
-#include "freetalker/clip_tokenizer.h"
-#include "freetalker/error.h"
+#include "freetalker/conditions/clip_tokenizer.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 namespace {

@@ -1,4 +1,4 @@
-#include "freetalker/threads.h"
+#include "freetalker/engine/threads.h"
 
 #include <dlfcn.h>
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-#include "freetalker/wavlm.h"
+#include "freetalker/engine/wavlm.h"
 
 #include <torch/script.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
-#include "freetalker/denoiser.h"
-#include "freetalker/error.h"
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/base/error.h"
 #include "test_support.h"
 
 namespace {

@@ -1,6 +1,6 @@
 // DoubleTake: chaining rules, reproducibility, windows and streaming, progress and cancel. (Seam
 // quality needs a trained model: tests/native/engine/test_seams.cc.)
-#include "freetalker/double_take.h"
+#include "freetalker/engine/double_take.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <atomic>
 #include <cmath>
 
-#include "freetalker/error.h"
-#include "freetalker/model_file.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
 #include "test_support.h"
 
 namespace {

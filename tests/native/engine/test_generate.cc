@@ -1,13 +1,13 @@
 // generate(): a real timeline (text, speech from BEAT, a gap, a short segment) through the tiny model.
-#include "freetalker/generate.h"
+#include "freetalker/engine/generate.h"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <fstream>
 
-#include "freetalker/error.h"
-#include "freetalker/timeline.h"
+#include "freetalker/base/error.h"
+#include "freetalker/timeline/timeline.h"
 #include "test_support.h"
 
 namespace {

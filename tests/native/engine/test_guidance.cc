@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/denoiser.h"
-#include "freetalker/error.h"
-#include "freetalker/sampler.h"
-#include "freetalker/schedule.h"
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/sampler.h"
+#include "freetalker/engine/schedule.h"
 #include "test_support.h"
 
 namespace {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
-#include "freetalker/model_file.h"
-#include "freetalker/text_encoder.h"
-#include "freetalker/npy.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/io/npy.h"
 #include "test_support.h"
 
 namespace {

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
-#include "freetalker/npy.h"
-#include "freetalker/sampler.h"
-#include "freetalker/schedule.h"
+#include "freetalker/base/error.h"
+#include "freetalker/io/npy.h"
+#include "freetalker/engine/sampler.h"
+#include "freetalker/engine/schedule.h"
 #include "test_support.h"
 
 namespace {

@@ -6,9 +6,9 @@
 
 #include <cstdio>
 
-#include "freetalker/generate.h"
-#include "freetalker/seam_metrics.h"
-#include "freetalker/timeline.h"
+#include "freetalker/engine/generate.h"
+#include "freetalker/eval/seam_metrics.h"
+#include "freetalker/timeline/timeline.h"
 #include "test_support.h"
 
 TEST(Seams, DoubleTakeBeatsNaiveConcatenationOnATrainedModel) {

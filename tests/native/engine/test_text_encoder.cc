@@ -1,15 +1,15 @@
 // Text encoders (SPEC §6): builtin (trainable, stored in the model file) and clip (TorchScript tower +
 // BPE file), both with tiny stand-ins the test makes itself.
-#include "freetalker/text_encoder.h"
+#include "freetalker/engine/text_encoder.h"
 
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
 #include <fstream>
 
-#include "freetalker/clip_tokenizer.h"
-#include "freetalker/error.h"
-#include "freetalker/model_file.h"
+#include "freetalker/conditions/clip_tokenizer.h"
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
 #include "test_support.h"
 
 namespace {

@@ -1,13 +1,13 @@
 // The WavLM slots: plumbing through a TorchScript module the test builds itself (no WavLM download).
-#include "freetalker/wavlm.h"
+#include "freetalker/engine/wavlm.h"
 
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
 #include <cmath>
 
-#include "freetalker/audio_features.h"
-#include "freetalker/error.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/error.h"
 #include "test_support.h"
 
 namespace {

@@ -1,0 +1,90 @@
+// Speech → the 1133 audio features per 20 fps motion frame (SPEC §6, official-code-notes §3).
+//
+//   ft::AudioFeatureConfig cfg;                                  // 16 kHz, hop 800 = exactly 20 fps
+//   ft::MatrixF feats = ft::audio_features_from_file("talk.wav", cfg);   // T × 1133 float32
+//   ft::DecodedAudio a = ft::decode_audio("talk.wav");
+//   ft::MatrixF same = ft::compute_audio_features(a.samples, cfg);      // from 16 kHz mono samples
+//   ft::PitchTrack f0 = ft::track_pitch(a.samples, cfg);                // 100 Hz f0 in Hz, 0 = unvoiced
+//   std::vector<double> t = ft::detect_onsets(a.samples, cfg);          // onset times in seconds
+//
+// Frame k is centred on sample k·hop (time k / 20 s, the time of motion frame k) and there is one frame
+// per hop whose centre lies in the signal: T = ceil(N / hop). Because the hop is an exact number of
+// samples no drift accumulates over a long talk (unlike the official 30 fps grid + interpolation).
+// Every column depends only on the audio near its frame (no whole-file normalisation), so the features
+// of a slice of a file equal the matching rows of the whole file's features away from the slice's edges.
+//
+// Layout (kAudio* below): MFCC 40 from 64 Slaney mel bands (dB, DCT-II ortho); log-mel 64 (ln(power +
+// 1e-10)); energy, Δenergy, pitch, Δpitch as the official log compression — energy_n = max(ln I − 3, 0)
+// with I the intensity in dB re 2·10⁻⁵, pitch_n = max(ln(f0 + 1) − 4, 0) — computed at 100 Hz, the
+// deltas per millisecond, then averaged over the 5 sub-steps of the frame; 1024 WavLM slots (zeros here:
+// the engine's wavlm.h fills them from a TorchScript module); onset = 1 where an onset falls in the frame.
+// Silence gives exact zeros in energy, Δenergy, pitch, Δpitch and onset.
+#pragma once
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "freetalker/conditions/audio_decode.h"
+#include "freetalker/base/types.h"
+
+namespace ft {
+
+constexpr int kAudioFeatureDim = 1133;
+constexpr int kAudioMfcc = 0, kAudioMfccCount = 40;
+constexpr int kAudioLogMel = 40, kAudioMelCount = 64;
+constexpr int kAudioEnergy = 104, kAudioDeltaEnergy = 105, kAudioPitch = 106, kAudioDeltaPitch = 107;
+constexpr int kAudioWavlm = 108, kAudioWavlmCount = 1024;
+constexpr int kAudioOnset = 1132;
+
+struct AudioFeatureConfig {
+  int sample_rate = 16000;
+  int hop = 800;                  // samples per feature frame: 16000 / 800 = 20 fps
+  int fft_size = 2048;            // spectrum window (128 ms), Hann, centred on the frame
+  double mel_fmax = 8000.0;       // Hz; mel bands span [0, mel_fmax]
+  int prosody_hop = 160;          // 100 Hz sub-steps for intensity and pitch; must divide hop
+  int intensity_window = 512;     // samples (32 ms = 3.2 / 100 Hz, Praat's default for intensity)
+  double pitch_floor = 75.0;      // Hz, Praat's defaults
+  double pitch_ceiling = 600.0;
+  // aubio's yinfast (exact YIN computed with FFTs): exact on pure tones, and on BEAT speech its median
+  // error against Praat is 0.4 % (docs/AUDIO.md). yinfft is biased low tones (+3.8 % at 90 Hz).
+  std::string pitch_method = "yinfast";  // yinfast, yin, yinfft
+  int pitch_window = 1024;        // samples (64 ms ≥ 4 periods of the floor)
+  double pitch_tolerance = 0.15;  // YIN's aperiodicity threshold (for yinfft ~0.7 is usual)
+  double silence_db = -60.0;      // below this level (dBFS) no pitch and no onset
+  std::string onset_method = "hfc";  // aubio onset function (the official code uses essentia's hfc)
+  int onset_window = 1024;
+  int onset_hop = 256;
+  double onset_threshold = 0.3;   // aubio peak-picking threshold
+  double onset_min_interval = 0.05;  // seconds between two onsets
+  // A WavLM-Large TorchScript module (SPEC §6) for slots [108, 1132); empty = zeros. Only the engine reads
+  // it (core features never load torch); relative paths resolve against the model file's folder.
+  std::string wavlm_module;
+
+  void validate() const;  // throws ft::Error naming the bad field
+  nlohmann::json to_json() const;
+  static AudioFeatureConfig from_json(const nlohmann::json& j);  // missing keys = defaults; unknown = error
+};
+
+// T = ceil(samples / hop): the number of feature rows for a signal.
+int audio_frame_count(size_t samples, int hop);
+
+struct PitchTrack {
+  double hop_seconds = 0.01;      // sub-step i is centred at i · hop_seconds
+  std::vector<double> f0_hz;      // 0 = unvoiced or silent
+  std::vector<double> confidence; // aubio's confidence for the estimate, in [0, 1]
+};
+
+// `samples` are mono at cfg.sample_rate (decode_audio gives that). progress(fraction), cancel → ft::Cancelled.
+MatrixF compute_audio_features(const std::vector<float>& samples, const AudioFeatureConfig& config = {},
+                               const AudioProgress& progress = {}, const std::atomic<bool>* cancel = nullptr);
+MatrixF audio_features_from_file(const std::string& path, const AudioFeatureConfig& config = {},
+                                 const AudioDecodeOptions& decode = {}, const AudioProgress& progress = {},
+                                 const std::atomic<bool>* cancel = nullptr);
+
+PitchTrack track_pitch(const std::vector<float>& samples, const AudioFeatureConfig& config = {});
+std::vector<double> detect_onsets(const std::vector<float>& samples, const AudioFeatureConfig& config = {});
+
+}  // namespace ft

@@ -1,0 +1,94 @@
+// Sampling (SPEC §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (η = 0), text guidance, inpainting.
+//
+//   ft::NoiseSchedule schedule = ft::NoiseSchedule::cosine(1000);
+//   ft::SamplerConfig config;  config.steps = 50;  config.method = ft::SamplerMethod::ddim;  config.seed = 7;
+//   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item
+//   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
+//
+// Guidance, paper eq. (2): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]); items with text run both
+// branches inside ONE batched forward, items without text run one branch. γ = 0 equals the audio-only
+// prediction exactly.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/engine/schedule.h"
+
+namespace ft {
+
+// A SampleHooks::noise source where each batch row draws from its own generator (seeded by seeds[row]),
+// so an item's motion does not depend on which batch it shares (DoubleTake, evaluation).
+std::function<torch::Tensor(at::IntArrayRef shape)> per_item_noise(const std::vector<std::uint64_t>& seeds);
+
+// x̂0 for noisy motions x_t [B, N, D] at NETWORK timesteps t [B] (int64).
+using X0Predictor = std::function<torch::Tensor(const torch::Tensor& x_t, const torch::Tensor& t)>;
+
+enum class SamplerMethod { ddpm, ddim };
+
+struct SamplerConfig {
+  int steps = 1000;                       // respaced evenly over the base schedule when < its length
+  SamplerMethod method = SamplerMethod::ddpm;
+  std::uint64_t seed = 0;
+  // Partial re-noising (DoubleTake's second take): start from q(x_t | x_start) at this fraction of the
+  // chain: step index round(start_fraction·steps) − 1, so 0.9 of 1000 starts at t = 899 (the official
+  // "skip 100") and 0.9 of 50 at index 44. 1 = start from pure noise.
+  double start_fraction = 1.0;
+  // The chain's tensors (x_t, x̂0, masks) live here. Seeded noise is always drawn on the CPU in float32
+  // and then moved, so a seed gives the same motion on any device and precision (up to rounding).
+  torch::Device device = torch::kCPU;
+  torch::ScalarType dtype = torch::kFloat32;
+  void validate() const;  // throws ft::Error naming the bad field (steps ≤ 0, start_fraction ∉ (0, 1])
+};
+
+struct SampleProgress {
+  int step = 0;          // 1-based count of finished steps
+  int total = 0;
+  int timestep = 0;      // network timestep of the finished step
+  const torch::Tensor* x0_hat = nullptr;  // the step's (inpainted) x̂0 prediction, for previews
+};
+
+struct SampleHooks {
+  // x̂0 ← (1 − mask)·x̂0 + mask·target before the posterior; empty tensors = off. The target is
+  // [B, N, D]; the soft mask (values in [0, 1]) is [B, N, D] or broadcasts to it (e.g. [B, N, 1]).
+  torch::Tensor inpaint_mask, inpaint_target;
+  // Called every step on x̂0 after inpainting and before the posterior step (DoubleTake's handshake
+  // blending edits it in place or reassigns it); `step` is the schedule index k, counting down to 0.
+  std::function<void(torch::Tensor& x0_hat, int step)> edit_x0;
+  std::function<void(const SampleProgress&)> progress;
+  const std::atomic<bool>* cancel = nullptr;  // checked every step; throws ft::Cancelled
+  // Noise source replacing the seeded generator (tests inject fixed noise): returns N(0, 1) of `shape`.
+  // Draw order (the seeded generator uses the same one): first the starting noise (x_T, or the
+  // q(x_t | x_start) noise when start_fraction < 1), then, for DDPM only, one draw per step k > 0 in
+  // sampling order. DDIM (η = 0) and DDPM's final step k = 0 draw nothing.
+  std::function<torch::Tensor(at::IntArrayRef shape)> noise;
+  torch::Tensor x_start;  // required when start_fraction < 1: the motion to re-noise
+};
+
+// Runs the chain and returns x_0 ([B, N, D], config.dtype on config.device); the last step returns
+// the (inpainted, edited) x̂0 itself. Throws ft::Error for bad shapes/config, ft::Cancelled on cancel.
+torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape, const NoiseSchedule& base,
+                     const SamplerConfig& config, const SampleHooks& hooks = {});
+
+struct GuidedConditions {
+  torch::Tensor text;           // [B, text_dim]
+  std::vector<bool> has_text;   // per item; false → ∅ and a single branch
+  torch::Tensor audio;          // [B, N, audio_dim] (zeros where there is no speech)
+  std::vector<double> gamma;    // per item; 0 = speech only, 1 = text fully, > 1 extrapolates
+};
+
+// The predictor runs `net` under torch::NoGradGuard but does not change its mode: call net->eval()
+// first (dropout would otherwise make every step random). Conditions must be on the net's device; the
+// sampler's x_t must match their batch and frame count. Throws ft::Error for inconsistent conditions.
+X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
+
+// How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
+// item with text and γ ∉ {0, 1}. (γ = 1 needs only the text branch, γ = 0 only the ∅ branch.)
+int64_t guided_forward_rows(const GuidedConditions& conditions);
+
+}  // namespace ft

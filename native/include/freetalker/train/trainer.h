@@ -1,0 +1,79 @@
+// Training the denoiser (SPEC §10): `freetalker train` and the Python binding call train().
+//
+//   ft::TrainerConfig cfg;  cfg.dataset = "data/beat2";  cfg.model = "out.ftm";  cfg.steps = 20000;
+//   ft::TrainingReport r = ft::train(cfg, [](const ft::TrainingProgress& p) { ... }, &cancel_flag);
+//
+// Resumes when cfg.model exists (weights, step, optimiser-free AdamW restart), checkpoints into the
+// same file every `checkpoint_every` steps and when cancelled (Ctrl-C saves), CPU or CUDA.
+// A new model takes its feature sizes (motion/audio/text dims) from the dataset and its network shape
+// from cfg.denoiser, and stores the dataset's mean/std; a resumed one must match the dataset's dims.
+// model.training records step, losses (one per log interval), log_every, the config, wall_seconds and
+// the device. Same config + dataset + thread count on the CPU → identical weights.
+//
+// Text (SPEC §6): `text_encoder` = builtin trains the builtin encoder jointly from the clips' captions
+// (its vocabulary is built from the training split's captions when the model is created); precomputed
+// uses the dataset's text rows (e.g. CLIP features — give clip_tower/clip_bpe so the model file can encode
+// prompts the same way at generation time); none ignores text; auto = precomputed when the training split
+// has text rows, else builtin when it has captions, else none. A resumed model keeps its encoder.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/engine/text_encoder.h"
+
+namespace ft {
+
+enum class TrainingLoss { huber, mse };
+
+struct TrainerConfig {
+  std::string dataset;            // dataset directory (training_dataset.h)
+  std::string model;              // .ftm to create or resume, and to checkpoint into
+  DenoiserConfig denoiser;        // used when creating a new model
+  int steps = 1000;               // total optimisation steps (resume continues to this count)
+  int batch = 64;
+  int window = 180;               // frames per training window (≤ max_frames; 0 = the model's max_frames)
+  double learning_rate = 2e-4;
+  double weight_decay = 0.0;
+  double text_drop = 0.1;         // paper: text masked to ∅ with p = 0.1
+  TrainingLoss loss = TrainingLoss::huber;  // Huber δ = 1 (paper) or MSE (official code)
+  int checkpoint_every = 500;     // 0 = only at the end and on cancel
+  int log_every = 50;
+  std::uint64_t seed = 10;
+  std::string device = "auto";    // auto | cpu | cuda
+  int threads = 0;                // 0 = all cores
+  std::string text_encoder = "auto";       // auto | builtin | precomputed | none
+  BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
+  std::string clip_tower, clip_bpe;        // precomputed CLIP features: the tower + BPE that made them
+  void validate() const;
+};
+
+struct TrainingProgress {
+  int step = 0, total = 0;
+  double loss = 0, steps_per_second = 0, eta_seconds = 0;
+  bool checkpoint = false;
+  // One event before the first step: `step` is where the run starts (> 0 when resuming); the fields
+  // below are filled in it only.
+  bool starting = false;
+  std::string device;
+  int clips = 0;
+  double dataset_minutes = 0;
+  std::string text_encoder;  // builtin | precomputed | clip | none
+};
+
+struct TrainingReport {
+  int steps_done = 0;
+  bool cancelled = false;
+  std::vector<double> losses;     // one per log interval, the whole history of the model file
+  int start_step = 0;             // the step this run started from (the stored one when resuming)
+  std::string device;
+};
+
+TrainingReport train(const TrainerConfig& config, const std::function<void(const TrainingProgress&)>& progress = {},
+                     const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace ft

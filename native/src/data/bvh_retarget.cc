@@ -1,0 +1,329 @@
+// BVH → SMPL-X retargeting: bone maps, source frame and units, rest-pose corrected rotations
+// (bvh_retarget.h).
+#include "freetalker/data/bvh_retarget.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "freetalker/base/error.h"
+#include "freetalker/motion/rotations.h"
+
+namespace ft {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kBodyJoints = 22;
+constexpr const char* kBuiltinMaps[] = {"beat", "cmu", "mixamo", "smplx"};
+
+// "mixamorig:LeftArm" → "leftarm": rigs exported from different tools differ in case and prefixes.
+std::string normalised_name(const std::string& name) {
+  const auto colon = name.rfind(':');
+  std::string base = colon == std::string::npos ? name : name.substr(colon + 1);
+  std::transform(base.begin(), base.end(), base.begin(), [](unsigned char c) { return std::tolower(c); });
+  return base;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open bone map");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The signed coordinate axis closest to v: 0..2 = +X..+Z, 3..5 = −X..−Z.
+int snapped_axis(const Vec3& v) {
+  int axis = 0;
+  v.cwiseAbs().maxCoeff(&axis);
+  return v[axis] >= 0 ? axis : axis + 3;
+}
+Vec3 axis_vector(int snapped) { return (snapped < 3 ? 1.0 : -1.0) * Vec3::Unit(snapped % 3); }
+std::string axis_label(int snapped) { return std::string(snapped < 3 ? "+" : "-") + "XYZ"[snapped % 3]; }
+
+struct UnitChoice {
+  const char* name;
+  double metres;
+};
+constexpr UnitChoice kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"inch", 0.0254}, {"cmu", 0.0254 / 0.45}};
+
+bool is_ancestor(const BvhFile& bvh, int ancestor, int joint) {
+  for (int j = joint; j >= 0; j = bvh.joints[j].parent)
+    if (j == ancestor) return true;
+  return false;
+}
+
+}  // namespace
+
+BoneMap BoneMap::parse(const std::string& text, const std::string& label, const Skeleton& skeleton) {
+  BoneMap map;
+  map.name = fs::path(label).stem().string();
+  std::istringstream lines(text);
+  std::string line;
+  std::set<std::string> seen;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    Entry entry;
+    if (!(words >> entry.smplx)) continue;
+    for (std::string alias; words >> alias;) entry.aliases.push_back(alias);
+    const std::string where = label + ":" + std::to_string(number);
+    try {
+      skeleton.index_of(entry.smplx);
+    } catch (const Error&) {
+      throw Error(where + ": '" + entry.smplx + "' is not an SMPL-X joint name");
+    }
+    if (entry.aliases.empty()) throw Error(where + ": '" + entry.smplx + "' has no source bone name after it");
+    if (!seen.insert(entry.smplx).second) throw Error(where + ": '" + entry.smplx + "' is mapped twice");
+    map.entries.push_back(std::move(entry));
+  }
+  if (map.entries.empty()) throw Error(label + ": bone map has no entries");
+  return map;
+}
+
+BoneMap BoneMap::load(const std::string& path, const Skeleton& skeleton) { return parse(read_text(path), path, skeleton); }
+
+BoneMap BoneMap::builtin(const std::string& name, const Skeleton& skeleton) {
+  const auto names = builtin_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw Error("bone map '" + name + "' is not built in (beat, cmu, mixamo, smplx); pass a map file instead");
+  return load(assets_dir() + "/bone_maps/" + name + ".txt", skeleton);
+}
+
+std::vector<std::string> BoneMap::builtin_names() { return {std::begin(kBuiltinMaps), std::end(kBuiltinMaps)}; }
+
+std::vector<int> BoneMap::resolve(const BvhFile& bvh, const Skeleton& skeleton) const {
+  std::map<std::string, int> by_name;
+  for (int j = 0; j < static_cast<int>(bvh.joints.size()); ++j) by_name.emplace(normalised_name(bvh.joints[j].name), j);
+  std::vector<int> source(skeleton.num_joints(), -1);
+  std::set<int> taken;
+  for (const auto& entry : entries) {
+    for (const auto& alias : entry.aliases) {
+      const auto found = by_name.find(normalised_name(alias));
+      if (found == by_name.end() || taken.count(found->second)) continue;
+      source[skeleton.index_of(entry.smplx)] = found->second;
+      taken.insert(found->second);
+      break;
+    }
+  }
+  return source;
+}
+
+BoneMap choose_bone_map(const BvhFile& bvh, const Skeleton& skeleton) {
+  BoneMap best;
+  int best_count = -1;
+  for (const auto& name : BoneMap::builtin_names()) {
+    BoneMap map = BoneMap::builtin(name, skeleton);
+    const std::vector<int> source = map.resolve(bvh, skeleton);
+    if (source[0] < 0 || source[1] < 0 || source[2] < 0) continue;
+    const int count = static_cast<int>(std::count_if(source.begin(), source.begin() + kBodyJoints, [](int s) { return s >= 0; }));
+    if (count > best_count) best = std::move(map), best_count = count;
+  }
+  if (best_count < 0)
+    throw Error("no built-in bone map (beat, cmu, mixamo, smplx) finds the pelvis and both hips in this BVH (root '" +
+                (bvh.joints.empty() ? std::string("?") : bvh.joints[0].name) + "'); pass --map FILE");
+  return best;
+}
+
+void RetargetConfig::validate() const {
+  bool known = units == "auto";
+  for (const auto& unit : kUnits) known = known || units == unit.name;
+  if (!known) throw Error("retarget: 'units' must be auto, m, cm, mm, inch or cmu, got '" + units + "'");
+  if (!(metres_per_unit >= 0) || !std::isfinite(metres_per_unit)) throw Error("retarget: 'metres_per_unit' must be ≥ 0");
+  if (root_scale != "legs" && root_scale != "metres")
+    throw Error("retarget: 'root_scale' must be legs or metres, got '" + root_scale + "'");
+  if (!(fps > 0 && fps <= 1000)) throw Error("retarget: 'fps' must lie in (0, 1000]");
+}
+
+RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const BoneMap& map, const RetargetConfig& config) {
+  config.validate();
+  bvh.validate();
+  if (bvh.num_frames() < 1) throw Error("BVH has no frames");
+  const int J = skeleton.num_joints(), S = static_cast<int>(bvh.joints.size());
+  const std::vector<int> src = map.resolve(bvh, skeleton);
+  for (int j : {0, 1, 2})
+    if (src[j] < 0) throw Error("bone map '" + map.name + "' finds no source bone for '" + skeleton.names[j] + "' in this BVH");
+  RetargetResult result;
+  result.bone_map = map.name;
+  for (int j = 0; j < J; ++j) {
+    if (src[j] >= 0) result.mapped_joints++;
+    else if (j < kBodyJoints) result.unmapped_body_joints.push_back(skeleton.names[j]);
+  }
+
+  // Rest pose = OFFSETS with every channel zero.
+  std::vector<Vec3> rest(S);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < S; ++s) rest[s] = (bvh.joints[s].parent < 0 ? Vec3::Zero() : rest[bvh.joints[s].parent]) + bvh.joints[s].offset;
+
+  // Source frame → SMPL-X frame (Y up, left +X, facing +Z), snapped to a signed axis permutation so a
+  // slightly leaning rest pose does not tilt the whole clip.
+  int up_joint = -1;
+  for (const char* name : {"head", "neck", "spine3", "spine2", "spine1"})
+    if (up_joint < 0) up_joint = src[skeleton.index_of(name)];
+  if (up_joint < 0) throw Error("bone map '" + map.name + "' maps no spine, neck or head joint, so the up axis is unknown");
+  const int up = snapped_axis(rest[up_joint] - rest[src[0]]);
+  const int across = snapped_axis(rest[src[1]] - rest[src[2]]);
+  if (up % 3 == across % 3) throw Error("BVH rest pose: the hips line up with the spine; cannot tell the body's axes");
+  const Vec3 a = axis_vector(across), u = axis_vector(up);
+  Mat3 world;
+  world.row(0) = a.transpose();
+  world.row(1) = u.transpose();
+  world.row(2) = a.cross(u).transpose();
+  const Quat world_q(world);
+  result.source_up = axis_label(up);
+
+  // Units from the rest pelvis height above the lowest joint or end site.
+  std::vector<Vec3> rest_w(S);
+  for (int s = 0; s < S; ++s) {
+    rest_w[s] = world * rest[s];
+    lowest = std::min(lowest, rest_w[s].y());
+    if (bvh.joints[s].has_end_site) lowest = std::min(lowest, (world * (rest[s] + bvh.joints[s].end_site)).y());
+  }
+  const double pelvis_height = rest_w[src[0]].y() - lowest;
+  result.metres_per_unit = config.metres_per_unit;
+  result.units = "given";
+  if (result.metres_per_unit <= 0) {
+    double best = 1e300;
+    for (const auto& unit : kUnits) {
+      const double miss = std::abs(std::log(std::max(pelvis_height * unit.metres, 1e-12) / 0.95));
+      if ((config.units == "auto" && miss < best) || config.units == unit.name) best = miss, result.units = unit.name, result.metres_per_unit = unit.metres;
+    }
+    if (config.units == "auto" && best > std::log(1.5))
+      throw Error("BVH units: the rest pelvis is " + std::to_string(pelvis_height) +
+                  " file units above the feet, which fits none of m, cm, mm, inch or cmu; pass --units or --scale");
+  }
+  const double mpu = result.metres_per_unit;
+  result.source_height_m = pelvis_height * mpu;
+  for (auto& p : rest_w) p *= mpu;
+
+  // Per-joint rest alignment A_j and the SMPL-X child whose direction defines it.
+  std::vector<std::vector<int>> children(J);
+  for (int j = 1; j < J; ++j) children[skeleton.parents[j]].push_back(j);
+  std::vector<int> primary(J, -1);
+  for (int j = 1; j < J; ++j) {
+    if (src[j] < 0) continue;
+    std::vector<int> order = children[j];
+    const auto prefer = [&](const char* name) {
+      const int k = skeleton.index_of(name);
+      if (std::find(order.begin(), order.end(), k) != order.end()) order.insert(order.begin(), k);
+    };
+    if (skeleton.names[j] == "spine3") prefer("neck");
+    if (skeleton.names[j].find("wrist") != std::string::npos) {
+      const std::string side = skeleton.names[j].substr(0, skeleton.names[j].find('_'));
+      for (const char* finger : {"_pinky1", "_ring1", "_index1", "_middle1"}) prefer((side + finger).c_str());
+    }
+    for (int c : order)
+      if (src[c] >= 0 && src[c] != src[j] && is_ancestor(bvh, src[j], src[c])) {
+        primary[j] = c;
+        break;
+      }
+  }
+  const auto smplx_dir = [&](int j, int c) { return Vec3(skeleton.rest_position(c) - skeleton.rest_position(j)); };
+  std::vector<int> pelvis_children;
+  for (int c : children[0])
+    if (src[c] >= 0 && is_ancestor(bvh, src[0], src[c])) pelvis_children.push_back(c);
+  std::vector<Quat> align(J, Quat::Identity());
+  {
+    std::vector<Vec3> from, to;
+    for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(rest_w[src[c]] - rest_w[src[0]]);
+    align[0] = align_directions(from, to);
+  }
+  // Each alignment starts from its nearest mapped ancestor's and adds only the swing this bone needs:
+  // one bone's direction cannot tell its twist, and inheriting keeps a chain (arm, fingers) consistent,
+  // so a rigidly lowered arm (A-pose) is undone exactly.
+  for (int j = 1; j < J; ++j) {
+    if (src[j] < 0) continue;
+    int k = skeleton.parents[j];
+    while (k > 0 && src[k] < 0) k = skeleton.parents[k];
+    align[j] = align[k];
+    if (primary[j] >= 0)
+      align[j] = (Quat::FromTwoVectors(align[k] * smplx_dir(j, primary[j]), rest_w[src[primary[j]]] - rest_w[src[j]]) * align[k]).normalized();
+  }
+
+  // Root path scale: SMPL-X leg length over the source's (hip → knee → ankle, both sides).
+  result.root_scale = 1.0;
+  const auto leg = [&](const char* side, bool smplx) {
+    const std::string s(side);
+    const int h = skeleton.index_of(s + "_hip"), k = skeleton.index_of(s + "_knee"), f = skeleton.index_of(s + "_ankle");
+    if (smplx) return (skeleton.rest_position(k) - skeleton.rest_position(h)).norm() + (skeleton.rest_position(f) - skeleton.rest_position(k)).norm();
+    if (src[k] < 0 || src[f] < 0) return -1.0;
+    return (rest_w[src[k]] - rest_w[src[h]]).norm() + (rest_w[src[f]] - rest_w[src[k]]).norm();
+  };
+  const double source_legs = leg("left", false) + leg("right", false);
+  if (config.root_scale == "legs" && leg("left", false) > 0 && leg("right", false) > 0)
+    result.root_scale = (leg("left", true) + leg("right", true)) / source_legs;
+  const Vec3 smplx_hip_mid = 0.5 * (skeleton.rest_position(1) + skeleton.rest_position(2));
+  std::vector<int> ground_joints;  // the balls of the feet, else the ankles
+  for (const auto& pair : {std::pair<int, int>{10, 7}, {11, 8}})
+    if (src[pair.first] >= 0) ground_joints.push_back(pair.first);
+    else if (src[pair.second] >= 0) ground_joints.push_back(pair.second);
+
+  double fps = 1.0 / bvh.frame_time;
+  if (std::abs(fps - std::round(fps)) < 1e-4 * fps) fps = std::round(fps);
+  result.source_fps = fps;
+  const int T = bvh.num_frames();
+  MotionClip clip(T, J, fps);
+  std::vector<Quat> g_src(S), g(J);
+  std::vector<Vec3> p_src(S);
+  for (int t = 0; t < T; ++t) {
+    for (int s = 0; s < S; ++s) {
+      const int parent = bvh.joints[s].parent;
+      const Quat local = bvh.local_rotation(t, s);
+      const Vec3 offset = bvh.local_translation(t, s);
+      g_src[s] = parent < 0 ? local : g_src[parent] * local;
+      p_src[s] = parent < 0 ? offset : Vec3(p_src[parent] + g_src[parent] * offset);
+    }
+    // Into the SMPL-X frame: G' = W·G·Wᵀ (rest = identity stays identity), p' = W·p in metres.
+    for (int s = 0; s < S; ++s) g_src[s] = (world_q * g_src[s] * world_q.conjugate()).normalized(), p_src[s] = world * p_src[s] * mpu;
+    {
+      std::vector<Vec3> from, to;
+      for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(p_src[src[c]] - p_src[src[0]]);
+      g[0] = align_directions(from, to);
+    }
+    for (int j = 1; j < J; ++j) {
+      const int s = src[j];
+      if (s < 0) {
+        g[j] = g[skeleton.parents[j]];
+        continue;
+      }
+      Quat q = (g_src[s] * align[j]).normalized();
+      if (primary[j] >= 0) {
+        const Vec3 target = p_src[src[primary[j]]] - p_src[s];
+        if (target.norm() > 1e-9) q = (Quat::FromTwoVectors(q * smplx_dir(j, primary[j]), target) * q).normalized();
+      }
+      g[j] = q;
+    }
+    for (int j = 0; j < J; ++j) {
+      const Quat local = j == 0 ? g[0] : Quat(g[skeleton.parents[j]].conjugate() * g[j]);
+      clip.set_rotation(t, j, local.normalized());
+    }
+    // The pelvis follows the source hips' midpoint (the legs carry the body), scaled to SMPL-X's legs.
+    Vec3 hip_mid = 0.5 * (p_src[src[1]] + p_src[src[2]]);
+    if (config.root_scale == "legs") hip_mid *= result.root_scale;
+    Vec3 pelvis = hip_mid + g[0] * (skeleton.rest_position(0) - smplx_hip_mid);
+    if (config.ground_feet && !ground_joints.empty()) {
+      // Legs whose thigh : shin proportions differ from SMPL-X's reach a different depth when bent (a
+      // crouch would push a foot through the floor); lift or lower the body so the lowest foot is as
+      // high as the source's, scaled.
+      std::vector<Vec3> p(J);
+      p[0] = pelvis;
+      for (int j = 1; j < J; ++j) p[j] = p[skeleton.parents[j]] + g[skeleton.parents[j]] * skeleton.offset(j);
+      double source_low = 1e300, smplx_low = 1e300;
+      for (int j : ground_joints) source_low = std::min(source_low, p_src[src[j]].y()), smplx_low = std::min(smplx_low, p[j].y());
+      pelvis.y() += (config.root_scale == "legs" ? result.root_scale : 1.0) * source_low - smplx_low;
+    }
+    clip.translation.row(t) = (pelvis - skeleton.rest_position(0)).transpose();
+  }
+  result.clip = std::abs(fps - config.fps) < 1e-9 ? clip : resample(clip, config.fps);
+  return result;
+}
+
+}  // namespace ft

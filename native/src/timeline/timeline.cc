@@ -1,0 +1,211 @@
+// The timeline JSON (SPEC §9, docs/TIMELINE.md): parsing, validation and the way back to JSON.
+//
+// Timelines are hand-written or exported from the Blender add-on, and a mistake found after minutes of
+// sampling costs those minutes, so everything is checked up front and every message names the file and
+// the segment (by its JSON position, which is what the user can find in the file).
+#include "freetalker/timeline/timeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "base/json_checks.h"
+#include "freetalker/base/error.h"
+
+namespace ft {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::vector<std::string> kTopKeys = {"fps", "seed", "segments"};
+const std::vector<std::string> kSegmentKeys = {"start", "end", "start_frame", "end_frame", "text",
+                                               "audio", "audio_offset", "gamma", "seed"};
+constexpr double kMaxFps = 1000.0, kMaxGamma = 10.0;
+
+[[noreturn]] void fail(const std::string& where, const std::string& why) { throw Error(where + ": " + why); }
+
+using json_checks::joined;
+using json_checks::reject_unknown_keys;
+
+// "4.0", "12.5", "0.333333": seconds as a user would write them, always with a decimal point.
+std::string seconds_text(double value) {
+  std::ostringstream out;
+  out.precision(6);
+  out << value;
+  std::string text = out.str();
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+double finite_number(const json& value, const std::string& key, const std::string& where) {
+  if (!value.is_number() || !std::isfinite(value.get<double>()))
+    fail(where, "'" + key + "' must be a finite number, got " + value.dump());
+  return value.get<double>();
+}
+
+std::uint64_t seed_value(const json& value, const std::string& where) {
+  // Parsed JSON keeps non-negative integers as unsigned, but a json built in code (or from Python) may
+  // hold them as signed: accept both, refuse 7.0 and -1.
+  if (!value.is_number_integer() || (!value.is_number_unsigned() && value.get<std::int64_t>() < 0))
+    fail(where, "'seed' must be a non-negative integer, got " + value.dump());
+  return value.get<std::uint64_t>();
+}
+
+// [start, end) in seconds from either "start"/"end" or "start_frame"/"end_frame".
+void read_times(const json& entry, double fps, TimelineSegment& segment, const std::string& where) {
+  const bool seconds = entry.contains("start") || entry.contains("end");
+  const bool frames = entry.contains("start_frame") || entry.contains("end_frame");
+  if (seconds && frames)
+    fail(where, "give 'start'/'end' (seconds) or 'start_frame'/'end_frame' (scene frames), not both");
+  if (frames) {
+    for (const char* key : {"start_frame", "end_frame"}) {
+      if (!entry.contains(key)) fail(where, std::string("missing key '") + key + "'");
+      const json& value = entry[key];
+      if (!value.is_number_integer()) fail(where, std::string("'") + key + "' must be an integer, got " + value.dump());
+    }
+    segment.start = static_cast<double>(entry["start_frame"].get<std::int64_t>()) / fps;
+    segment.end = static_cast<double>(entry["end_frame"].get<std::int64_t>()) / fps;
+  } else {
+    for (const char* key : {"start", "end"})
+      if (!entry.contains(key)) fail(where, std::string("missing key '") + key + "'");
+    segment.start = finite_number(entry["start"], "start", where);
+    segment.end = finite_number(entry["end"], "end", where);
+  }
+  const std::string span = "[" + seconds_text(segment.start) + ", " + seconds_text(segment.end) + ")";
+  if (segment.start < 0) fail(where, "starts before 0 s " + span);
+  if (!(segment.end > segment.start)) fail(where, "must end after it starts " + span);
+  if (segment.end > kMaxTimelineSeconds)
+    fail(where, "ends at " + seconds_text(segment.end) + " s, beyond the " + seconds_text(kMaxTimelineSeconds) +
+                    " s a timeline may last");
+}
+
+TimelineSegment read_segment(const json& entry, int index, double fps, const std::string& base_dir,
+                             const std::string& source) {
+  const std::string where = source + ": segment " + std::to_string(index);
+  if (!entry.is_object()) fail(where, "expected a JSON object, got " + entry.dump());
+  reject_unknown_keys(entry, kSegmentKeys, where);
+  TimelineSegment segment;
+  segment.index = index;
+  read_times(entry, fps, segment, where);
+  if (entry.contains("text")) {
+    if (!entry["text"].is_string()) fail(where, "'text' must be a string, got " + entry["text"].dump());
+    segment.text = entry["text"].get<std::string>();
+  }
+  if (entry.contains("audio")) {
+    if (!entry["audio"].is_string()) fail(where, "'audio' must be a string (a file path), got " + entry["audio"].dump());
+    const std::string given = entry["audio"].get<std::string>();
+    if (!given.empty()) {
+      fs::path path(given);
+      if (path.is_relative()) path = fs::path(base_dir) / path;
+      std::error_code ignored;
+      path = fs::absolute(path, ignored).lexically_normal();
+      if (!fs::is_regular_file(path, ignored))
+        fail(where, "audio file \"" + given + "\" not found (looked for " + path.string() + ")");
+      segment.audio = path.string();
+    }
+  }
+  if (entry.contains("audio_offset")) {
+    // An offset without audio is most likely an audio path that went missing in an edit.
+    if (!segment.has_audio()) fail(where, "'audio_offset' given without 'audio'");
+    segment.audio_offset = finite_number(entry["audio_offset"], "audio_offset", where);
+    if (segment.audio_offset < 0) fail(where, "'audio_offset' must be >= 0 s, got " + entry["audio_offset"].dump());
+  }
+  if (entry.contains("gamma")) {
+    const json& gamma = entry["gamma"];
+    if (!gamma.is_number() || !std::isfinite(gamma.get<double>()) || gamma.get<double>() < 0 ||
+        gamma.get<double>() > kMaxGamma)
+      fail(where, "'gamma' must be a number in [0, 10], got " + gamma.dump());
+    segment.gamma = gamma.get<double>();
+  }
+  if (entry.contains("seed")) segment.seed = seed_value(entry["seed"], where);
+  return segment;
+}
+
+}  // namespace
+
+double Timeline::duration() const {
+  double end = 0;
+  for (const auto& segment : segments) end = std::max(end, segment.end);
+  return end;
+}
+
+int Timeline::output_frames() const { return static_cast<int>(std::llround(duration() * fps)); }
+
+int Timeline::segment_at(double seconds) const {
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    if (seconds >= segments[i].start && seconds < segments[i].end) return static_cast<int>(i);
+  return -1;
+}
+
+Timeline parse_timeline(const json& j, const std::string& base_dir, const std::string& source) {
+  if (!j.is_object()) fail(source, "a timeline must be a JSON object {\"fps\": ..., \"segments\": [...]}");
+  reject_unknown_keys(j, kTopKeys, source);
+  Timeline timeline;
+  timeline.source = source;
+  if (j.contains("fps")) {
+    const json& fps = j["fps"];
+    if (!fps.is_number() || !std::isfinite(fps.get<double>()) || !(fps.get<double>() > 0) ||
+        fps.get<double>() > kMaxFps)
+      fail(source, "'fps' must be a number in (0, 1000], got " + fps.dump());
+    timeline.fps = fps.get<double>();
+  }
+  if (j.contains("seed")) timeline.seed = seed_value(j["seed"], source);
+  if (!j.contains("segments")) fail(source, "missing key 'segments'");
+  const json& segments = j["segments"];
+  if (!segments.is_array()) fail(source, "'segments' must be an array, got " + segments.dump());
+  if (segments.empty()) fail(source, "'segments' is empty (a timeline needs at least one segment)");
+  for (std::size_t i = 0; i < segments.size(); ++i)
+    timeline.segments.push_back(read_segment(segments[i], static_cast<int>(i), timeline.fps, base_dir, source));
+
+  std::stable_sort(timeline.segments.begin(), timeline.segments.end(),
+                   [](const TimelineSegment& a, const TimelineSegment& b) { return a.start < b.start; });
+  for (std::size_t i = 1; i < timeline.segments.size(); ++i) {
+    const TimelineSegment& before = timeline.segments[i - 1];
+    const TimelineSegment& after = timeline.segments[i];
+    if (after.start < before.end)
+      fail(source + ": segment " + std::to_string(after.index),
+           "[" + seconds_text(after.start) + ", " + seconds_text(after.end) + ") overlaps segment " +
+               std::to_string(before.index) + " [" + seconds_text(before.start) + ", " + seconds_text(before.end) +
+               ")");
+  }
+  return timeline;
+}
+
+Timeline load_timeline(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail(path, "cannot open the timeline file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    fail(path, std::string("not valid JSON (") + e.what() + ")");
+  }
+  std::string base_dir = fs::path(path).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  return parse_timeline(j, base_dir, path);
+}
+
+json timeline_to_json(const Timeline& t) {
+  std::vector<const TimelineSegment*> ordered;
+  for (const auto& segment : t.segments) ordered.push_back(&segment);
+  std::stable_sort(ordered.begin(), ordered.end(),
+                   [](const TimelineSegment* a, const TimelineSegment* b) { return a->index < b->index; });
+  json segments = json::array();
+  for (const TimelineSegment* segment : ordered) {
+    json entry = {{"start", segment->start}, {"end", segment->end}};
+    if (segment->has_text()) entry["text"] = segment->text;
+    if (segment->has_audio()) {
+      entry["audio"] = segment->audio;
+      entry["audio_offset"] = segment->audio_offset;
+    }
+    entry["gamma"] = segment->gamma;
+    if (segment->seed) entry["seed"] = *segment->seed;
+    segments.push_back(std::move(entry));
+  }
+  return {{"fps", t.fps}, {"seed", t.seed}, {"segments", std::move(segments)}};
+}
+
+}  // namespace ft

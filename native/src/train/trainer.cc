@@ -1,0 +1,372 @@
+// Training the denoiser (SPEC §10; official-code-notes §5.3–5.5): x̂0 prediction under the cosine
+// schedule, masked Huber/MSE loss, AdamW, checkpoints into the model file.
+#include "freetalker/train/trainer.h"
+#include "freetalker/engine/threads.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/engine/schedule.h"
+#include "freetalker/data/training_dataset.h"
+
+namespace ft {
+namespace {
+
+constexpr int kModelFps = 20;
+
+const char* loss_name(TrainingLoss loss) { return loss == TrainingLoss::huber ? "huber" : "mse"; }
+
+torch::Device resolve_device(const std::string& requested) {
+  if (requested == "cpu") return torch::kCPU;
+  const bool cuda = torch::cuda::is_available();
+  if (requested == "cuda" && !cuda)
+    throw Error("trainer: device 'cuda' requested but CUDA is not available (this libtorch has no CUDA, or no GPU "
+                "is visible); use device 'cpu' or 'auto'");
+  return cuda ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+}
+
+nlohmann::json config_json(const TrainerConfig& c) {
+  return {{"dataset", c.dataset},         {"steps", c.steps},
+          {"batch", c.batch},             {"window", c.window},
+          {"learning_rate", c.learning_rate}, {"weight_decay", c.weight_decay},
+          {"text_drop", c.text_drop},     {"loss", loss_name(c.loss)},
+          {"checkpoint_every", c.checkpoint_every}, {"log_every", c.log_every},
+          {"seed", c.seed},               {"device", c.device},
+          {"threads", c.threads},         {"text_encoder", c.text_encoder}};
+}
+
+std::vector<float> to_floats(const torch::Tensor& tensor) {
+  const torch::Tensor values = tensor.detach().to(torch::kCPU, torch::kFloat).contiguous();
+  return std::vector<float>(values.data_ptr<float>(), values.data_ptr<float>() + values.numel());
+}
+
+torch::Tensor to_tensor(const std::vector<float>& values) {
+  return torch::tensor(values, torch::kFloat);  // copies
+}
+
+// Motion in the model's normalised space, once for the whole run: (x − mean) / std per dimension.
+void normalise_motion(TrainingDataset& data, const std::vector<float>& mean, const std::vector<float>& std) {
+  const Eigen::Map<const Eigen::RowVectorXf> mu(mean.data(), static_cast<Eigen::Index>(mean.size()));
+  const Eigen::Map<const Eigen::RowVectorXf> sigma(std.data(), static_cast<Eigen::Index>(std.size()));
+  for (auto& clip : data.clips)
+    clip.motion = ((clip.motion.rowwise() - mu).array().rowwise() / sigma.array()).matrix();
+}
+
+struct Batch {
+  torch::Tensor motion, audio, text, mask;  // [B, N, D], [B, N, A], [B, T], [B, N]
+  std::vector<std::string> captions;        // builtin text: one per window, "" = ∅
+};
+
+enum class TextMode { builtin, precomputed, none };
+
+// Windows padded with zeros (after normalisation) to the longest one; the mask marks the real rows.
+// Missing audio and ∅ text stay zeros.
+Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const TrainerConfig& config, TextMode mode) {
+  std::vector<TrainingWindow> windows;
+  int frames = 1;
+  for (int i = 0; i < config.batch; ++i) {
+    windows.push_back(data.sample_window(rng, config.window, config.text_drop));
+    frames = std::max(frames, windows.back().length);
+  }
+  const int64_t b = config.batch, n = frames;
+  Batch batch{torch::zeros({b, n, data.motion_dim}), torch::zeros({b, n, data.audio_dim}),
+              torch::zeros({b, data.text_dim}), torch::zeros({b, n}), std::vector<std::string>(std::size_t(b))};
+  float* motion = batch.motion.data_ptr<float>();
+  float* audio = batch.audio.data_ptr<float>();
+  float* text = batch.text.data_ptr<float>();
+  float* mask = batch.mask.data_ptr<float>();
+  for (int64_t i = 0; i < b; ++i) {
+    const TrainingWindow& w = windows[static_cast<std::size_t>(i)];
+    const DatasetClip& clip = data.clips[static_cast<std::size_t>(w.clip)];
+    // Rows are contiguous in the row-major matrices, so a window is one block copy.
+    std::memcpy(motion + i * n * data.motion_dim, clip.motion.row(w.start).data(),
+                sizeof(float) * static_cast<std::size_t>(w.length) * data.motion_dim);
+    if (clip.audio.rows() > 0)
+      std::memcpy(audio + i * n * data.audio_dim, clip.audio.row(w.start).data(),
+                  sizeof(float) * static_cast<std::size_t>(w.length) * data.audio_dim);
+    if (w.caption >= 0 && mode == TextMode::precomputed && w.caption < clip.text.rows())
+      std::memcpy(text + i * data.text_dim, clip.text.row(w.caption).data(), sizeof(float) * data.text_dim);
+    if (w.caption >= 0 && mode == TextMode::builtin && w.caption < static_cast<int>(clip.captions.size()))
+      batch.captions[static_cast<std::size_t>(i)] = clip.captions[static_cast<std::size_t>(w.caption)];
+    std::fill(mask + i * n, mask + i * n + w.length, 1.0f);
+  }
+  return batch;
+}
+
+void require_compatible(const ModelBundle& model, const TrainingDataset& data, const TrainerConfig& config) {
+  const DenoiserConfig& m = model.config;
+  const auto mismatch = [&](const char* field, int in_model, int in_data) {
+    if (in_model != in_data)
+      throw Error(config.model + ": cannot resume: the model's " + field + " is " + std::to_string(in_model) +
+                  " but dataset '" + config.dataset + "' has " + std::to_string(in_data));
+  };
+  mismatch("motion_dim", m.motion_dim, data.motion_dim);
+  mismatch("audio_dim", m.audio_dim, data.audio_dim);
+  mismatch("text_dim", m.text_dim, data.text_dim);
+}
+
+int stored_step(const ModelBundle& model, const std::string& path) {
+  const auto found = model.training.find("step");
+  if (found == model.training.end()) return 0;
+  if (!found->is_number_integer() || found->get<int64_t>() < 0 || found->get<int64_t>() > (1ll << 31) - 1)
+    throw Error(path + ": training.step must be a non-negative integer, got " + found->dump());
+  return found->get<int>();
+}
+
+
+TextMode choose_text_mode(const TrainerConfig& config, const TrainingDataset& data, const ModelBundle& model,
+                          bool resumed) {
+  bool text_rows = false, captions = false;
+  for (const auto& clip : data.clips) {
+    text_rows = text_rows || clip.text.rows() > 0;
+    captions = captions || !clip.captions.empty();
+  }
+  const std::string& wanted = config.text_encoder;
+  const std::string stored = model.text_encoder.value("type", std::string("none"));
+  if (resumed && stored == "builtin") {
+    if (wanted != "auto" && wanted != "builtin")
+      throw Error(config.model + ": cannot resume with text_encoder '" + wanted + "': the model has a builtin encoder");
+    return TextMode::builtin;
+  }
+  if (resumed && wanted == "builtin")
+    throw Error(config.model + ": cannot resume with text_encoder 'builtin': the model was created without one");
+  const auto need = [&](bool present, const char* what) {
+    if (!present)
+      throw Error("trainer: text_encoder '" + wanted + "' needs " + what + " in the training split of '" +
+                  config.dataset + "'");
+  };
+  if (wanted == "builtin") return need(captions, "captions"), TextMode::builtin;
+  if (wanted == "precomputed") return need(text_rows, "text rows (precomputed embeddings)"), TextMode::precomputed;
+  if (wanted == "none") return TextMode::none;
+  if (text_rows) return TextMode::precomputed;
+  if (captions && !resumed) return TextMode::builtin;
+  return TextMode::none;
+}
+
+}  // namespace
+
+void TrainerConfig::validate() const {
+  const auto bad = [](const std::string& field, const std::string& why) {
+    throw Error("trainer config: '" + field + "' " + why);
+  };
+  if (dataset.empty()) bad("dataset", "is empty (a dataset folder is needed)");
+  if (model.empty()) bad("model", "is empty (a .ftm path to create or resume is needed)");
+  if (steps < 1) bad("steps", "must be at least 1, got " + std::to_string(steps));
+  if (batch < 1) bad("batch", "must be at least 1, got " + std::to_string(batch));
+  if (window < 0) bad("window", "must be 0 (the model's max_frames) or positive, got " + std::to_string(window));
+  if (!(learning_rate > 0 && std::isfinite(learning_rate))) bad("learning_rate", "must be a positive number");
+  if (!(weight_decay >= 0 && std::isfinite(weight_decay))) bad("weight_decay", "must be a non-negative number");
+  if (!(text_drop >= 0 && text_drop <= 1)) bad("text_drop", "must lie in [0, 1]");
+  if (loss != TrainingLoss::huber && loss != TrainingLoss::mse) bad("loss", "must be huber or mse");
+  if (checkpoint_every < 0) bad("checkpoint_every", "must be 0 (only at the end) or positive");
+  if (log_every < 1) bad("log_every", "must be at least 1");
+  if (device != "auto" && device != "cpu" && device != "cuda") bad("device", "must be auto, cpu or cuda, got '" + device + "'");
+  if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
+  if (text_encoder != "auto" && text_encoder != "builtin" && text_encoder != "precomputed" && text_encoder != "none")
+    bad("text_encoder", "must be auto, builtin, precomputed or none, got '" + text_encoder + "'");
+  if (clip_tower.empty() != clip_bpe.empty()) bad("clip_tower/clip_bpe", "must be given together");
+  builtin_text.validate();
+  denoiser.validate();
+}
+
+TrainingReport train(const TrainerConfig& config, const std::function<void(const TrainingProgress&)>& progress,
+                     const std::atomic<bool>* cancel) {
+  config.validate();
+  const torch::Device device = resolve_device(config.device);
+  const ThreadCountScope threads(config.threads);  // 0 = all cores
+
+  TrainingDataset data = TrainingDataset::load(config.dataset, "train");
+  if (data.fps != kModelFps)
+    throw Error(config.dataset + ": dataset is at " + std::to_string(data.fps) + " fps; the model runs at " +
+                std::to_string(kModelFps) + " fps (convert the clips at 20 fps)");
+
+  ModelBundle model;
+  int step = 0;
+  std::vector<double> losses;
+  double wall_before = 0;
+  const bool resumed = std::filesystem::exists(config.model);
+  if (resumed) {
+    model = load_model(config.model);
+    require_compatible(model, data, config);
+    step = stored_step(model, config.model);
+    const auto history = model.training.find("losses");
+    if (history != model.training.end() && history->is_array())
+      for (const auto& value : *history)
+        if (value.is_number()) losses.push_back(value.get<double>());
+    const auto wall = model.training.find("wall_seconds");
+    if (wall != model.training.end() && wall->is_number()) wall_before = wall->get<double>();
+  } else {
+    // The data decides the feature sizes; the caller's config decides the network's shape.
+    DenoiserConfig shape = config.denoiser;
+    shape.motion_dim = data.motion_dim;
+    shape.audio_dim = data.audio_dim;
+    shape.text_dim = data.text_dim;
+    model = ModelBundle::create(shape, config.seed);
+    model.mean = to_tensor(data.mean);
+    model.std = to_tensor(data.std);
+    model.card["data"] = config.dataset;
+    model.audio = data.audio_features;
+  }
+  TextEncoder text_encoder = TextEncoder::none(model.config.text_dim);
+  const TextMode text_mode = choose_text_mode(config, data, model, resumed);
+  if (text_mode == TextMode::builtin) {
+    if (resumed && model.text_encoder.value("type", std::string()) == "builtin") {
+      text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+    } else {
+      std::vector<std::string> captions;
+      for (const auto& clip : data.clips) captions.insert(captions.end(), clip.captions.begin(), clip.captions.end());
+      text_encoder = TextEncoder::builtin(captions, model.config.text_dim, config.builtin_text, config.seed);
+    }
+  } else if (text_mode == TextMode::precomputed && !config.clip_tower.empty()) {
+    // Loading the tower now checks the paths and that its width matches the dataset's embeddings.
+    text_encoder = TextEncoder::clip(config.clip_tower, config.clip_bpe);
+    if (text_encoder.output_dim() != model.config.text_dim)
+      throw Error(config.clip_tower + ": the tower gives " + std::to_string(text_encoder.output_dim()) +
+                  " values per prompt but dataset '" + config.dataset + "' has text_dim " + std::to_string(model.config.text_dim));
+  } else if (resumed && model.text_encoder.value("type", std::string()) == "clip") {
+    text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+  }
+  text_encoder.store_in(model);
+
+  TrainerConfig run = config;
+  if (run.window == 0) run.window = model.config.max_frames;
+  if (run.window > model.config.max_frames)
+    throw Error("trainer config: 'window' " + std::to_string(run.window) + " exceeds the model's max_frames " +
+                std::to_string(model.config.max_frames));
+
+  TrainingReport report;
+  report.device = device.str();
+  report.steps_done = report.start_step = step;
+  report.losses = losses;
+  if (step >= config.steps) return report;  // already trained that far: nothing to do, nothing rewritten
+
+  normalise_motion(data, to_floats(model.mean), to_floats(model.std));
+  Denoiser net = model.denoiser;
+  net->to(device);
+  net->train();
+  text_encoder.to(device);
+  text_encoder.train(true);
+  std::vector<torch::Tensor> parameters = net->parameters();
+  for (const torch::Tensor& p : text_encoder.parameters()) parameters.push_back(p);
+  torch::optim::AdamW optimizer(parameters,
+                                torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
+  const NoiseSchedule schedule = NoiseSchedule::cosine(model.config.diffusion_steps);
+  const auto on_device = [&](const std::vector<double>& values) {
+    return torch::tensor(values, torch::kDouble).to(device, torch::kFloat);
+  };
+  const torch::Tensor signal_scale = on_device(schedule.sqrt_alphas_cumprod);
+  const torch::Tensor noise_scale = on_device(schedule.sqrt_one_minus_alphas_cumprod);
+
+  // A resumed run must not replay the batches and noise of the steps before its checkpoint.
+  const std::uint64_t seed = mix_seed(config.seed, static_cast<std::uint64_t>(step));
+  std::mt19937_64 rng(seed);
+  torch::manual_seed(seed);  // timesteps, noise and dropout (CPU and CUDA generators)
+
+  using Clock = std::chrono::steady_clock;
+  const auto run_start = Clock::now();
+  auto interval_start = run_start;
+  int interval_first_step = step;
+  torch::Tensor interval_loss = torch::zeros({}, torch::TensorOptions().device(device));
+  int interval_steps = 0;
+  int saved_step = std::filesystem::exists(config.model) ? step : -1;
+
+  const auto seconds_since = [](Clock::time_point from) {
+    return std::chrono::duration<double>(Clock::now() - from).count();
+  };
+  const auto save = [&](int at_step) {
+    model.training = {{"step", at_step},          {"losses", losses},
+                      {"log_every", config.log_every}, {"config", config_json(run)},
+                      {"wall_seconds", wall_before + seconds_since(run_start)},
+                      {"device", device.str()}};
+    model.card["steps"] = at_step;
+    text_encoder.store_in(model);
+    save_model(config.model, model);
+    saved_step = at_step;
+  };
+  // A diverged run must not overwrite the last good checkpoint.
+  const auto interval_mean = [&]() {
+    const double mean = interval_steps > 0 ? interval_loss.item<double>() / interval_steps : 0.0;
+    if (!std::isfinite(mean))
+      throw Error("training diverged at step " + std::to_string(step) + " (loss " + std::to_string(mean) + "); " +
+                  (saved_step >= 0 ? config.model + " keeps step " + std::to_string(saved_step)
+                                   : std::string("no checkpoint was written")) +
+                  " — try a lower learning rate");
+    return mean;
+  };
+
+  if (progress) {
+    TrainingProgress start;
+    start.starting = true;
+    start.step = step;
+    start.total = config.steps;
+    start.device = device.str();
+    start.clips = static_cast<int>(data.clips.size());
+    start.dataset_minutes = data.total_minutes();
+    start.text_encoder = text_mode == TextMode::builtin ? "builtin" : text_mode == TextMode::none ? "none"
+                         : text_encoder.type() == "clip" ? "clip" : "precomputed";
+    progress(start);
+  }
+  while (step < config.steps) {
+    if (cancel != nullptr && cancel->load()) {
+      interval_mean();
+      save(step);
+      report.cancelled = true;
+      break;
+    }
+    Batch batch = make_batch(data, rng, run, text_mode);
+    const torch::Tensor x0 = batch.motion.to(device), audio = batch.audio.to(device),
+                        mask = batch.mask.to(device).unsqueeze(-1);
+    const torch::Tensor text =
+        text_mode == TextMode::builtin ? text_encoder.encode(batch.captions, device) : batch.text.to(device);
+    const torch::Tensor t = torch::randint(0, model.config.diffusion_steps, {config.batch},
+                                           torch::TensorOptions().dtype(torch::kLong).device(device));
+    const torch::Tensor noise = torch::randn_like(x0);
+    const torch::Tensor x_t =
+        signal_scale.index_select(0, t).view({-1, 1, 1}) * x0 + noise_scale.index_select(0, t).view({-1, 1, 1}) * noise;
+    const torch::Tensor x0_hat = net->forward(x_t, t, text, audio);
+    // Huber δ = 1 as the paper says (the official code trains with MSE; both are offered).
+    const torch::Tensor per_value = config.loss == TrainingLoss::huber
+                                        ? torch::smooth_l1_loss(x0_hat, x0, at::Reduction::None, 1.0)
+                                        : (x0_hat - x0).square();
+    const torch::Tensor loss = (per_value * mask).sum() / (mask.sum() * static_cast<double>(data.motion_dim));
+    optimizer.zero_grad();
+    loss.backward();
+    optimizer.step();
+
+    ++step;
+    interval_loss += loss.detach();
+    ++interval_steps;
+    const bool log_now = step % config.log_every == 0 || step == config.steps;
+    const bool checkpoint_now =
+        (config.checkpoint_every > 0 && step % config.checkpoint_every == 0) || step == config.steps;
+    if (!log_now && !checkpoint_now) continue;
+    TrainingProgress event;
+    event.step = step;
+    event.total = config.steps;
+    event.loss = interval_mean();
+    const double elapsed = seconds_since(interval_start);
+    event.steps_per_second = elapsed > 0 ? (step - interval_first_step) / elapsed : 0.0;
+    event.eta_seconds = event.steps_per_second > 0 ? (config.steps - step) / event.steps_per_second : 0.0;
+    if (log_now) {
+      losses.push_back(event.loss);
+      interval_loss.zero_();
+      interval_steps = 0;
+      interval_start = Clock::now();
+      interval_first_step = step;
+    }
+    if (checkpoint_now) save(step);
+    event.checkpoint = checkpoint_now;
+    if (progress) progress(event);
+  }
+  report.steps_done = step;
+  report.losses = losses;
+  return report;
+}
+
+}  // namespace ft

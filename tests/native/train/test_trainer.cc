@@ -1,0 +1,389 @@
+// The trainer (SPEC §10): it learns a tiny synthetic dataset, resumes, checkpoints on cancel, is seeded.
+#include "freetalker/train/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
+#include "freetalker/engine/sampler.h"
+#include "freetalker/engine/schedule.h"
+#include "freetalker/engine/text_encoder.h"
+#include "freetalker/data/training_dataset.h"
+#include "test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kRows = 40;
+// Tiny condition sizes keep the test fast; a new model takes its feature sizes from the dataset.
+constexpr int kAudioDim = 8, kTextDim = 8;
+
+// Clip k: sinusoids over time with a per-dimension phase; clip 0 oscillates twice as fast and with a
+// larger swing, so the three clips are far apart in normalised space.
+ft::MatrixF sine_clip(int k, int motion_dim) {
+  const double frequency = k == 0 ? 2.0 : 1.0, amplitude = k == 0 ? 1.5 : 1.0, phase = 2.1 * k;
+  ft::MatrixF m(kRows, motion_dim);
+  for (int r = 0; r < kRows; ++r)
+    for (int d = 0; d < motion_dim; ++d)
+      m(r, d) = static_cast<float>(0.1 * (d % 7) + amplitude * std::sin(2 * M_PI * frequency * r / kRows + phase + 0.37 * d));
+  return m;
+}
+
+// Clip k's "speech": audio channels 2k and 2k + 1 on. Each clip has its own condition, so the model
+// must learn to follow it (a sample conditioned on clip k's audio should reproduce clip k).
+torch::Tensor clip_audio(int k) {
+  torch::Tensor audio = torch::zeros({kRows, kAudioDim});
+  audio.narrow(1, 2 * k, 2).fill_(1.0);
+  return audio;
+}
+
+// 3 clips of 659-d motion; clip 0 is source "speech", clips 1 and 2 "text", weighted 1 : 2 so each
+// clip is drawn a third of the time. `captions` adds 2 text embeddings per clip.
+ft::TrainingDataset write_sine_dataset(const fs::path& dir, bool captions = false, int text_dim = kTextDim) {
+  ft::TrainingDataset data;
+  data.audio_dim = kAudioDim;
+  data.text_dim = text_dim;
+  for (int k = 0; k < 3; ++k) {
+    ft::DatasetClip clip;
+    clip.id = "sine" + std::to_string(k);
+    clip.source = k == 0 ? "speech" : "text";
+    clip.split = "train";
+    clip.motion = sine_clip(k, data.motion_dim);
+    const torch::Tensor audio = clip_audio(k);
+    clip.audio = Eigen::Map<const ft::MatrixF>(audio.data_ptr<float>(), kRows, kAudioDim);
+    if (captions) {
+      clip.text = ft::MatrixF::Constant(2, data.text_dim, 0.5f * static_cast<float>(k));
+      clip.captions = {"first caption", "second caption"};
+    }
+    data.clips.push_back(clip);
+    ft::TrainingDataset::write_clip(dir.string(), clip);
+  }
+  data.source_weights = {{"speech", 1.0}, {"text", 2.0}};
+  data.compute_stats();
+  data.write_stats(dir.string());
+  ft::TrainingDataset::write_manifest(dir.string(), data);
+  return data;
+}
+
+ft::TrainerConfig tiny_config(const fs::path& dir) {
+  ft::TrainerConfig config;
+  config.dataset = (dir / "data").string();
+  config.model = (dir / "model.ftm").string();
+  config.denoiser.latent_dim = 32;
+  config.denoiser.layers = 2;
+  config.denoiser.heads = 2;
+  config.denoiser.ff_dim = 64;
+  config.denoiser.max_frames = kRows;
+  config.denoiser.diffusion_steps = 100;  // fewer steps: every timestep is seen often in a short run
+  config.window = kRows;
+  config.batch = 8;
+  config.log_every = 10;
+  config.checkpoint_every = 0;
+  config.device = "cpu";
+  config.threads = 1;  // on a busy machine more threads only spin against each other
+  config.seed = 3;
+  return config;
+}
+
+double mean(const std::vector<double>& values, std::size_t from, std::size_t to) {
+  double sum = 0;
+  for (std::size_t i = from; i < to; ++i) sum += values[i];
+  return sum / static_cast<double>(to - from);
+}
+
+// Mean absolute error (normalised space) of a sample to each training clip.
+std::vector<double> distances(const torch::Tensor& sample, const std::vector<torch::Tensor>& clips) {
+  std::vector<double> out;
+  for (const auto& clip : clips) out.push_back((sample - clip).abs().mean().item<double>());
+  return out;
+}
+
+// Sample k is conditioned on clip k's audio, with ∅ text; DDIM, 20 steps, fixed seed.
+torch::Tensor draw_samples(ft::Denoiser net) {
+  net->eval();
+  const ft::DenoiserConfig& config = net->config();
+  const torch::Tensor audio = torch::stack({clip_audio(0), clip_audio(1), clip_audio(2)});
+  ft::GuidedConditions conditions{torch::zeros({3, config.text_dim}), std::vector<bool>(3, false), audio,
+                                  std::vector<double>(3, 0.0)};
+  ft::SamplerConfig sampler;
+  sampler.steps = 20;
+  sampler.method = ft::SamplerMethod::ddim;
+  sampler.seed = 11;
+  return ft::sample(ft::guided_predictor(net, conditions), {3, kRows, config.motion_dim},
+                    ft::NoiseSchedule::cosine(config.diffusion_steps), sampler);
+}
+
+// Mean over the samples of the error to the nearest training clip (the window = the whole clip).
+double nearest_clip_error(const torch::Tensor& samples, const std::vector<torch::Tensor>& clips) {
+  double total = 0;
+  for (int64_t i = 0; i < samples.size(0); ++i) {
+    const std::vector<double> d = distances(samples[i], clips);
+    total += *std::min_element(d.begin(), d.end());
+  }
+  return total / static_cast<double>(samples.size(0));
+}
+
+TEST(Trainer, LearnsTinySineDataset) {
+  const fs::path dir = ft_test::scratch_dir();
+  const ft::TrainingDataset data = write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 800;
+  config.learning_rate = 1e-3;     // the tiny model learns in seconds; the 2e-4 default suits long runs
+  config.denoiser.dropout = 0.0;   // memorising three clips: dropout only slows it down
+  config.text_drop = 0.0;
+  int progress_calls = 0;
+  const auto started = std::chrono::steady_clock::now();
+  const ft::TrainingReport report = ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) return;
+    ++progress_calls;
+    EXPECT_EQ(p.total, 800);
+    EXPECT_GT(p.steps_per_second, 0);
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  EXPECT_EQ(report.steps_done, 800);
+  EXPECT_FALSE(report.cancelled);
+  EXPECT_EQ(report.device, "cpu");
+  ASSERT_EQ(report.losses.size(), 80u);
+  EXPECT_EQ(progress_calls, 80);
+  const double first = mean(report.losses, 0, 8), last = mean(report.losses, 72, 80);
+  std::printf("[ trainer ] 800 steps in %.1f s; loss mean of first 10%% %.4f, last 10%% %.4f\n", seconds, first, last);
+  EXPECT_LT(last, 0.5 * first);
+
+  const ft::ModelBundle trained = ft::load_model(config.model);
+  EXPECT_EQ(trained.training["step"], 800);
+  EXPECT_EQ(trained.training["losses"].size(), 80u);
+  EXPECT_EQ(trained.training["config"]["loss"], "huber");
+  EXPECT_EQ(trained.training["device"], "cpu");
+  EXPECT_TRUE(torch::allclose(trained.mean, torch::tensor(data.mean)));
+  EXPECT_EQ(trained.config.audio_dim, kAudioDim);  // feature sizes come from the dataset
+
+  std::vector<torch::Tensor> clips;
+  for (const auto& clip : data.clips) {
+    const torch::Tensor motion = torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, data.motion_dim}).clone();
+    clips.push_back((motion - trained.mean) / trained.std);
+  }
+  const ft::ModelBundle untrained = ft::ModelBundle::create(trained.config, config.seed);
+  const torch::Tensor samples = draw_samples(trained.denoiser);
+  const double trained_error = nearest_clip_error(samples, clips);
+  const double untrained_error = nearest_clip_error(draw_samples(untrained.denoiser), clips);
+  std::printf("[ trainer ] nearest-clip mean abs error (normalised): trained %.4f, untrained %.4f\n", trained_error,
+              untrained_error);
+  EXPECT_LT(trained_error, 0.5 * untrained_error);
+  for (int k = 0; k < 3; ++k) {  // and each sample follows its audio: nearest to its own clip
+    const std::vector<double> d = distances(samples[k], clips);
+    std::printf("[ trainer ] sample %d (clip %d's audio): distances %.3f %.3f %.3f\n", k, k, d[0], d[1], d[2]);
+    EXPECT_EQ(std::min_element(d.begin(), d.end()) - d.begin(), k);
+  }
+}
+
+TEST(Trainer, SameSeedGivesIdenticalWeights) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 5;
+  ft::train(config);
+  config.model = (dir / "again.ftm").string();
+  ft::train(config);
+  config.model = (dir / "other-seed.ftm").string();
+  config.seed = 4;
+  ft::train(config);
+  const ft::ModelBundle a = ft::load_model((dir / "model.ftm").string()), b = ft::load_model((dir / "again.ftm").string()),
+                        c = ft::load_model((dir / "other-seed.ftm").string());
+  const auto pa = a.denoiser->named_parameters(), pb = b.denoiser->named_parameters(), pc = c.denoiser->named_parameters();
+  bool any_differs = false;
+  for (const auto& item : pa) {
+    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+    any_differs = any_differs || !torch::equal(item.value(), pc[item.key()]);
+  }
+  EXPECT_TRUE(any_differs);
+}
+
+TEST(Trainer, ResumesFromTheStoredStep) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 5;
+  config.log_every = 1;
+  EXPECT_EQ(ft::train(config).steps_done, 5);
+  const ft::ModelBundle first = ft::load_model(config.model);
+  EXPECT_EQ(first.training["step"], 5);
+
+  config.steps = 10;
+  config.denoiser.latent_dim = 64;  // ignored on resume: the stored network shape wins
+  int first_event_step = -1;
+  const ft::TrainingReport report = ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) first_event_step = p.step;
+  });
+  EXPECT_EQ(first_event_step, 5);
+  EXPECT_EQ(report.start_step, 5);
+  EXPECT_EQ(report.steps_done, 10);
+  EXPECT_EQ(report.losses.size(), 10u);  // the history carries on
+  const ft::ModelBundle resumed = ft::load_model(config.model);
+  EXPECT_EQ(resumed.training["step"], 10);
+  EXPECT_EQ(resumed.config.latent_dim, 32);
+  EXPECT_EQ(resumed.training["losses"].size(), 10u);
+
+  // Already there: nothing runs and the file is left alone.
+  const auto written = fs::last_write_time(config.model);
+  const ft::TrainingReport idle = ft::train(config);
+  EXPECT_EQ(idle.steps_done, 10);
+  EXPECT_EQ(idle.start_step, 10);
+  EXPECT_EQ(fs::last_write_time(config.model), written);
+}
+
+TEST(Trainer, ResumeRejectsADatasetOfOtherDims) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 1;
+  ft::train(config);
+  write_sine_dataset(dir / "narrow", false, 16);
+  config.dataset = (dir / "narrow").string();
+  config.steps = 2;
+  try {
+    ft::train(config);
+    FAIL() << "expected an error";
+  } catch (const ft::Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("model.ftm"), std::string::npos) << message;
+    EXPECT_NE(message.find("text_dim is 8"), std::string::npos) << message;
+  }
+}
+
+TEST(Trainer, CancelSavesACheckpoint) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 100;
+  config.log_every = 1;
+  std::atomic<bool> cancel{false};
+  const ft::TrainingReport report = ft::train(
+      config, [&](const ft::TrainingProgress& p) { if (p.step == 3) cancel = true; }, &cancel);
+  EXPECT_TRUE(report.cancelled);
+  EXPECT_EQ(report.steps_done, 3);
+  ASSERT_TRUE(fs::exists(config.model));
+  EXPECT_EQ(ft::load_model(config.model).training["step"], 3);
+}
+
+TEST(Trainer, UsesAudioAndTextAndCheckpointsPeriodically) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data", true);
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 6;
+  config.log_every = 3;
+  config.checkpoint_every = 2;
+  config.loss = ft::TrainingLoss::mse;
+  config.window = 25;  // shorter than the clips: random starts
+  std::vector<int> checkpoints;
+  const ft::TrainingReport report = ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.checkpoint) checkpoints.push_back(p.step);
+  });
+  EXPECT_EQ(checkpoints, (std::vector<int>{2, 4, 6}));
+  ASSERT_EQ(report.losses.size(), 2u);
+  for (double loss : report.losses) EXPECT_TRUE(std::isfinite(loss));
+  EXPECT_EQ(ft::load_model(config.model).training["config"]["window"], 25);
+}
+
+// The builtin text encoder trains jointly: two clips that differ only in their captions (no audio) must
+// come back from their prompts — including a phrasing with other inflections of the same words.
+TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
+  const fs::path dir = ft_test::scratch_dir();
+  ft::TrainingDataset data;
+  data.audio_dim = kAudioDim;
+  data.text_dim = 16;
+  const std::vector<std::vector<std::string>> captions = {{"a person raises both hands", "someone lifts the arms"},
+                                                          {"the speaker walks in a circle", "a man circles around"}};
+  for (int k = 0; k < 2; ++k) {
+    ft::DatasetClip clip;
+    clip.id = "text" + std::to_string(k);
+    clip.source = "text";
+    clip.split = "train";
+    clip.motion = sine_clip(k + 1, data.motion_dim);
+    clip.captions = captions[std::size_t(k)];
+    data.clips.push_back(clip);
+    ft::TrainingDataset::write_clip((dir / "data").string(), clip);
+  }
+  data.source_weights = {{"text", 1.0}};
+  data.compute_stats();
+  data.write_stats((dir / "data").string());
+  ft::TrainingDataset::write_manifest((dir / "data").string(), data);
+
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 800;
+  config.learning_rate = 1e-3;  // as in LearnsTinySineDataset
+  config.denoiser.dropout = 0.0;
+  config.text_drop = 0.1;
+  config.builtin_text.embed_dim = 16;
+  config.builtin_text.hidden_dim = 32;
+  config.builtin_text.hash_buckets = 8;
+  std::string reported;
+  ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) reported = p.text_encoder;
+  });
+  EXPECT_EQ(reported, "builtin");
+
+  ft::ModelBundle model = ft::load_model(config.model);
+  ASSERT_EQ(model.text_encoder["type"], "builtin");
+  ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
+  EXPECT_EQ(text.unknown_words("a person raised both hands slowly"), std::vector<std::string>{"slowly"});
+  const torch::Tensor prompts = text.encode({"a person raised both hands", "the speaker walking in a circle"});
+  ft::Denoiser net = model.denoiser;
+  net->eval();
+  const ft::DenoiserConfig& c = net->config();
+  ft::GuidedConditions conditions{prompts, {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
+  ft::SamplerConfig sampler;
+  sampler.steps = 20;
+  sampler.method = ft::SamplerMethod::ddim;
+  sampler.seed = 4;
+  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
+                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
+  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
+  std::vector<torch::Tensor> clips;
+  for (const auto& clip : data.clips)
+    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double> d = distances(samples[k], clips);
+    std::printf("[ trainer ] prompt %d: distance to clip 0 %.3f, clip 1 %.3f\n", k, d[0], d[1]);
+    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << "prompt " << k;
+  }
+  // Resuming keeps the encoder (and its vocabulary) rather than building a new one.
+  config.steps = 810;
+  ft::train(config);
+  EXPECT_EQ(ft::load_model(config.model).text_encoder["vocabulary"], model.text_encoder["vocabulary"]);
+  config.text_encoder = "none";
+  EXPECT_THROW(ft::train(config), ft::Error);
+}
+
+TEST(Trainer, ConfigAndDeviceErrorsAreClear) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.window = kRows + 1;
+  EXPECT_THROW(ft::train(config), ft::Error);
+  config = tiny_config(dir);
+  config.device = "tpu";
+  EXPECT_THROW(ft::train(config), ft::Error);
+  config = tiny_config(dir);
+  config.dataset = (dir / "missing").string();
+  EXPECT_THROW(ft::train(config), ft::Error);
+  EXPECT_FALSE(fs::exists(config.model));
+  if (!torch::cuda::is_available()) {
+    config = tiny_config(dir);
+    config.device = "cuda";
+    try {
+      ft::train(config);
+      FAIL() << "expected an error";
+    } catch (const ft::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("CUDA is not available"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
