@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <random>
 
-#include "freetalker/kinematics.h"
-#include "freetalker/motion_features.h"
-#include "freetalker/rotations.h"
+#include "freetalker/motion/kinematics.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/motion/rotations.h"
 
 namespace {
 

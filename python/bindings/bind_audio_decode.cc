@@ -1,7 +1,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/audio_decode.h"
+#include "freetalker/conditions/audio_decode.h"
 
 namespace py = pybind11;
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "freetalker/audio_features.h"
-#include "freetalker/error.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/error.h"
 
 namespace py = pybind11;
 

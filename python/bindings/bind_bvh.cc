@@ -3,7 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/bvh.h"
+#include "freetalker/io/bvh.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

@@ -1,7 +1,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/clip_tokenizer.h"
+#include "freetalker/conditions/clip_tokenizer.h"
 
 namespace py = pybind11;
 

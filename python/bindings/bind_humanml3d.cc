@@ -1,7 +1,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/humanml3d.h"
+#include "freetalker/motion/humanml3d.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

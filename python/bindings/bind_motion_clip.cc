@@ -1,7 +1,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/motion_clip.h"
+#include "freetalker/motion/motion_clip.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

@@ -2,7 +2,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/motion_features.h"
+#include "freetalker/motion/motion_features.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

@@ -2,7 +2,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/npy.h"
+#include "freetalker/io/npy.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

@@ -1,7 +1,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/rotations.h"
+#include "freetalker/motion/rotations.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

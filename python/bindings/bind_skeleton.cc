@@ -2,7 +2,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/skeleton.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace py = pybind11;
 

@@ -1,7 +1,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/smplx_npz.h"
+#include "freetalker/io/smplx_npz.h"
 
 namespace py = pybind11;
 

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/text_tokenizer.h"
+#include "freetalker/conditions/text_tokenizer.h"
 
 namespace py = pybind11;
 

@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/timeline.h"
+#include "freetalker/timeline/timeline.h"
 #include "timeline_convert.h"
 
 namespace py = pybind11;

@@ -1,7 +1,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "freetalker/timeline_plan.h"
+#include "freetalker/timeline/timeline_plan.h"
 #include "timeline_convert.h"
 
 namespace py = pybind11;

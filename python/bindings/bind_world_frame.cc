@@ -2,8 +2,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include "freetalker/rotations.h"
-#include "freetalker/world_frame.h"
+#include "freetalker/motion/rotations.h"
+#include "freetalker/motion/world_frame.h"
 #include "numpy_convert.h"
 
 namespace py = pybind11;

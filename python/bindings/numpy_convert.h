@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/error.h"
-#include "freetalker/types.h"
+#include "freetalker/base/error.h"
+#include "freetalker/base/types.h"
 
 namespace ft::py_convert {
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "freetalker/timeline.h"
+#include "freetalker/timeline/timeline.h"
 
 namespace ft::py_convert {
 

@@ -6,9 +6,9 @@
 #include <atomic>
 #include <memory>
 
-#include "freetalker/generate.h"
-#include "freetalker/rotations.h"
-#include "freetalker/timeline.h"
+#include "freetalker/engine/generate.h"
+#include "freetalker/motion/rotations.h"
+#include "freetalker/timeline/timeline.h"
 #include "timeline_convert.h"
 
 namespace py = pybind11;

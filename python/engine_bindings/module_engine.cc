@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "freetalker/error.h"
+#include "freetalker/base/error.h"
 
 namespace py = pybind11;
 
