@@ -34,7 +34,7 @@ find_package(CLI11 REQUIRED)
 # Debian's libzip CMake config insists on the zipcmp tools (libzip-tools); pkg-config needs only the library.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-# Audio conditions (SPEC §6): decoding, resampling, pitch/onsets, spectra. CLIP's BPE pre-tokeniser
+# Audio conditions (DESIGN §6): decoding, resampling, pitch/onsets, spectra. CLIP's BPE pre-tokeniser
 # needs Unicode letter/number classes, which PCRE2 provides.
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)

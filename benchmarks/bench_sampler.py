@@ -26,7 +26,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 class PythonDenoiser(torch.nn.Module):
-    """The MDM-style denoiser as the official Python code builds it (official-code-notes §4)."""
+    """The MDM-style denoiser as the official Python code builds it (DESIGN notes §4)."""
 
     def __init__(self, d=256, layers=8, heads=4, ff=1024, motion=659, audio=1133, text=512, max_len=1000):
         super().__init__()

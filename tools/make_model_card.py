@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the default model's card (SPEC §7: data, licence, steps, metrics) from its dataset, its
+"""Writes the default model's card (DESIGN §7: data, licence, steps, metrics) from its dataset, its
 training record and an eval.json, and merges it into the model with `freetalker card --merge`.
 
     /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json

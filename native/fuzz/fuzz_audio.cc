@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <string>
 
+#include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_decode.h"
 #include "freetalker/conditions/audio_features.h"
-#include "freetalker/base/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "freetalker/io/bvh.h"
 #include "freetalker/base/error.h"
+#include "freetalker/io/bvh.h"
 
 namespace {
 

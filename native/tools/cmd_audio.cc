@@ -1,13 +1,14 @@
 // freetalker audio IN --out feats.npy [--config audio.json] [--wavlm MODULE.pt] [--pitch pitch.csv]
-// Speech → the 1133 audio features per 20 fps frame (SPEC §6); the WavLM slots need the torch engine.
+// Speech → the 1133 audio features per 20 fps frame (DESIGN §6); the WavLM slots need the torch engine.
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_features.h"
 #include "freetalker/io/npy.h"
 #ifdef FT_HAVE_ENGINE
 #include "freetalker/engine/wavlm.h"
@@ -85,7 +86,7 @@ void add_audio_command(CLI::App& app) {
       voiced += features(k, kAudioPitch) > 0;
     }
     std::printf("%s: %.2f s -> %s: %ld × %d features (%d onsets, %d voiced frames%s)\n", opt->input.c_str(),
-                features.rows() / 20.0, opt->output.c_str(), long(features.rows()), kAudioFeatureDim, onsets, voiced,
+                features.rows() / double(kModelFps), opt->output.c_str(), long(features.rows()), kAudioFeatureDim, onsets, voiced,
                 config.wavlm_module.empty() ? ", WavLM slots zero" : ", WavLM filled");
     if (!opt->pitch.empty()) {
       const PitchTrack track = track_pitch(samples, config);

@@ -16,12 +16,14 @@
 #include <vector>
 
 #include "commands.h"
+#include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
+#include "freetalker/engine/guidance.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/sampler.h"
-#include "freetalker/motion/skeleton.h"
 #include "freetalker/engine/text_encoder.h"
 #include "freetalker/engine/threads.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace ft::cli {
 namespace {

@@ -1,5 +1,5 @@
 // freetalker bench generate [--layout demo|speech] [--minutes M] [--steps N] --audio WAV [--model M]
-// Wall time and peak memory of one generate() (SPEC §9 benchmark): the paper's demo layout (7 segments,
+// Wall time and peak memory of one generate() (DESIGN §9 benchmark): the paper's demo layout (7 segments,
 // 630 frames at 20 fps) or an audio-only talk of M minutes (the audio file repeated from offset 0).
 // Without --model a paper-size model with random weights is written to a temporary file first.
 // freetalker bench seams (--audio WAV | --timeline T.json) [--model M]: DoubleTake vs naive concatenation
@@ -17,12 +17,13 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/conditions/audio_decode.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_decode.h"
 #include "freetalker/engine/generate.h"
 #include "freetalker/engine/model_file.h"
-#include "freetalker/eval/seam_metrics.h"
 #include "freetalker/engine/text_encoder.h"
+#include "freetalker/eval/seam_metrics.h"
 #include "freetalker/timeline/timeline.h"
 
 namespace ft::cli {
@@ -35,7 +36,7 @@ double peak_rss_mib() {
 }
 
 nlohmann::json demo_layout(const std::string& audio) {
-  // official-code-notes §6: clip lengths [120, 90, 130, 130, 130, 80, 70] at 20 fps chained by 20-frame
+  // DESIGN notes §6: clip lengths [120, 90, 130, 130, 130, 80, 70] at 20 fps chained by 20-frame
   // handshakes = 630 frames, so segment i lasts len_i − 20 frames after the first; 0, 1, 5, 6 text only,
   // 2 and 4 text + audio, 3 audio only.
   const int lengths[] = {120, 90, 130, 130, 130, 80, 70};
@@ -45,7 +46,7 @@ nlohmann::json demo_layout(const std::string& audio) {
   nlohmann::json segments = nlohmann::json::array();
   double t = 0, offset = 0;
   for (int i = 0; i < 7; ++i) {
-    const double seconds = (lengths[i] - (i > 0 ? 20 : 0)) / 20.0;
+    const double seconds = (lengths[i] - (i > 0 ? 20 : 0)) / double(kModelFps);
     nlohmann::json s = {{"start", t}, {"end", t + seconds}};
     if (texts[i][0]) s["text"] = texts[i];
     if (i >= 2 && i <= 4) {

@@ -1,5 +1,5 @@
 // freetalker card MODEL.ftm [--merge CARD.json] [--out OUT.ftm]
-// Prints a model file's card (data, licence, steps, metrics: SPEC §7) as JSON, or merges the keys of
+// Prints a model file's card (data, licence, steps, metrics: DESIGN §7) as JSON, or merges the keys of
 // CARD.json into it (top-level keys replace, null removes) and saves the model atomically.
 #ifdef FT_HAVE_ENGINE
 

@@ -5,7 +5,10 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/data/convert_amass.h"
+#include "freetalker/data/convert_beat2.h"
+#include "freetalker/data/convert_bvh.h"
+#include "freetalker/data/convert_joints.h"
 #include "freetalker/data/joints_fit.h"
 
 namespace ft::cli {

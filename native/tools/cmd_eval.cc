@@ -1,6 +1,6 @@
 // freetalker eval MODEL --data DIR [--out DIR] [--split test] [--clips N] [--steps N] [--method ddpm|ddim]
 //   [--baselines untrained,nearest] [--prompts FILE] [--seed S] [--batch B] [--threads N] [--no-plots] [-q]
-// SPEC §15 metrics of a model and two baselines on a dataset's held-out split (evaluation.h): prints a
+// DESIGN §15 metrics of a model and two baselines on a dataset's held-out split (evaluation.h): prints a
 // table, writes OUT/eval.json and PNG plots. Ctrl-C stops cleanly (nothing written), exit code 130.
 #ifdef FT_HAVE_ENGINE
 
@@ -12,11 +12,12 @@
 #include <sstream>
 
 #include "commands.h"
-#include "interrupt.h"
 #include "eval_plots.h"
 #include "freetalker/base/error.h"
+#include "freetalker/engine/eval_subjects.h"
 #include "freetalker/eval/evaluation.h"
-#include "freetalker/engine/evaluation_engine.h"
+#include "freetalker/eval/evaluation_baselines.h"
+#include "interrupt.h"
 
 namespace ft::cli {
 namespace {

@@ -3,16 +3,17 @@
 #include <memory>
 
 #include "commands.h"
-#include "freetalker/motion/motion_features.h"
+#include "freetalker/base/constants.h"
+#include "freetalker/io/motion_input.h"
 #include "freetalker/io/npy.h"
-#include "motion_input.h"
+#include "freetalker/motion/motion_features.h"
 
 namespace ft::cli {
 
 void add_features_command(CLI::App& app) {
   struct Options {
     std::string input, output, up = "auto";
-    double fps = 20.0;
+    double fps = kModelFps;
     bool float64 = false;
   };
   auto opt = std::make_shared<Options>();
@@ -24,7 +25,7 @@ void add_features_command(CLI::App& app) {
   sub->add_flag("--float64", opt->float64, "write float64 instead of float32");
   sub->callback([opt] {
     const Skeleton skeleton = Skeleton::smplx_neutral();
-    const LoadedMotion motion = load_motion(opt->input, skeleton, opt->up);
+    const MotionInput motion = load_motion(opt->input, skeleton, opt->up);
     const MotionClip clip = resample(motion.clip, opt->fps);
     const Matrix features = encode_features(skeleton, clip);
     write_npy(opt->output, NpyArray::from_matrix(features, opt->float64 ? NpyDType::f64 : NpyDType::f32));

@@ -1,6 +1,6 @@
 // freetalker generate TIMELINE.json --out OUT.(npz|bvh|json) [--out …] [--model M] [--steps N] [--seed S]
 //   [--method ddpm|ddim] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
-// A timeline of text/speech segments → one motion (SPEC §9). Progress on stderr; Ctrl-C stops cleanly
+// A timeline of text/speech segments → one motion (DESIGN §9). Progress on stderr; Ctrl-C stops cleanly
 // (nothing is written) with exit code 130.
 #ifdef FT_HAVE_ENGINE
 
@@ -10,14 +10,14 @@
 #include <memory>
 
 #include "commands.h"
-#include "interrupt.h"
-#include "freetalker/io/bvh.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/generate.h"
+#include "freetalker/io/bvh.h"
 #include "freetalker/io/npy.h"
-#include "freetalker/motion/skeleton.h"
 #include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/timeline.h"
+#include "interrupt.h"
 
 namespace ft::cli {
 namespace {

@@ -5,13 +5,14 @@
 #include <string>
 
 #include "commands.h"
+#include "freetalker/base/constants.h"
+#include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_features.h"
 #include "freetalker/io/bvh.h"
-#include "freetalker/base/error.h"
-#include "freetalker/motion/humanml3d.h"
-#include "freetalker/motion/motion_features.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/humanml3d.h"
+#include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/world_frame.h"
 #include "info_model.h"
 
@@ -36,11 +37,11 @@ void info_npy(const std::string& path) {
   print_array_summary("data", a);
   if (a.shape.size() == 2 && a.shape[1] == FeatureLayout::kDim)
     std::printf("  FreeTalker 659-d motion features: %zu rows = %.2f s at 20 fps (%zu source frames)\n", a.shape[0],
-                a.shape[0] / 20.0, a.shape[0] + 1);
+                a.shape[0] / double(kModelFps), a.shape[0] + 1);
   else if (a.shape.size() == 2 && a.shape[1] == kHumanML3DDim)
-    std::printf("  HumanML3D 263-d motion vectors: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / 20.0);
+    std::printf("  HumanML3D 263-d motion vectors: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / double(kModelFps));
   else if (a.shape.size() == 2 && a.shape[1] == kAudioFeatureDim)
-    std::printf("  FreeTalker 1133-d audio features: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / 20.0);
+    std::printf("  FreeTalker 1133-d audio features: %zu rows = %.2f s at 20 fps\n", a.shape[0], a.shape[0] / double(kModelFps));
   else if (a.shape.size() == 3 && a.shape[2] == 3)
     std::printf("  joint positions: %zu frames × %zu joints\n", a.shape[0], a.shape[1]);
 }

@@ -8,9 +8,10 @@
 #include <memory>
 
 #include "commands.h"
+#include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
-#include "freetalker/motion/skeleton.h"
 #include "freetalker/choreo/synthetic_dataset.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace ft::cli {
 namespace {

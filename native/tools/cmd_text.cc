@@ -8,8 +8,8 @@
 
 #include "commands.h"
 #include "freetalker/engine/model_file.h"
-#include "freetalker/io/npy.h"
 #include "freetalker/engine/text_encoder.h"
+#include "freetalker/io/npy.h"
 
 namespace ft::cli {
 namespace {

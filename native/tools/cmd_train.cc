@@ -14,8 +14,8 @@
 #include <string>
 
 #include "commands.h"
-#include "interrupt.h"
 #include "freetalker/train/trainer.h"
+#include "interrupt.h"
 
 namespace ft::cli {
 namespace {

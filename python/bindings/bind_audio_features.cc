@@ -5,8 +5,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_features.h"
 
 namespace py = pybind11;
 
@@ -91,7 +91,7 @@ void bind_audio_features(py::module_& m) {
         return to_array(f);
       },
       py::arg("source"), py::arg("sample_rate") = 16000, py::arg("config") = py::none(), py::arg("progress") = py::none(),
-      "Speech → float32 [ceil(seconds × 20), 1133] features (SPEC §6). `source` is an audio file path or a 1-D\n"
+      "Speech → float32 [ceil(seconds × 20), 1133] features (DESIGN §6). `source` is an audio file path or a 1-D\n"
       "array of mono samples at `sample_rate`. `progress(fraction)` is called from the worker (GIL released).");
   m.def(
       "track_pitch",

@@ -27,5 +27,4 @@ void bind_skeleton(py::module_& m) {
       .def("rest_joints", &ft::SmplxModel::rest_joints, py::arg("betas") = std::vector<double>{})
       .def("skeleton", &ft::SmplxModel::skeleton, py::arg("betas") = std::vector<double>{});
 
-  m.def("assets_dir", &ft::assets_dir, "folder of the bundled assets (FREETALKER_ASSETS overrides it)");
 }

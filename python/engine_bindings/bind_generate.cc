@@ -34,7 +34,6 @@ void bind_generate(py::module_& m) {
       .def("set", [](CancelFlag& f) { f.value = true; })
       .def("clear", [](CancelFlag& f) { f.value = false; })
       .def("is_set", [](const CancelFlag& f) { return f.value.load(); });
-  m.def("default_model_path", &ft::default_model_path);
   m.def(
       "generate",
       [](const py::object& timeline, const std::string& model, int steps, const std::string& method,

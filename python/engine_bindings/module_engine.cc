@@ -2,9 +2,7 @@
 // (and the Blender add-on's UI code) never loads libtorch until something generates.
 #include <pybind11/pybind11.h>
 
-#include <string>
-
-#include "freetalker/base/error.h"
+#include "error_translation.h"
 
 namespace py = pybind11;
 
@@ -12,17 +10,6 @@ void bind_generate(py::module_& m);
 
 PYBIND11_MODULE(_engine, m) {
   m.doc() = "FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline";
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const ft::Cancelled& e) {
-      PyErr_SetString(PyExc_KeyboardInterrupt, "generation cancelled");
-    } catch (const ft::Error& e) {
-      const std::string what = e.what();
-      PyObject* text = PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()), "replace");
-      PyErr_SetObject(PyExc_ValueError, text);
-      Py_XDECREF(text);
-    }
-  });
+  register_error_translation();
   bind_generate(m);
 }

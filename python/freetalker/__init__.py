@@ -5,7 +5,7 @@ adds a few conveniences that default the skeleton to the bundled SMPL-X neutral 
 
     import freetalker as ft
     motion = ft.read_smplx_npz("2_scott_0_1_1.npz")          # BEAT2: Y up, 30 fps
-    clip = ft.resample(motion.clip, 20.0)
+    clip = ft.resample(motion.clip, ft.MODEL_FPS)
     feats, canon = ft.encode(clip)                             # (T-1, 659) float64
     back = ft.decode(feats)                                    # DecodedMotion: clip + (T-1, 55, 3)
     ft.write_smplx_bvh("talk.bvh", ft.smplx_skeleton(), back.clip)
@@ -18,6 +18,11 @@ from __future__ import annotations
 
 from . import _native
 from ._native import (  # noqa: F401  (re-exported API)
+    GAMMA_MAX,
+    GAMMA_MIN,
+    MODEL_FPS,
+    default_model_path,
+    load_motion,
     AUDIO_FEATURE_DIM,
     AUDIO_FEATURE_LAYOUT,
     MAX_TEXT_TOKENS,
@@ -94,25 +99,9 @@ def encode(clip: MotionClip, skeleton: Skeleton | None = None, config: FeatureCo
     return encode_features(skeleton or smplx_skeleton(), clip, config or FeatureConfig())
 
 
-def decode(features, fps: float = 20.0, skeleton: Skeleton | None = None) -> DecodedMotion:
+def decode(features, fps: float = MODEL_FPS, skeleton: Skeleton | None = None) -> DecodedMotion:
     """659-d rows back to a clip (canonical frame) and joint positions."""
     return decode_features(skeleton or smplx_skeleton(), features, fps)
-
-
-def load_motion(path: str, up: str = "auto", skeleton: Skeleton | None = None) -> MotionClip:
-    """A SMPL-X motion from .npz (AMASS/BEAT2) or a SMPL-X .bvh, moved into Y up.
-
-    ``up`` is the file's up axis: "auto" detects it by forward kinematics, or pass "Y"/"Z".
-    """
-    skeleton = skeleton or smplx_skeleton()
-    if str(path).endswith(".bvh"):
-        clip = smplx_clip_from_bvh(read_bvh(str(path)), skeleton)
-    elif str(path).endswith(".npz"):
-        clip = read_smplx_npz(str(path)).clip
-    else:
-        raise ValueError(f"{path}: unsupported motion file (expected .npz or .bvh)")
-    axis = detect_up_axis(skeleton, clip) if up == "auto" else up
-    return to_y_up(skeleton, clip, axis)
 
 
 def generate(timeline, model: str = "", steps: int = 50, **options):

@@ -18,12 +18,12 @@ def test_valid_list_has_no_errors(tmp_path):
     assert rules.errors(rules.validate(segs, 24, origin_frame=1)) == []
 
 
-def test_each_bad_field_is_named_with_the_segment_number(tmp_path):
+def test_each_bad_field_is_named_with_the_segment_number(tmp_path, ft):
     segs = [Segment(10, 10, "bows"),                                          # empty range
             Segment(0, 50, "waves", gamma=12.0),                              # before origin, bad gamma
             Segment(60, 90, audio=str(tmp_path / "missing.wav"), audio_offset=-1.0),
             Segment(80, 120, "walks", seed=-3)]                               # overlaps segment 3
-    errors = messages(rules.validate(segs, 30, origin_frame=1))
+    errors = messages(rules.validate(segs, 30, origin_frame=1, gamma_range=(ft.GAMMA_MIN, ft.GAMMA_MAX)))
     assert "segment 1: ends at frame 10, not after its start 10" in errors
     assert any(e.startswith("segment 2: starts at frame 0, before the scene's start frame 1") for e in errors)
     assert "segment 2: γ must be in [0, 10], got 12" in errors

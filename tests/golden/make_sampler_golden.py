@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""Golden values for the noise schedule and the samplers (native/src/schedule.cc, engine/sampler.cc).
+"""Golden values for the noise schedule and the samplers (native/src/engine/schedule.cc, sampler.cc).
 
 Re-run from the repository root with plain numpy (no torch, never the project itself):
 
     /usr/bin/python3 tests/golden/make_sampler_golden.py
 
-This is an INDEPENDENT implementation written from the math in official-code-notes §5 and
+This is an INDEPENDENT implementation written from the math in DESIGN notes §5 and
 improved-diffusion's conventions (cosine betas, posterior coefficients, fixed-small clipped log
 variance, space_timesteps, SpacedDiffusion, p_sample, ddim_sample with eta = 0). It deliberately uses
 the reference formulas (e.g. eps from sqrt_recip_alphas_cumprod, the posterior mean at t = 0) rather

@@ -1,4 +1,4 @@
-"""Speech features from Python and the CLI (SPEC §6): shapes, agreement between the paths, errors."""
+"""Speech features from Python and the CLI (DESIGN §6): shapes, agreement between the paths, errors."""
 import os
 import pathlib
 import subprocess

@@ -1,4 +1,4 @@
-"""Timelines and generation from Python and the CLI (SPEC §9): validation, planning, generate, outputs."""
+"""Timelines and generation from Python and the CLI (DESIGN §9): validation, planning, generate, outputs."""
 import json
 import os
 import pathlib

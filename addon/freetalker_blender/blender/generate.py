@@ -39,17 +39,12 @@ class Request:
 
 
 def resolved_model_path(model: str = "") -> str:
-    """The model file generate() will read: the given one, the preferences', else the bundled default.
-
-    Mirrors the native default_model_path() (assets/models/default.ftm, else tiny-random.ftm) without
-    loading the torch engine, so panels can show it while drawing.
-    """
+    """The model file generate() will read: the given one, the preferences', else the bundled default
+    (the torch-free module's default_model_path(), so panels can show it while drawing)."""
     chosen = model or prefs.get().model_path
     if chosen:
         return bpy.path.abspath(chosen)
-    models = os.path.join(native.load().assets_dir(), "models")
-    default = os.path.join(models, "default.ftm")
-    return default if os.path.isfile(default) else os.path.join(models, "tiny-random.ftm")
+    return native.load().default_model_path()
 
 
 _vocabularies: dict = {}
@@ -71,9 +66,12 @@ def problems(scene, model: str = "") -> list:
     settings = scene.freetalker
     try:
         unknown = unknown_words_function(resolved_model_path(model))
+        ft = native.load()
+        gamma_range = (ft.GAMMA_MIN, ft.GAMMA_MAX)
     except native.NativeModuleMissing:
-        unknown = None
-    return segment_rules.validate(settings.core_segments(), compat.scene_fps(scene), scene.frame_start, unknown)
+        unknown, gamma_range = None, None
+    return segment_rules.validate(settings.core_segments(), compat.scene_fps(scene), scene.frame_start, unknown,
+                                  gamma_range)
 
 
 def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) -> Request:

@@ -52,10 +52,3 @@ def bpy_abspath(path: str) -> str:
         return ""
     import bpy
     return bpy.path.abspath(path)
-
-
-def default_model_path() -> str:
-    """The model generate() uses when the preferences name none (the bundled default model)."""
-    ft = load_engine()
-    from freetalker import _engine
-    return _engine.default_model_path() if ft else ""

@@ -3,7 +3,7 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
-from ..core.segments import GAMMA_MAX, GAMMA_MIN, Segment
+from ..core.segments import Segment
 
 STEP_PRESETS = {"DRAFT": 50, "FINAL": 1000}
 
@@ -16,7 +16,7 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
     audio: StringProperty(name="Audio", subtype="FILE_PATH", description="Speech for this segment (any WAV/FLAC/OGG)")
     audio_offset: FloatProperty(name="Audio offset", min=0.0, unit="TIME_ABSOLUTE", precision=2,
                                 description="Seconds into the audio file where this segment's speech starts")
-    gamma: FloatProperty(name="γ", min=GAMMA_MIN, max=GAMMA_MAX, soft_max=2.0, default=1.0,
+    gamma: FloatProperty(name="γ", soft_min=0.0, soft_max=2.0, default=1.0,  # limits: ft.GAMMA_MIN/MAX, in problems()
                          description="How strongly the text steers the motion: 0 = speech only, 1 = text fully")
     use_seed: BoolProperty(name="Own seed", description="Give this segment its own random seed")
     seed: IntProperty(name="Seed", min=0)
@@ -48,7 +48,7 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     method: EnumProperty(name="Sampler", default="DDPM",
                          items=(("DDPM", "DDPM", "Ancestral sampling on the respaced steps"),
                                 ("DDIM", "DDIM", "Deterministic DDIM (η = 0)")))
-    default_gamma: FloatProperty(name="Default γ", min=GAMMA_MIN, max=GAMMA_MAX, soft_max=2.0, default=1.0,
+    default_gamma: FloatProperty(name="Default γ", soft_min=0.0, soft_max=2.0, default=1.0,
                                  description="γ given to new segments")
     seed: IntProperty(name="Seed", min=0, description="Seed of the whole generation (same seed, same motion)")
     threads: IntProperty(name="Threads", min=0, max=256, description="CPU threads for generation (0 = all cores)")

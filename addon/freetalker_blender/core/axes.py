@@ -1,4 +1,4 @@
-"""The one place where FreeTalker's frame meets Blender's (SPEC §3).
+"""The one place where FreeTalker's frame meets Blender's (DESIGN §3).
 
 FreeTalker (and SMPL-X) is Y up, the body faces +Z, the subject's left is +X. Blender is Z up with
 -Y as "front". The map is a +90° rotation about X: (x, y, z)_ft → (x, −z, y)_blender. Every

@@ -1,4 +1,4 @@
-"""Vectorised (w, x, y, z) quaternion helpers on numpy arrays (Hamilton product, SPEC §3)."""
+"""Vectorised (w, x, y, z) quaternion helpers on numpy arrays (Hamilton product, DESIGN §3)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Resample a motion to another frame rate: slerp for rotations, linear for translation (SPEC §4: never decimate).
+"""Resample a motion to another frame rate: slerp for rotations, linear for translation (DESIGN §4: never decimate).
 
 The native engine already generates at the timeline's fps; this is for motion that reaches the rig at
 another rate (the scene's fps changed while a generation ran, or a file made at 20 or 30 fps).

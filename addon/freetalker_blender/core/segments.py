@@ -14,9 +14,6 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-GAMMA_MIN, GAMMA_MAX = 0.0, 10.0   # the native timeline's limits for γ
-
-
 @dataclass
 class Segment:
     start_frame: int
@@ -58,11 +55,13 @@ def label(segment: Segment, index: int) -> str:
 
 
 def validate(segments, fps: float, origin_frame: int = 0,
-             unknown_words: Optional[Callable[[str], list]] = None) -> list:
+             unknown_words: Optional[Callable[[str], list]] = None,
+             gamma_range: Optional[tuple] = None) -> list:
     """All problems of a segment list, errors first in list order, then warnings.
 
     `origin_frame` is the scene frame where the timeline's 0 s lies (the scene's start frame);
-    `unknown_words(prompt)` reports words the model's text encoder has never seen (optional).
+    `unknown_words(prompt)` reports words the model's text encoder has never seen (optional);
+    `gamma_range` is the native timeline's (ft.GAMMA_MIN, ft.GAMMA_MAX), checked when given.
     """
     problems = []
     if not fps or fps <= 0:
@@ -76,8 +75,8 @@ def validate(segments, fps: float, origin_frame: int = 0,
         if s.start_frame < origin_frame:
             problems.append(Problem(i, "start_frame", f"starts at frame {s.start_frame}, before the scene's start "
                                                        f"frame {origin_frame} (the timeline's 0 s)"))
-        if not GAMMA_MIN <= s.gamma <= GAMMA_MAX:
-            problems.append(Problem(i, "gamma", f"γ must be in [{GAMMA_MIN:g}, {GAMMA_MAX:g}], got {s.gamma:g}"))
+        if gamma_range is not None and not gamma_range[0] <= s.gamma <= gamma_range[1]:
+            problems.append(Problem(i, "gamma", f"γ must be in [{gamma_range[0]:g}, {gamma_range[1]:g}], got {s.gamma:g}"))
         if s.seed is not None and s.seed < 0:
             problems.append(Problem(i, "seed", f"the seed must be a non-negative integer, got {s.seed}"))
         if s.audio_offset < 0:

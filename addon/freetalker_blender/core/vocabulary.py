@@ -1,7 +1,7 @@
 """The text vocabulary stored in a model file, so unknown prompt words show before generating.
 
 A `.ftm` model file is an npz archive whose `manifest.npy` holds the manifest JSON as a numpy unicode
-scalar (native/include/freetalker/model_file.h); the builtin text encoder keeps its vocabulary under
+scalar (native/include/freetalker/engine/model_file.h); the builtin text encoder keeps its vocabulary under
 `text_encoder.vocabulary`. Reading it here costs milliseconds and needs no torch. Results are cached
 per (path, modification time) because panels redraw often.
 """

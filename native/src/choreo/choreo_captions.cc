@@ -3,6 +3,7 @@
 // left hand"). The words agree with the clip's drawn variation (hand, direction, speed, count, depth).
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <set>
 
 #include "choreo/choreo_performance.h"
@@ -56,11 +57,16 @@ struct Say {
   }
 };
 
-std::string one_caption(const std::string& label, const json& params, Rng& rng) {
-  Say say{rng, kSubjects[rng.below(10)], params};
+std::string side_of(const std::string& label) { return label.find("left") != std::string::npos ? std::string("left") : std::string("right"); }
+
+// Each family of labels below returns nothing for a label it does not know, before drawing anything, so
+// the draws of a caption are those of its own label alone.
+
+// Walking: forward, backward, left / right (sidestepping or turning to walk), in a circle. `then` is
+// the drawn closing phrase ("and then stops").
+std::optional<std::string> walk_caption(const std::string& label, Say& say, const std::string& then) {
+  Rng& rng = say.rng;
   const std::string s = say.s();
-  const auto side_of = [&](const std::string& l) { return l.find("left") != std::string::npos ? std::string("left") : std::string("right"); };
-  const std::string then = say.pick({"", " and then stops", " and stops", " then stands still"});
   if (label == "walk_forward")
     switch (rng.below(5)) {
       case 0: return s + " walks forward" + say.pace(0.6, 0.95) + then;
@@ -102,6 +108,13 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
       default: return s + " walks in a " + (say.num("angle_degrees", 360) > 300 ? "full circle" : "circle") + " to the " + d;
     }
   }
+  return std::nullopt;
+}
+
+// Turning on the spot and stepping aside, and standing idle: the feet move little or not at all.
+std::optional<std::string> turn_or_stand_caption(const std::string& label, Say& say) {
+  Rng& rng = say.rng;
+  const std::string s = say.s();
   if (label == "turn_left" || label == "turn_right") {
     const std::string d = side_of(label);
     switch (rng.below(4)) {
@@ -137,6 +150,13 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
       default: return s + " is standing idle";
     }
   }
+  return std::nullopt;
+}
+
+// Greeting the audience: waving and bowing (how deep, a hand on the heart).
+std::optional<std::string> greeting_caption(const std::string& label, Say& say) {
+  Rng& rng = say.rng;
+  const std::string s = say.s();
   if (label == "wave_left" || label == "wave_right" || label == "wave_both") {
     const bool both = label == "wave_both";
     const std::string h = both ? say.pick({"with both hands", "with both arms", "using both hands"}) : say.hand(side_of(label));
@@ -159,6 +179,13 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
       default: return s + " takes a" + (depth < 30 ? " small" : "") + " bow" + extra;
     }
   }
+  return std::nullopt;
+}
+
+// Pointing: to a side (naming the hand that points), forward, at the audience (maybe sweeping across it).
+std::optional<std::string> pointing_caption(const std::string& label, Say& say) {
+  Rng& rng = say.rng;
+  const std::string s = say.s();
   if (label == "point_left" || label == "point_right") {
     const std::string d = side_of(label), h = say.hand(say.str("hand", d));
     switch (rng.below(4)) {
@@ -176,13 +203,20 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
     }
   }
   if (label == "point_audience") {
-    const bool sweep = params.value("sweep", false);
+    const bool sweep = say.params.value("sweep", false);
     switch (rng.below(3)) {
       case 0: return s + " points at the audience";
       case 1: return s + (sweep ? " points across the crowd" : " points toward someone in the crowd");
       default: return s + " points at the people in front " + say.hand(say.str("hand", "right"));
     }
   }
+  return std::nullopt;
+}
+
+// Repeated gestures, where the count can be said: clapping, nodding, shaking the head, shrugging.
+std::optional<std::string> repeated_caption(const std::string& label, Say& say) {
+  Rng& rng = say.rng;
+  const std::string s = say.s();
   if (label == "clap") {
     const int n = static_cast<int>(say.num("claps", 4));
     switch (rng.below(5)) {
@@ -218,6 +252,13 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
       default: return s + " raises the shoulders in a shrug" + (say.num("shrugs", 1) > 1 ? " twice" : "");
     }
   }
+  return std::nullopt;
+}
+
+// Held poses of the arms and the head: raised hands, hands on hips, crossed arms, looking around.
+std::optional<std::string> held_pose_caption(const std::string& label, Say& say) {
+  Rng& rng = say.rng;
+  const std::string s = say.s();
   if (label == "raise_left_hand" || label == "raise_right_hand") {
     const std::string d = side_of(label);
     switch (rng.below(4)) {
@@ -256,7 +297,20 @@ std::string one_caption(const std::string& label, const json& params, Rng& rng) 
       default: return s + " glances " + (say.str("first", "left") == "left" ? "left and right" : "right and left");
     }
   }
-  return s + " moves";
+  return std::nullopt;
+}
+
+std::string one_caption(const std::string& label, const json& params, Rng& rng) {
+  Say say{rng, kSubjects[rng.below(10)], params};
+  // The closing phrase is drawn for every label, used or not: the draws after it stay where they were.
+  const std::string then = say.pick({"", " and then stops", " and stops", " then stands still"});
+  if (auto caption = walk_caption(label, say, then)) return *caption;
+  if (auto caption = turn_or_stand_caption(label, say)) return *caption;
+  if (auto caption = greeting_caption(label, say)) return *caption;
+  if (auto caption = pointing_caption(label, say)) return *caption;
+  if (auto caption = repeated_caption(label, say)) return *caption;
+  if (auto caption = held_pose_caption(label, say)) return *caption;
+  return say.s() + " moves";
 }
 
 }  // namespace

@@ -133,6 +133,166 @@ void add_walk_upper_body(Performance& p, const Body& body, double swing_gain) {
   }
 }
 
+namespace {
+
+// A locomotion action as it is planned: the gait, the footstep stations and what the clip records. The
+// planning helpers below adjust the gait (a turn steps quicker, a side step barely lifts the feet).
+struct Walk {
+  GaitStyle style;
+  double settle = 0;      // seconds standing after the last step
+  double seconds = 0;     // wanted clip length (the steps may need more)
+  std::vector<Station> stations;
+  int first = 0;          // 0 = the left foot steps first
+  double swing_gain = 0;  // arm swing
+  nlohmann::json params;
+
+  // Steps that fit the clip between the start and the settle, at the current step length in time.
+  int steps_that_fit(int lo, int hi) const {
+    const int n = static_cast<int>((seconds - style.start - settle) / style.step_seconds);
+    return std::clamp(n, lo, hi);
+  }
+};
+
+// The gait, the settle time, the clip length and the arm swing: the first draws of every walk, in this order.
+Walk draw_walk(Rng& rng, const ChoreoOptions& options) {
+  Walk w;
+  w.style.stance_width = rng.uniform(0.15, 0.24);
+  w.style.start = rng.uniform(0.3, 0.9);
+  w.style.step_seconds = rng.uniform(0.5, 0.68);
+  w.style.swing_fraction = rng.uniform(0.68, 0.8);
+  w.style.lift = rng.uniform(0.06, 0.1);
+  w.style.sway = rng.uniform(0.25, 0.45);
+  w.style.dip = rng.uniform(0.008, 0.02);
+  w.settle = rng.uniform(0.6, 1.1);
+  w.seconds = rng.uniform(std::max(options.min_seconds, 3.0), std::max(options.max_seconds, 3.0));
+  w.swing_gain = rng.uniform(0.35, 0.6);
+  return w;
+}
+
+// Straight forward or backward; backward steps are shorter, slower and lower.
+void walk_straight(Walk& w, Rng& rng, bool back) {
+  if (back) {
+    w.style.step_seconds = rng.uniform(0.6, 0.8);
+    w.style.lift *= 0.7;
+  }
+  const double step = back ? rng.uniform(0.22, 0.34) : rng.uniform(0.35, 0.55);
+  const int n = w.steps_that_fit(3, 16);
+  w.first = rng.below(2);
+  w.stations = straight(0, back ? -step : step, n);
+  w.params = {{"steps", n}, {"speed", step / w.style.step_seconds}, {"distance", step * (n - 1)}};
+}
+
+// Facing the audience: lead foot out, trailing foot closes, repeat.
+void sidestep_left(Walk& w, Rng& rng) {
+  const double step = rng.uniform(0.2, 0.32);
+  const int pairs = std::max(2, w.steps_that_fit(4, 14) / 2);
+  for (int k = 1; k <= pairs; ++k) w.stations.insert(w.stations.end(), 2, Station{step * k, 0, 0});
+  w.params = {{"style", "sidestep"}, {"steps", 2 * pairs}, {"speed", step / (2 * w.style.step_seconds)},
+              {"distance", step * pairs}};
+  w.swing_gain *= 0.3;
+  w.style.lift *= 0.5;  // sideways steps barely leave the floor
+}
+
+// Turn toward the left, walk there, maybe face the audience again at the end.
+void turn_and_walk_left(Walk& w, Rng& rng) {
+  const double step = rng.uniform(0.35, 0.5);
+  const bool face_back = rng.chance(0.5);
+  const int n = w.steps_that_fit(4, 15) - (face_back ? 2 : 0);
+  w.stations = {{0, 0, deg(45)}, {0.1, 0, deg(90)}};
+  for (int k = 1; k < std::max(2, n - 2); ++k) w.stations.push_back({0.1 + step * k, 0, deg(90)});
+  const double x = w.stations.back().x;
+  w.stations.push_back({x, 0, deg(90)});
+  if (face_back) {
+    w.stations.push_back({x, 0, deg(45)});
+    w.stations.push_back({x, 0, 0});
+  }
+  w.params = {{"style", face_back ? "turn_walk_face_front" : "turn_walk"}, {"steps", w.stations.size()},
+              {"speed", step / w.style.step_seconds}, {"distance", x}};
+}
+
+// The radius follows from the steps there is time for, so the circle closes (or nearly).
+void walk_circle(Walk& w, Rng& rng) {
+  w.seconds = std::max(w.seconds, 5.5);  // before counting the steps that fit
+  const double step = rng.uniform(0.3, 0.45);
+  const int n = w.steps_that_fit(8, 18);
+  const double radius = std::max(0.5, (n - 1) * step / (2 * kPi * rng.uniform(0.8, 1.0)));
+  for (int i = 1; i < n; ++i) {
+    const double angle = std::min(2 * kPi, i * step / radius);
+    w.stations.push_back({radius * (1 - std::cos(angle)), radius * std::sin(angle), angle});
+  }
+  w.stations.push_back(w.stations.back());
+  w.first = rng.below(2);
+  w.params = {{"radius", radius}, {"steps", n}, {"turning", "left"}, {"speed", step / w.style.step_seconds},
+              {"angle_degrees", w.stations.back().yaw * 180 / kPi}};
+}
+
+// Turn left (about 90°) or around (about 180°) on the spot, in steps of about 40° each.
+void turn_in_place(Walk& w, Rng& rng, bool around) {
+  const double angle = around ? deg(rng.uniform(165, 195)) : deg(rng.uniform(75, 105));
+  const int k = static_cast<int>(std::ceil(angle / deg(rng.uniform(38, 48))));
+  for (int j = 1; j <= k; ++j) w.stations.push_back({0, 0, angle * j / k});
+  w.stations.push_back(w.stations.back());
+  w.style.step_seconds = rng.uniform(0.45, 0.62);
+  w.swing_gain *= 0.3;
+  w.style.lift *= 0.6;
+  w.params = {{"angle_degrees", angle * 180 / kPi}, {"turning", "left"}, {"steps", k + 1}};
+}
+
+// One (sometimes two) side steps to the left, the trailing foot closing each time.
+void step_aside_left(Walk& w, Rng& rng) {
+  const double step = rng.uniform(0.25, 0.5);
+  const int times = rng.chance(0.3) ? 2 : 1;
+  for (int k = 1; k <= times; ++k) w.stations.insert(w.stations.end(), 2, Station{step * k, 0, 0});
+  w.style.step_seconds = rng.uniform(0.55, 0.75);
+  w.swing_gain *= 0.3;
+  w.style.lift *= 0.5;
+  w.params = {{"distance", step * times}, {"steps", 2 * times}};
+}
+
+// The footstep plan of a (left-handed) locomotion action.
+void plan_walk(StageAction action, Walk& w, Rng& rng) {
+  using A = StageAction;
+  switch (action) {
+    case A::walk_forward: case A::walk_backward: walk_straight(w, rng, action == A::walk_backward); break;
+    case A::walk_left:
+      if (rng.chance(0.4)) sidestep_left(w, rng);
+      else turn_and_walk_left(w, rng);
+      break;
+    case A::walk_circle: walk_circle(w, rng); break;
+    case A::turn_left: case A::turn_around: turn_in_place(w, rng, action == A::turn_around); break;
+    case A::step_aside_left: step_aside_left(w, rng); break;
+    default:
+      throw Error("choreographer: " + stage_action_name(action) + " is not a locomotion action");
+  }
+}
+
+// Walk the plan: a clip long enough for every step, relaxed arms, the feet, weight shifts, the pelvis over
+// the feet, the arm swing, and for side steps a glance toward where the body goes.
+Performance perform_walk(StageAction action, const Body& body, Rng& rng, const ChoreoOptions& options, Walk& w) {
+  using A = StageAction;
+  const double needed = w.style.start + w.stations.size() * w.style.step_seconds + w.settle;
+  w.seconds = std::max({w.seconds, needed, options.min_seconds});
+  Performance p = stand_still(body, frames_for(w.seconds, options.fps), options.fps, w.style.stance_width);
+  for (int side = 0; side < 2; ++side) {
+    const Vec3 arm(rng.uniform(0.08, 0.2), rng.uniform(0.0, 0.08), rng.uniform(0.15, 0.4));
+    for (auto& r : p.arm[side].relaxed) r = arm;
+  }
+  plan_steps(p, body, w.stations, w.first, w.style);
+  add_weight_shifts(p, rng, 0.25);
+  pelvis_from_feet(p, body, w.style.dip);
+  add_walk_upper_body(p, body, w.swing_gain);
+  if (action == A::step_aside_left || (action == A::walk_left && w.params["style"] == "sidestep")) {
+    const double look = deg(rng.uniform(10, 30));  // a glance toward where the body goes
+    for (int t = 0; t < p.frames; ++t) p.head[t].y() += look * envelope(p.time(t), w.style.start - 0.3, 0.5, w.seconds - 0.3, 0.8);
+  }
+  w.params["step_seconds"] = w.style.step_seconds;
+  w.params["first_foot"] = w.first == 0 ? "left" : "right";
+  p.params = w.params;
+  return p;
+}
+
+}  // namespace
+
 Performance build_locomotion(StageAction action, const Body& body, Rng& rng, const ChoreoOptions& options) {
   using A = StageAction;
   // Right-hand versions are the mirror images of the left ones.
@@ -141,126 +301,11 @@ Performance build_locomotion(StageAction action, const Body& body, Rng& rng, con
     mirror(p);
     return p;
   }
-  GaitStyle style;
-  style.stance_width = rng.uniform(0.15, 0.24);
-  style.start = rng.uniform(0.3, 0.9);
-  style.step_seconds = rng.uniform(0.5, 0.68);
-  style.swing_fraction = rng.uniform(0.68, 0.8);
-  style.lift = rng.uniform(0.06, 0.1);
-  style.sway = rng.uniform(0.25, 0.45);
-  style.dip = rng.uniform(0.008, 0.02);
-  const double settle = rng.uniform(0.6, 1.1);
-  double seconds = rng.uniform(std::max(options.min_seconds, 3.0), std::max(options.max_seconds, 3.0));
-  const auto steps_that_fit = [&](int lo, int hi) {
-    const int n = static_cast<int>((seconds - style.start - settle) / style.step_seconds);
-    return std::clamp(n, lo, hi);
-  };
-  std::vector<Station> stations;
-  int first = 0;
-  nlohmann::json params;
-  const double arm_swing = rng.uniform(0.35, 0.6);
-  double swing_gain = arm_swing;
-  switch (action) {
-    case A::walk_forward: case A::walk_backward: {
-      const bool back = action == A::walk_backward;
-      if (back) {
-        style.step_seconds = rng.uniform(0.6, 0.8);
-        style.lift *= 0.7;
-      }
-      const double step = back ? rng.uniform(0.22, 0.34) : rng.uniform(0.35, 0.55);
-      const int n = steps_that_fit(3, 16);
-      first = rng.below(2);
-      stations = straight(0, back ? -step : step, n);
-      params = {{"steps", n}, {"speed", step / style.step_seconds}, {"distance", step * (n - 1)}};
-      break;
-    }
-    case A::walk_left: {
-      const bool sidestep = rng.chance(0.4);
-      if (sidestep) {  // facing the audience: lead foot out, trailing foot closes, repeat
-        const double step = rng.uniform(0.2, 0.32);
-        const int pairs = std::max(2, steps_that_fit(4, 14) / 2);
-        for (int k = 1; k <= pairs; ++k) stations.insert(stations.end(), 2, Station{step * k, 0, 0});
-        params = {{"style", "sidestep"}, {"steps", 2 * pairs}, {"speed", step / (2 * style.step_seconds)},
-                  {"distance", step * pairs}};
-        swing_gain *= 0.3;
-        style.lift *= 0.5;  // sideways steps barely leave the floor
-      } else {  // turn toward the left, walk there, maybe face the audience again at the end
-        const double step = rng.uniform(0.35, 0.5);
-        const bool face_back = rng.chance(0.5);
-        const int n = steps_that_fit(4, 15) - (face_back ? 2 : 0);
-        stations = {{0, 0, deg(45)}, {0.1, 0, deg(90)}};
-        for (int k = 1; k < std::max(2, n - 2); ++k) stations.push_back({0.1 + step * k, 0, deg(90)});
-        const double x = stations.back().x;
-        stations.push_back({x, 0, deg(90)});
-        if (face_back) {
-          stations.push_back({x, 0, deg(45)});
-          stations.push_back({x, 0, 0});
-        }
-        params = {{"style", face_back ? "turn_walk_face_front" : "turn_walk"}, {"steps", stations.size()},
-                  {"speed", step / style.step_seconds}, {"distance", x}};
-      }
-      break;
-    }
-    case A::walk_circle: {
-      // The radius follows from the steps there is time for, so the circle closes (or nearly).
-      seconds = std::max(seconds, 5.5);
-      const double step = rng.uniform(0.3, 0.45);
-      const int n = steps_that_fit(8, 18);
-      const double radius = std::max(0.5, (n - 1) * step / (2 * kPi * rng.uniform(0.8, 1.0)));
-      for (int i = 1; i < n; ++i) {
-        const double angle = std::min(2 * kPi, i * step / radius);
-        stations.push_back({radius * (1 - std::cos(angle)), radius * std::sin(angle), angle});
-      }
-      stations.push_back(stations.back());
-      first = rng.below(2);
-      params = {{"radius", radius}, {"steps", n}, {"turning", "left"}, {"speed", step / style.step_seconds},
-                {"angle_degrees", stations.back().yaw * 180 / kPi}};
-      break;
-    }
-    case A::turn_left: case A::turn_around: {
-      const bool around = action == A::turn_around;
-      const double angle = around ? deg(rng.uniform(165, 195)) : deg(rng.uniform(75, 105));
-      const int k = static_cast<int>(std::ceil(angle / deg(rng.uniform(38, 48))));
-      for (int j = 1; j <= k; ++j) stations.push_back({0, 0, angle * j / k});
-      stations.push_back(stations.back());
-      style.step_seconds = rng.uniform(0.45, 0.62);
-      swing_gain *= 0.3;
-      style.lift *= 0.6;
-      params = {{"angle_degrees", angle * 180 / kPi}, {"turning", "left"}, {"steps", k + 1}};
-      break;
-    }
-    case A::step_aside_left: {
-      const double step = rng.uniform(0.25, 0.5);
-      const int times = rng.chance(0.3) ? 2 : 1;
-      for (int k = 1; k <= times; ++k) stations.insert(stations.end(), 2, Station{step * k, 0, 0});
-      style.step_seconds = rng.uniform(0.55, 0.75);
-      swing_gain *= 0.3;
-      style.lift *= 0.5;
-      params = {{"distance", step * times}, {"steps", 2 * times}};
-      break;
-    }
-    default:
-      throw Error("choreographer: " + stage_action_name(action) + " is not a locomotion action");
-  }
-  const double needed = style.start + stations.size() * style.step_seconds + settle;
-  seconds = std::max({seconds, needed, options.min_seconds});
-  Performance p = stand_still(body, frames_for(seconds, options.fps), options.fps, style.stance_width);
-  for (int side = 0; side < 2; ++side) {
-    const Vec3 arm(rng.uniform(0.08, 0.2), rng.uniform(0.0, 0.08), rng.uniform(0.15, 0.4));
-    for (auto& r : p.arm[side].relaxed) r = arm;
-  }
-  plan_steps(p, body, stations, first, style);
-  add_weight_shifts(p, rng, 0.25);
-  pelvis_from_feet(p, body, style.dip);
-  add_walk_upper_body(p, body, swing_gain);
-  if (action == A::step_aside_left || (action == A::walk_left && params["style"] == "sidestep")) {
-    const double look = deg(rng.uniform(10, 30));  // a glance toward where the body goes
-    for (int t = 0; t < p.frames; ++t) p.head[t].y() += look * envelope(p.time(t), style.start - 0.3, 0.5, seconds - 0.3, 0.8);
-  }
-  params["step_seconds"] = style.step_seconds;
-  params["first_foot"] = first == 0 ? "left" : "right";
-  p.params = params;
-  return p;
+  // Draws in this order, which the seed fixes: the gait, the footstep plan, then the walk's own (arms,
+  // weight shifts, a glance).
+  Walk w = draw_walk(rng, options);
+  plan_walk(action, w, rng);
+  return perform_walk(action, body, rng, options, w);
 }
 
 }  // namespace ft::choreo

@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "freetalker/base/types.h"
 #include "freetalker/choreo/choreographer.h"
 #include "freetalker/motion/skeleton.h"
-#include "freetalker/base/types.h"
 
 namespace ft::choreo {
 

@@ -1,6 +1,8 @@
 // Synthetic speech for the choreographer corpus: espeak-ng as a subprocess (argv, no shell, so any
 // sentence is safe), its streamed WAV decoded by decode_audio_bytes; sentences from a transcript file;
 // the gesture cue (onsets + loudness) from the audio features.
+#include "freetalker/choreo/espeak_speech.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -11,9 +13,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/error.h"
 #include "freetalker/choreo/synthetic_dataset.h"
+#include "freetalker/conditions/audio_features.h"
 
 extern char** environ;
 

@@ -15,12 +15,13 @@
 #include <thread>
 
 #include "choreo/choreo_performance.h"
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/error.h"
+#include "freetalker/choreo/espeak_speech.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/data/training_dataset.h"
+#include "freetalker/io/npy.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
-#include "freetalker/io/npy.h"
-#include "freetalker/data/training_dataset.h"
 
 namespace ft {
 namespace {

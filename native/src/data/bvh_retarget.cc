@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
 #include "freetalker/motion/rotations.h"
 
@@ -143,28 +144,34 @@ void RetargetConfig::validate() const {
   if (!(fps > 0 && fps <= 1000)) throw Error("retarget: 'fps' must lie in (0, 1000]");
 }
 
-RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const BoneMap& map, const RetargetConfig& config) {
-  config.validate();
-  bvh.validate();
-  if (bvh.num_frames() < 1) throw Error("BVH has no frames");
-  const int J = skeleton.num_joints(), S = static_cast<int>(bvh.joints.size());
+namespace {
+
+// SMPL-X joint → source joint (−1 = unmapped). The pelvis and both hips are required: they fix the
+// body's axes and carry the root path.
+std::vector<int> resolve_sources(const BvhFile& bvh, const Skeleton& skeleton, const BoneMap& map, RetargetResult& result) {
   const std::vector<int> src = map.resolve(bvh, skeleton);
   for (int j : {0, 1, 2})
     if (src[j] < 0) throw Error("bone map '" + map.name + "' finds no source bone for '" + skeleton.names[j] + "' in this BVH");
-  RetargetResult result;
   result.bone_map = map.name;
-  for (int j = 0; j < J; ++j) {
+  for (int j = 0; j < skeleton.num_joints(); ++j) {
     if (src[j] >= 0) result.mapped_joints++;
     else if (j < kBodyJoints) result.unmapped_body_joints.push_back(skeleton.names[j]);
   }
+  return src;
+}
 
-  // Rest pose = OFFSETS with every channel zero.
+// Rest pose = OFFSETS with every channel zero.
+std::vector<Vec3> rest_pose(const BvhFile& bvh) {
+  const int S = static_cast<int>(bvh.joints.size());
   std::vector<Vec3> rest(S);
-  double lowest = std::numeric_limits<double>::infinity();
   for (int s = 0; s < S; ++s) rest[s] = (bvh.joints[s].parent < 0 ? Vec3::Zero() : rest[bvh.joints[s].parent]) + bvh.joints[s].offset;
+  return rest;
+}
 
-  // Source frame → SMPL-X frame (Y up, left +X, facing +Z), snapped to a signed axis permutation so a
-  // slightly leaning rest pose does not tilt the whole clip.
+// Source frame → SMPL-X frame (Y up, left +X, facing +Z), snapped to a signed axis permutation so a
+// slightly leaning rest pose does not tilt the whole clip.
+Mat3 source_frame(const Skeleton& skeleton, const BoneMap& map, const std::vector<int>& src, const std::vector<Vec3>& rest,
+                  RetargetResult& result) {
   int up_joint = -1;
   for (const char* name : {"head", "neck", "spine3", "spine2", "spine1"})
     if (up_joint < 0) up_joint = src[skeleton.index_of(name)];
@@ -177,17 +184,13 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
   world.row(0) = a.transpose();
   world.row(1) = u.transpose();
   world.row(2) = a.cross(u).transpose();
-  const Quat world_q(world);
   result.source_up = axis_label(up);
+  return world;
+}
 
-  // Units from the rest pelvis height above the lowest joint or end site.
-  std::vector<Vec3> rest_w(S);
-  for (int s = 0; s < S; ++s) {
-    rest_w[s] = world * rest[s];
-    lowest = std::min(lowest, rest_w[s].y());
-    if (bvh.joints[s].has_end_site) lowest = std::min(lowest, (world * (rest[s] + bvh.joints[s].end_site)).y());
-  }
-  const double pelvis_height = rest_w[src[0]].y() - lowest;
+// Units from the rest pelvis height: the given ones, else the one that puts the pelvis nearest 0.95 m
+// (config.units picks one by name; "auto" fails when none comes within a factor of 1.5).
+void choose_units(const RetargetConfig& config, double pelvis_height, RetargetResult& result) {
   result.metres_per_unit = config.metres_per_unit;
   result.units = "given";
   if (result.metres_per_unit <= 0) {
@@ -200,56 +203,98 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
       throw Error("BVH units: the rest pelvis is " + std::to_string(pelvis_height) +
                   " file units above the feet, which fits none of m, cm, mm, inch or cmu; pass --units or --scale");
   }
+}
+
+// The rest pose in the SMPL-X frame and in metres; the pelvis height above the lowest joint or end
+// site decides the units.
+std::vector<Vec3> rest_in_metres(const BvhFile& bvh, const RetargetConfig& config, const Mat3& world,
+                                 const std::vector<Vec3>& rest, int pelvis, RetargetResult& result) {
+  const int S = static_cast<int>(bvh.joints.size());
+  std::vector<Vec3> rest_w(S);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < S; ++s) {
+    rest_w[s] = world * rest[s];
+    lowest = std::min(lowest, rest_w[s].y());
+    if (bvh.joints[s].has_end_site) lowest = std::min(lowest, (world * (rest[s] + bvh.joints[s].end_site)).y());
+  }
+  const double pelvis_height = rest_w[pelvis].y() - lowest;
+  choose_units(config, pelvis_height, result);
   const double mpu = result.metres_per_unit;
   result.source_height_m = pelvis_height * mpu;
   for (auto& p : rest_w) p *= mpu;
+  return rest_w;
+}
 
-  // Per-joint rest alignment A_j and the SMPL-X child whose direction defines it.
+Vec3 smplx_dir(const Skeleton& skeleton, int j, int c) { return Vec3(skeleton.rest_position(c) - skeleton.rest_position(j)); }
+
+// The pelvis rotation that best turns SMPL-X's pelvis → child directions into the source's (positions
+// `p` per source joint, in the SMPL-X frame).
+Quat pelvis_rotation(const Skeleton& skeleton, const std::vector<int>& src, const std::vector<int>& pelvis_children,
+                     const std::vector<Vec3>& p) {
+  std::vector<Vec3> from, to;
+  for (int c : pelvis_children) from.push_back(smplx_dir(skeleton, 0, c)), to.push_back(p[src[c]] - p[src[0]]);
+  return align_directions(from, to);
+}
+
+// The SMPL-X child whose direction defines joint j's alignment: the first mapped child that lies below
+// j in the source too; spine3 tries the neck first, a wrist its middle, index, ring and pinky fingers.
+int primary_child(const BvhFile& bvh, const Skeleton& skeleton, const std::vector<int>& src,
+                  const std::vector<int>& children, int j) {
+  std::vector<int> order = children;
+  const auto prefer = [&](const char* name) {
+    const int k = skeleton.index_of(name);
+    if (std::find(order.begin(), order.end(), k) != order.end()) order.insert(order.begin(), k);
+  };
+  if (skeleton.names[j] == "spine3") prefer("neck");
+  if (skeleton.names[j].find("wrist") != std::string::npos) {
+    const std::string side = skeleton.names[j].substr(0, skeleton.names[j].find('_'));
+    for (const char* finger : {"_pinky1", "_ring1", "_index1", "_middle1"}) prefer((side + finger).c_str());
+  }
+  for (int c : order)
+    if (src[c] >= 0 && src[c] != src[j] && is_ancestor(bvh, src[j], src[c])) return c;
+  return -1;
+}
+
+// Per SMPL-X joint: the rest alignment A_j and the child whose direction defines it.
+struct RestAlignment {
+  std::vector<int> primary;          // −1: no mapped child to aim at (the joint keeps its ancestor's A)
+  std::vector<int> pelvis_children;  // mapped children of the pelvis that lie below the source pelvis
+  std::vector<Quat> align;
+};
+
+RestAlignment rest_alignment(const BvhFile& bvh, const Skeleton& skeleton, const std::vector<int>& src,
+                             const std::vector<Vec3>& rest_w) {
+  const int J = skeleton.num_joints();
   std::vector<std::vector<int>> children(J);
   for (int j = 1; j < J; ++j) children[skeleton.parents[j]].push_back(j);
-  std::vector<int> primary(J, -1);
-  for (int j = 1; j < J; ++j) {
-    if (src[j] < 0) continue;
-    std::vector<int> order = children[j];
-    const auto prefer = [&](const char* name) {
-      const int k = skeleton.index_of(name);
-      if (std::find(order.begin(), order.end(), k) != order.end()) order.insert(order.begin(), k);
-    };
-    if (skeleton.names[j] == "spine3") prefer("neck");
-    if (skeleton.names[j].find("wrist") != std::string::npos) {
-      const std::string side = skeleton.names[j].substr(0, skeleton.names[j].find('_'));
-      for (const char* finger : {"_pinky1", "_ring1", "_index1", "_middle1"}) prefer((side + finger).c_str());
-    }
-    for (int c : order)
-      if (src[c] >= 0 && src[c] != src[j] && is_ancestor(bvh, src[j], src[c])) {
-        primary[j] = c;
-        break;
-      }
-  }
-  const auto smplx_dir = [&](int j, int c) { return Vec3(skeleton.rest_position(c) - skeleton.rest_position(j)); };
-  std::vector<int> pelvis_children;
+  RestAlignment rest;
+  rest.primary.assign(J, -1);
+  for (int j = 1; j < J; ++j)
+    if (src[j] >= 0) rest.primary[j] = primary_child(bvh, skeleton, src, children[j], j);
   for (int c : children[0])
-    if (src[c] >= 0 && is_ancestor(bvh, src[0], src[c])) pelvis_children.push_back(c);
-  std::vector<Quat> align(J, Quat::Identity());
-  {
-    std::vector<Vec3> from, to;
-    for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(rest_w[src[c]] - rest_w[src[0]]);
-    align[0] = align_directions(from, to);
-  }
+    if (src[c] >= 0 && is_ancestor(bvh, src[0], src[c])) rest.pelvis_children.push_back(c);
+  rest.align.assign(J, Quat::Identity());
+  rest.align[0] = pelvis_rotation(skeleton, src, rest.pelvis_children, rest_w);
   // Each alignment starts from its nearest mapped ancestor's and adds only the swing this bone needs:
   // one bone's direction cannot tell its twist, and inheriting keeps a chain (arm, fingers) consistent,
   // so a rigidly lowered arm (A-pose) is undone exactly.
+  const std::vector<int>& primary = rest.primary;
+  std::vector<Quat>& align = rest.align;
   for (int j = 1; j < J; ++j) {
     if (src[j] < 0) continue;
     int k = skeleton.parents[j];
     while (k > 0 && src[k] < 0) k = skeleton.parents[k];
     align[j] = align[k];
     if (primary[j] >= 0)
-      align[j] = (Quat::FromTwoVectors(align[k] * smplx_dir(j, primary[j]), rest_w[src[primary[j]]] - rest_w[src[j]]) * align[k]).normalized();
+      align[j] = (Quat::FromTwoVectors(align[k] * smplx_dir(skeleton, j, primary[j]), rest_w[src[primary[j]]] - rest_w[src[j]]) * align[k]).normalized();
   }
+  return rest;
+}
 
-  // Root path scale: SMPL-X leg length over the source's (hip → knee → ankle, both sides).
-  result.root_scale = 1.0;
+// Root path scale: SMPL-X leg length over the source's (hip → knee → ankle, both sides); 1 unless
+// root_scale is "legs" and the source maps both legs.
+double root_path_scale(const Skeleton& skeleton, const std::vector<int>& src, const std::vector<Vec3>& rest_w,
+                       const RetargetConfig& config) {
   const auto leg = [&](const char* side, bool smplx) {
     const std::string s(side);
     const int h = skeleton.index_of(s + "_hip"), k = skeleton.index_of(s + "_knee"), f = skeleton.index_of(s + "_ankle");
@@ -259,67 +304,116 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
   };
   const double source_legs = leg("left", false) + leg("right", false);
   if (config.root_scale == "legs" && leg("left", false) > 0 && leg("right", false) > 0)
-    result.root_scale = (leg("left", true) + leg("right", true)) / source_legs;
-  const Vec3 smplx_hip_mid = 0.5 * (skeleton.rest_position(1) + skeleton.rest_position(2));
-  std::vector<int> ground_joints;  // the balls of the feet, else the ankles
-  for (const auto& pair : {std::pair<int, int>{10, 7}, {11, 8}})
-    if (src[pair.first] >= 0) ground_joints.push_back(pair.first);
-    else if (src[pair.second] >= 0) ground_joints.push_back(pair.second);
+    return (leg("left", true) + leg("right", true)) / source_legs;
+  return 1.0;
+}
 
+// The joints that ground the body, per side: the ball of the foot, else the ankle.
+std::vector<int> ground_joints(const std::vector<int>& src) {
+  std::vector<int> ground;
+  for (const auto& pair : {std::pair<int, int>{10, 7}, {11, 8}})
+    if (src[pair.first] >= 0) ground.push_back(pair.first);
+    else if (src[pair.second] >= 0) ground.push_back(pair.second);
+  return ground;
+}
+
+// 1 / frame time, snapped to a whole number when it is one up to the file's rounding.
+double source_fps(const BvhFile& bvh) {
   double fps = 1.0 / bvh.frame_time;
   if (std::abs(fps - std::round(fps)) < 1e-4 * fps) fps = std::round(fps);
+  return fps;
+}
+
+// Frame t of the source by forward kinematics (g_src global rotations, p_src positions), then into the
+// SMPL-X frame: G' = W·G·Wᵀ (rest = identity stays identity), p' = W·p in metres.
+void source_pose(const BvhFile& bvh, int t, const Mat3& world, const Quat& world_q, double mpu, std::vector<Quat>& g_src,
+                 std::vector<Vec3>& p_src) {
+  const int S = static_cast<int>(bvh.joints.size());
+  for (int s = 0; s < S; ++s) {
+    const int parent = bvh.joints[s].parent;
+    const Quat local = bvh.local_rotation(t, s);
+    const Vec3 offset = bvh.local_translation(t, s);
+    g_src[s] = parent < 0 ? local : g_src[parent] * local;
+    p_src[s] = parent < 0 ? offset : Vec3(p_src[parent] + g_src[parent] * offset);
+  }
+  for (int s = 0; s < S; ++s) g_src[s] = (world_q * g_src[s] * world_q.conjugate()).normalized(), p_src[s] = world * p_src[s] * mpu;
+}
+
+// SMPL-X global rotations g of one source frame: a mapped joint takes its source bone's rotation times
+// its rest alignment, then swings so its primary bone points where the source's does; an unmapped joint
+// moves with its parent.
+void smplx_rotations(const Skeleton& skeleton, const std::vector<int>& src, const RestAlignment& rest,
+                     const std::vector<Quat>& g_src, const std::vector<Vec3>& p_src, std::vector<Quat>& g) {
+  g[0] = pelvis_rotation(skeleton, src, rest.pelvis_children, p_src);
+  for (int j = 1; j < skeleton.num_joints(); ++j) {
+    const int s = src[j], primary = rest.primary[j];
+    if (s < 0) {
+      g[j] = g[skeleton.parents[j]];
+      continue;
+    }
+    Quat q = (g_src[s] * rest.align[j]).normalized();
+    if (primary >= 0) {
+      const Vec3 target = p_src[src[primary]] - p_src[s];
+      if (target.norm() > 1e-9) q = (Quat::FromTwoVectors(q * smplx_dir(skeleton, j, primary), target) * q).normalized();
+    }
+    g[j] = q;
+  }
+}
+
+// The pelvis follows the source hips' midpoint (the legs carry the body), scaled to SMPL-X's legs.
+Vec3 pelvis_position(const Skeleton& skeleton, const std::vector<int>& src, const RetargetConfig& config, double root_scale,
+                     const std::vector<int>& ground, const std::vector<Quat>& g, const std::vector<Vec3>& p_src) {
+  const Vec3 smplx_hip_mid = 0.5 * (skeleton.rest_position(1) + skeleton.rest_position(2));
+  Vec3 hip_mid = 0.5 * (p_src[src[1]] + p_src[src[2]]);
+  if (config.root_scale == "legs") hip_mid *= root_scale;
+  Vec3 pelvis = hip_mid + g[0] * (skeleton.rest_position(0) - smplx_hip_mid);
+  if (config.ground_feet && !ground.empty()) {
+    // Legs whose thigh : shin proportions differ from SMPL-X's reach a different depth when bent (a
+    // crouch would push a foot through the floor); lift or lower the body so the lowest foot is as
+    // high as the source's, scaled.
+    const int J = skeleton.num_joints();
+    std::vector<Vec3> p(J);
+    p[0] = pelvis;
+    for (int j = 1; j < J; ++j) p[j] = p[skeleton.parents[j]] + g[skeleton.parents[j]] * skeleton.offset(j);
+    double source_low = 1e300, smplx_low = 1e300;
+    for (int j : ground) source_low = std::min(source_low, p_src[src[j]].y()), smplx_low = std::min(smplx_low, p[j].y());
+    pelvis.y() += (config.root_scale == "legs" ? root_scale : 1.0) * source_low - smplx_low;
+  }
+  return pelvis;
+}
+
+}  // namespace
+
+RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const BoneMap& map, const RetargetConfig& config) {
+  config.validate();
+  bvh.validate();
+  if (bvh.num_frames() < 1) throw Error("BVH has no frames");
+  // The rest pose decides the mapping, the source's axes and units, and each joint's alignment...
+  RetargetResult result;
+  const std::vector<int> src = resolve_sources(bvh, skeleton, map, result);
+  const std::vector<Vec3> rest = rest_pose(bvh);
+  const Mat3 world = source_frame(skeleton, map, src, rest, result);
+  const Quat world_q(world);
+  const std::vector<Vec3> rest_w = rest_in_metres(bvh, config, world, rest, src[0], result);
+  const RestAlignment alignment = rest_alignment(bvh, skeleton, src, rest_w);
+  result.root_scale = root_path_scale(skeleton, src, rest_w, config);
+  const std::vector<int> ground = ground_joints(src);
+
+  // ...then every frame is posed through them at the source's rate and resampled once at the end.
+  const double fps = source_fps(bvh);
   result.source_fps = fps;
-  const int T = bvh.num_frames();
+  const int T = bvh.num_frames(), J = skeleton.num_joints(), S = static_cast<int>(bvh.joints.size());
   MotionClip clip(T, J, fps);
   std::vector<Quat> g_src(S), g(J);
   std::vector<Vec3> p_src(S);
   for (int t = 0; t < T; ++t) {
-    for (int s = 0; s < S; ++s) {
-      const int parent = bvh.joints[s].parent;
-      const Quat local = bvh.local_rotation(t, s);
-      const Vec3 offset = bvh.local_translation(t, s);
-      g_src[s] = parent < 0 ? local : g_src[parent] * local;
-      p_src[s] = parent < 0 ? offset : Vec3(p_src[parent] + g_src[parent] * offset);
-    }
-    // Into the SMPL-X frame: G' = W·G·Wᵀ (rest = identity stays identity), p' = W·p in metres.
-    for (int s = 0; s < S; ++s) g_src[s] = (world_q * g_src[s] * world_q.conjugate()).normalized(), p_src[s] = world * p_src[s] * mpu;
-    {
-      std::vector<Vec3> from, to;
-      for (int c : pelvis_children) from.push_back(smplx_dir(0, c)), to.push_back(p_src[src[c]] - p_src[src[0]]);
-      g[0] = align_directions(from, to);
-    }
-    for (int j = 1; j < J; ++j) {
-      const int s = src[j];
-      if (s < 0) {
-        g[j] = g[skeleton.parents[j]];
-        continue;
-      }
-      Quat q = (g_src[s] * align[j]).normalized();
-      if (primary[j] >= 0) {
-        const Vec3 target = p_src[src[primary[j]]] - p_src[s];
-        if (target.norm() > 1e-9) q = (Quat::FromTwoVectors(q * smplx_dir(j, primary[j]), target) * q).normalized();
-      }
-      g[j] = q;
-    }
+    source_pose(bvh, t, world, world_q, result.metres_per_unit, g_src, p_src);
+    smplx_rotations(skeleton, src, alignment, g_src, p_src, g);
     for (int j = 0; j < J; ++j) {
       const Quat local = j == 0 ? g[0] : Quat(g[skeleton.parents[j]].conjugate() * g[j]);
       clip.set_rotation(t, j, local.normalized());
     }
-    // The pelvis follows the source hips' midpoint (the legs carry the body), scaled to SMPL-X's legs.
-    Vec3 hip_mid = 0.5 * (p_src[src[1]] + p_src[src[2]]);
-    if (config.root_scale == "legs") hip_mid *= result.root_scale;
-    Vec3 pelvis = hip_mid + g[0] * (skeleton.rest_position(0) - smplx_hip_mid);
-    if (config.ground_feet && !ground_joints.empty()) {
-      // Legs whose thigh : shin proportions differ from SMPL-X's reach a different depth when bent (a
-      // crouch would push a foot through the floor); lift or lower the body so the lowest foot is as
-      // high as the source's, scaled.
-      std::vector<Vec3> p(J);
-      p[0] = pelvis;
-      for (int j = 1; j < J; ++j) p[j] = p[skeleton.parents[j]] + g[skeleton.parents[j]] * skeleton.offset(j);
-      double source_low = 1e300, smplx_low = 1e300;
-      for (int j : ground_joints) source_low = std::min(source_low, p_src[src[j]].y()), smplx_low = std::min(smplx_low, p[j].y());
-      pelvis.y() += (config.root_scale == "legs" ? result.root_scale : 1.0) * source_low - smplx_low;
-    }
+    const Vec3 pelvis = pelvis_position(skeleton, src, config, result.root_scale, ground, g, p_src);
     clip.translation.row(t) = (pelvis - skeleton.rest_position(0)).transpose();
   }
   result.clip = std::abs(fps - config.fps) < 1e-9 ? clip : resample(clip, config.fps);

@@ -1,4 +1,6 @@
 // AMASS SMPL-X (+ HumanML3D index.csv ranges and texts/ captions) → training dataset (dataset_convert.h).
+#include "freetalker/data/convert_amass.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -6,8 +8,9 @@
 #include <limits>
 #include <map>
 
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/data/convert_bvh.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/world_frame.h"
@@ -16,8 +19,6 @@ namespace ft {
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr double kFps = 20.0;
 
 struct IndexRow {
   int start = 0, end = 0;
@@ -125,118 +126,143 @@ MotionClip frames_of(const MotionClip& clip, int first, int last) {
   return out;
 }
 
+// What to convert: each source file's index rows (one whole-file row without an index) and AMASS set,
+// and what the index names that is not converted.
+struct AmassWork {
+  std::map<fs::path, std::vector<IndexRow>> rows;
+  std::map<fs::path, std::string> set_of;
+  std::vector<std::string> missing;  // index source paths with no file under the folder
+  int humanact = 0;                  // humanact12 index rows: not AMASS, skipped
+};
+
+// HumanML3D's index.csv: a row per range of an AMASS recording.
+AmassWork work_from_index(const fs::path& root, const std::string& index_csv) {
+  AmassWork work;
+  for (const auto& row : read_csv(index_csv)) {
+    const auto get = [&](const char* key) -> const std::string& {
+      const auto found = row.find(key);
+      if (found == row.end()) throw Error(index_csv + ": no '" + key + "' column (expected HumanML3D's index.csv)");
+      return found->second;
+    };
+    const std::string& source = get("source_path");
+    if (source.find("humanact12") != std::string::npos) {
+      ++work.humanact;
+      continue;
+    }
+    const fs::path file = find_amass_file(root, source);
+    if (file.empty()) {
+      work.missing.push_back(source);
+      continue;
+    }
+    IndexRow r;
+    try {
+      r.start = std::stoi(get("start_frame")), r.end = std::stoi(get("end_frame"));
+    } catch (const std::logic_error&) {
+      throw Error(index_csv + ": row '" + get("new_name") + "' has a non-integer start or end frame");
+    }
+    r.name = fs::path(get("new_name")).stem().string();
+    std::string rel = source.substr(source.find("pose_data/") == std::string::npos ? 0 : source.find("pose_data/") + 10);
+    work.set_of[file] = rel.substr(0, rel.find('/'));
+    work.rows[file].push_back(r);
+  }
+  return work;
+}
+
+// Without an index: every .npz under the folder, whole, named by its path.
+AmassWork work_from_folder(const fs::path& root) {
+  AmassWork work;
+  for (const auto& entry : fs::recursive_directory_iterator(root))
+    if (entry.is_regular_file() && entry.path().extension() == ".npz") {
+      const fs::path rel = fs::relative(entry.path(), root);
+      IndexRow r{0, std::numeric_limits<int>::max(), rel.parent_path().empty() ? rel.stem().string() : (rel.parent_path() / rel.stem()).string()};
+      work.set_of[entry.path()] = rel.begin()->string();
+      work.rows[entry.path()].push_back(r);
+    }
+  return work;
+}
+
+// A recording Y up at the model's rate, less HumanML3D's head trim of its set when asked for (the trims
+// apply to index rows only).
+MotionClip read_recording(const fs::path& file, const std::string& set, const Skeleton& skeleton,
+                          const AmassConvertOptions& amass) {
+  const SmplxMotion motion = read_amass_npz(file.string());
+  UpAxis up;
+  try {
+    up = detect_up_axis(skeleton, motion.clip);
+  } catch (const Error& e) {
+    throw Error(file.string() + ": " + e.what());
+  }
+  MotionClip clip = resample(to_y_up(skeleton, motion.clip, up), kModelFps);
+  if (amass.humanml3d_trims && !amass.index_csv.empty()) {
+    const int trim = static_cast<int>(head_trim_seconds(set) * kModelFps);
+    if (trim >= clip.frames()) throw Error("shorter than HumanML3D's " + std::to_string(trim / double(kModelFps)) + " s head trim");
+    clip = frames_of(clip, trim, clip.frames());
+  }
+  return clip;
+}
+
+// One index row of a recording: its range as a clip with the captions of the whole range, and every
+// caption of a span as a clip of its own (a span that fails is skipped alone).
+void add_index_row(DatasetWriter& writer, const Skeleton& skeleton, const fs::path& file, const std::string& recording,
+                   const MotionClip& clip, const IndexRow& row, const AmassConvertOptions& amass) {
+  const auto [first, last] = python_slice(clip.frames(), row.start, row.end);
+  if (last - first < 2) throw Error("index range [" + std::to_string(row.start) + ", " + std::to_string(row.end) +
+                                    ") leaves " + std::to_string(last - first) + " frames");
+  const MotionClip range = frames_of(clip, first, last);
+  std::vector<Caption> captions;
+  if (!amass.texts_dir.empty()) captions = read_captions(fs::path(amass.texts_dir) / (row.name + ".txt"));
+  DatasetClip whole;
+  whole.id = row.name;
+  whole.motion = dataset_motion_features(skeleton, range);
+  int part = 0;
+  for (const Caption& caption : captions) {
+    if (caption.from == 0 && caption.to == 0) {
+      whole.captions.push_back(caption.text);
+      continue;
+    }
+    // A caption of a span: HumanML3D's motion[int(from·20):int(to·20)] as its own clip.
+    const std::pair<int, int> slice =
+        python_slice(range.frames(), static_cast<int>(caption.from * kModelFps), static_cast<int>(caption.to * kModelFps));
+    const int a = slice.first, b = slice.second;  // plain ints: a lambda below captures them
+    DatasetClip span;
+    span.id = row.name + "_" + std::to_string(part++);
+    span.captions = {caption.text};
+    writer.attempt(file.string() + " [" + span.id + "]", [&] {
+      if (b - a < 2) throw Error("tagged span leaves fewer than 2 frames");
+      span.motion = dataset_motion_features(skeleton, frames_of(range, a, b));
+      writer.add(recording, std::move(span));
+    });
+  }
+  writer.add(recording, std::move(whole));
+}
+
 }  // namespace
 
 ConvertSummary convert_amass(const std::string& dir, const AmassConvertOptions& amass, const ConvertOptions& options) {
   const fs::path root(dir);
   if (!fs::is_directory(root)) throw Error(dir + ": not a folder (expected AMASS SMPL-X sets, e.g. KIT/3/*_stageii.npz)");
-  // Source file → its index rows (or one whole-file row without an index).
-  std::map<fs::path, std::vector<IndexRow>> work;
-  std::map<fs::path, std::string> set_of;
-  std::vector<std::string> missing;
-  int humanact = 0;
-  if (!amass.index_csv.empty()) {
-    for (const auto& row : read_csv(amass.index_csv)) {
-      const auto get = [&](const char* key) -> const std::string& {
-        const auto found = row.find(key);
-        if (found == row.end()) throw Error(amass.index_csv + ": no '" + key + "' column (expected HumanML3D's index.csv)");
-        return found->second;
-      };
-      const std::string& source = get("source_path");
-      if (source.find("humanact12") != std::string::npos) {
-        ++humanact;
-        continue;
-      }
-      const fs::path file = find_amass_file(root, source);
-      if (file.empty()) {
-        missing.push_back(source);
-        continue;
-      }
-      IndexRow r;
-      try {
-        r.start = std::stoi(get("start_frame")), r.end = std::stoi(get("end_frame"));
-      } catch (const std::logic_error&) {
-        throw Error(amass.index_csv + ": row '" + get("new_name") + "' has a non-integer start or end frame");
-      }
-      r.name = fs::path(get("new_name")).stem().string();
-      std::string rel = source.substr(source.find("pose_data/") == std::string::npos ? 0 : source.find("pose_data/") + 10);
-      set_of[file] = rel.substr(0, rel.find('/'));
-      work[file].push_back(r);
-    }
-  } else {
-    for (const auto& entry : fs::recursive_directory_iterator(root))
-      if (entry.is_regular_file() && entry.path().extension() == ".npz") {
-        const fs::path rel = fs::relative(entry.path(), root);
-        IndexRow r{0, std::numeric_limits<int>::max(), rel.parent_path().empty() ? rel.stem().string() : (rel.parent_path() / rel.stem()).string()};
-        set_of[entry.path()] = rel.begin()->string();
-        work[entry.path()].push_back(r);
-      }
-  }
+  const AmassWork work = amass.index_csv.empty() ? work_from_folder(root) : work_from_index(root, amass.index_csv);
   std::vector<std::string> recordings;
-  for (const auto& [file, rows] : work) recordings.push_back(fs::relative(file, root).string());
+  for (const auto& [file, rows] : work.rows) recordings.push_back(fs::relative(file, root).string());
   if (recordings.empty())
     throw Error(dir + ": no AMASS SMPL-X npz found" +
-                (missing.empty() ? std::string() : " for any of the " + std::to_string(missing.size()) + " index rows (first: " + missing[0] + ")"));
+                (work.missing.empty() ? std::string() : " for any of the " + std::to_string(work.missing.size()) + " index rows (first: " + work.missing[0] + ")"));
   DatasetWriter writer(options, "amass", recordings);
-  if (humanact > 0) writer.note(std::to_string(humanact) + " humanact12 index rows skipped (not AMASS)");
-  if (!missing.empty())
-    writer.note(std::to_string(missing.size()) + " index rows name AMASS files not under " + dir + " (first: " + missing[0] + ")");
+  if (work.humanact > 0) writer.note(std::to_string(work.humanact) + " humanact12 index rows skipped (not AMASS)");
+  if (!work.missing.empty())
+    writer.note(std::to_string(work.missing.size()) + " index rows name AMASS files not under " + dir + " (first: " + work.missing[0] + ")");
   const Skeleton skeleton = Skeleton::smplx_neutral();
-  for (const auto& item : work) {
+  for (const auto& item : work.rows) {
     const fs::path& file = item.first;  // not a structured binding: the lambdas below capture it
     const std::vector<IndexRow>& rows = item.second;
     const std::string recording = fs::relative(file, root).string();
     writer.begin(file.string());
     MotionClip clip;
-    const bool read = writer.attempt(file.string(), [&] {
-      const SmplxMotion motion = read_amass_npz(file.string());
-      UpAxis up;
-      try {
-        up = detect_up_axis(skeleton, motion.clip);
-      } catch (const Error& e) {
-        throw Error(file.string() + ": " + e.what());
-      }
-      clip = resample(to_y_up(skeleton, motion.clip, up), kFps);
-      if (amass.humanml3d_trims && !amass.index_csv.empty()) {
-        const int trim = static_cast<int>(head_trim_seconds(set_of[file]) * kFps);
-        if (trim >= clip.frames()) throw Error("shorter than HumanML3D's " + std::to_string(trim / kFps) + " s head trim");
-        clip = frames_of(clip, trim, clip.frames());
-      }
-    });
+    const bool read = writer.attempt(file.string(), [&] { clip = read_recording(file, work.set_of.at(file), skeleton, amass); });
     if (!read) continue;
-    for (const IndexRow& row : rows) {
-      writer.attempt(file.string() + " [" + row.name + "]", [&] {
-        const auto [first, last] = python_slice(clip.frames(), row.start, row.end);
-        if (last - first < 2) throw Error("index range [" + std::to_string(row.start) + ", " + std::to_string(row.end) +
-                                          ") leaves " + std::to_string(last - first) + " frames");
-        const MotionClip range = frames_of(clip, first, last);
-        std::vector<Caption> captions;
-        if (!amass.texts_dir.empty()) captions = read_captions(fs::path(amass.texts_dir) / (row.name + ".txt"));
-        DatasetClip whole;
-        whole.id = row.name;
-        whole.motion = dataset_motion_features(skeleton, range);
-        int part = 0;
-        for (const Caption& caption : captions) {
-          if (caption.from == 0 && caption.to == 0) {
-            whole.captions.push_back(caption.text);
-            continue;
-          }
-          // A caption of a span: HumanML3D's motion[int(from·20):int(to·20)] as its own clip.
-          const std::pair<int, int> slice =
-              python_slice(range.frames(), static_cast<int>(caption.from * kFps), static_cast<int>(caption.to * kFps));
-          const int a = slice.first, b = slice.second;  // plain ints: a lambda below captures them
-          DatasetClip span;
-          span.id = row.name + "_" + std::to_string(part++);
-          span.captions = {caption.text};
-          writer.attempt(file.string() + " [" + span.id + "]", [&] {
-            if (b - a < 2) throw Error("tagged span leaves fewer than 2 frames");
-            span.motion = dataset_motion_features(skeleton, frames_of(range, a, b));
-            writer.add(recording, std::move(span));
-          });
-        }
-        writer.add(recording, std::move(whole));
-      });
-    }
+    for (const IndexRow& row : rows)
+      writer.attempt(file.string() + " [" + row.name + "]",
+                     [&] { add_index_row(writer, skeleton, file, recording, clip, row, amass); });
   }
   return writer.finish();
 }

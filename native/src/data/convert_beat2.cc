@@ -1,10 +1,12 @@
 // BEAT2 (SMPL-X + FLAME npz, 16 kHz wav, MFA TextGrid) → training dataset (dataset_convert.h).
+#include "freetalker/data/convert_beat2.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/world_frame.h"
@@ -83,7 +85,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
     writer.begin(file.string());
     writer.attempt(file.string(), [&] {
       // The npz's betas are not used: every clip is on the neutral zero-shape skeleton, as in the
-      // official pipeline (official-code-notes §1.1), so bone lengths agree across the dataset.
+      // official pipeline (DESIGN notes §1.1), so bone lengths agree across the dataset.
       const SmplxMotion motion = read_smplx_npz(file.string());
       UpAxis up;
       try {
@@ -91,7 +93,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
       } catch (const Error& e) {
         throw Error(file.string() + ": " + e.what());
       }
-      const MotionClip clip = resample(to_y_up(skeleton, motion.clip, up), 20.0);
+      const MotionClip clip = resample(to_y_up(skeleton, motion.clip, up), kModelFps);
       DatasetClip out;
       out.id = stem;
       out.motion = dataset_motion_features(skeleton, clip);

@@ -1,12 +1,13 @@
 // BVH files (any humanoid rig) → SMPL-X by retargeting → training dataset (dataset_convert.h).
+#include "freetalker/data/convert_bvh.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include "freetalker/io/bvh.h"
-#include "freetalker/data/dataset_convert.h"
 #include "freetalker/base/error.h"
+#include "freetalker/io/bvh.h"
 
 namespace ft {
 namespace fs = std::filesystem;

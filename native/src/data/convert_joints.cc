@@ -1,10 +1,12 @@
 // 3D joint-position files (HumanML3D new_joints) → SMPL-X fit → training dataset (joints_fit.h).
+#include "freetalker/data/convert_joints.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
-#include "freetalker/data/joints_fit.h"
 #include "freetalker/io/npy.h"
 
 namespace ft {
@@ -44,7 +46,7 @@ ConvertSummary convert_joints(const std::vector<std::string>& files, const Joint
       const JointsFit fit = fit_smplx_to_joints(skeleton, positions, joints.fps, joints.fit, {}, options.cancel);
       DatasetClip clip;
       clip.id = stem;
-      clip.motion = dataset_motion_features(skeleton, resample(fit.clip, 20.0));
+      clip.motion = dataset_motion_features(skeleton, resample(fit.clip, kModelFps));
       if (!joints.texts_dir.empty()) {
         std::ifstream in(fs::path(joints.texts_dir) / (stem + ".txt"));
         for (std::string line; std::getline(in, line);) {

@@ -1,5 +1,7 @@
 // DatasetWriter: the part every converter shares — split by recording, staged writes, streaming
 // train-split statistics, the manifest and the summary (dataset_convert.h).
+#include "freetalker/data/dataset_writer.h"
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -12,10 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/data/dataset_convert.h"
 #include "freetalker/base/error.h"
-#include "freetalker/motion/motion_features.h"
 #include "freetalker/base/seeds.h"
+#include "freetalker/motion/motion_features.h"
 
 namespace ft {
 namespace fs = std::filesystem;

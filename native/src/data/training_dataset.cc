@@ -1,4 +1,4 @@
-// The training-dataset format (SPEC §10): dataset.json + per-clip .npy arrays + normalisation stats.
+// The training-dataset format (DESIGN §10): dataset.json + per-clip .npy arrays + normalisation stats.
 //
 // A dataset is user-made input that a long training run depends on, so load() checks everything up
 // front (a typo found after an hour of training loses the hour) and names the file and clip at fault.
@@ -123,13 +123,8 @@ NpyArray to_npy(const MatrixF& matrix) {
                                std::vector<double>(matrix.data(), matrix.data() + matrix.size()), NpyDType::f32);
 }
 
-}  // namespace
-
-TrainingDataset TrainingDataset::load(const std::string& dir, const std::string& split) {
-  if (split != "all" && !kSplits.count(split))
-    throw Error("dataset split '" + split + "' is not one of train, val, test, all");
-  const fs::path root(dir);
-  const std::string manifest_label = (root / "dataset.json").string();
+// dataset.json parsed, with no unknown keys, and of a format and version this build reads.
+json read_manifest(const fs::path& root, const std::string& dir, const std::string& manifest_label) {
   std::ifstream in(root / "dataset.json");
   if (!in) fail(manifest_label, "cannot open (is '" + dir + "' a FreeTalker dataset folder?)");
   json manifest;
@@ -150,9 +145,11 @@ TrainingDataset TrainingDataset::load(const std::string& dir, const std::string&
   if (version.get<int64_t>() > kFormatVersion)
     fail(manifest_label, "version " + version.dump() + " is newer than this freetalker reads (" +
                              std::to_string(kFormatVersion) + ")");
+  return manifest;
+}
 
-  TrainingDataset data;
-  data.root = dir;
+// The frame rate, feature widths and audio settings every clip is read against.
+void read_dimensions(const json& manifest, const std::string& manifest_label, TrainingDataset& data) {
   data.fps = require_positive_int(manifest, "fps", manifest_label);
   data.motion_dim = require_positive_int(manifest, "motion_dim", manifest_label);
   data.audio_dim = require_positive_int(manifest, "audio_dim", manifest_label);
@@ -164,56 +161,65 @@ TrainingDataset TrainingDataset::load(const std::string& dir, const std::string&
       fail(manifest_label, e.what());
     }
   }
+}
 
-  const json& clips = require_key(manifest, "clips", manifest_label);
-  if (!clips.is_array()) fail(manifest_label, "'clips' must be an array");
-  std::set<std::string> ids, all_sources;
-  for (std::size_t i = 0; i < clips.size(); ++i) {
-    const json& entry = clips[i];
-    std::string where = manifest_label + ": clip #" + std::to_string(i);
-    if (!entry.is_object()) fail(where, "expected a JSON object");
-    DatasetClip clip;
-    clip.id = require_string(entry, "id", where);
-    where = manifest_label + ": clip '" + clip.id + "'";
-    if (!ids.insert(clip.id).second) fail(where, "duplicate id");
-    reject_unknown_keys(entry, {"id", "source", "split", "motion", "audio", "text", "captions"}, where);
-    clip.source = require_string(entry, "source", where);
-    clip.split = require_string(entry, "split", where);
-    if (!kSplits.count(clip.split)) fail(where, "'split' = \"" + clip.split + "\" is not one of train, val, test");
-    all_sources.insert(clip.source);
-    clip.motion_file = require_relative_path(entry, "motion", where);
-    if (entry.contains("audio")) clip.audio_file = require_relative_path(entry, "audio", where);
-    if (entry.contains("text")) clip.text_file = require_relative_path(entry, "text", where);
-    for (const std::string* file : {&clip.motion_file, &clip.audio_file, &clip.text_file})
-      if (!file->empty() && !fs::is_regular_file(root / *file)) fail(where, (root / *file).string() + " does not exist");
-    if (entry.contains("captions")) {
-      const json& captions = entry["captions"];
-      if (!captions.is_array()) fail(where, "'captions' must be an array of strings");
-      for (const json& caption : captions) {
-        if (!caption.is_string()) fail(where, "'captions' must be an array of strings, found " + caption.dump());
-        clip.captions.push_back(caption.get<std::string>());
-      }
-    }
-    if (split != "all" && clip.split != split) continue;
+std::string clip_where(const std::string& manifest_label, const std::string& id) {
+  return manifest_label + ": clip '" + id + "'";
+}
 
-    // Only the requested split's arrays are read; the other splits' files were checked to exist.
-    clip.motion = read_matrix(root / clip.motion_file, data.motion_dim, "motion", where);
-    if (!clip.audio_file.empty()) {
-      clip.audio = read_matrix(root / clip.audio_file, data.audio_dim, "audio", where);
-      if (clip.audio.rows() != clip.motion.rows())
-        fail(where, "audio has " + std::to_string(clip.audio.rows()) + " rows but motion has " +
-                        std::to_string(clip.motion.rows()) + " (they must be frame-aligned)");
+// Entry i of 'clips': its keys checked and its files found, whatever its split; no arrays read yet.
+// `ids` holds the ids seen before it (an id must be unique).
+DatasetClip read_clip_entry(const json& entry, std::size_t i, const std::string& manifest_label, const fs::path& root,
+                            std::set<std::string>& ids) {
+  std::string where = manifest_label + ": clip #" + std::to_string(i);
+  if (!entry.is_object()) fail(where, "expected a JSON object");
+  DatasetClip clip;
+  clip.id = require_string(entry, "id", where);
+  where = clip_where(manifest_label, clip.id);
+  if (!ids.insert(clip.id).second) fail(where, "duplicate id");
+  reject_unknown_keys(entry, {"id", "source", "split", "motion", "audio", "text", "captions"}, where);
+  clip.source = require_string(entry, "source", where);
+  clip.split = require_string(entry, "split", where);
+  if (!kSplits.count(clip.split)) fail(where, "'split' = \"" + clip.split + "\" is not one of train, val, test");
+  clip.motion_file = require_relative_path(entry, "motion", where);
+  if (entry.contains("audio")) clip.audio_file = require_relative_path(entry, "audio", where);
+  if (entry.contains("text")) clip.text_file = require_relative_path(entry, "text", where);
+  for (const std::string* file : {&clip.motion_file, &clip.audio_file, &clip.text_file})
+    if (!file->empty() && !fs::is_regular_file(root / *file)) fail(where, (root / *file).string() + " does not exist");
+  if (entry.contains("captions")) {
+    const json& captions = entry["captions"];
+    if (!captions.is_array()) fail(where, "'captions' must be an array of strings");
+    for (const json& caption : captions) {
+      if (!caption.is_string()) fail(where, "'captions' must be an array of strings, found " + caption.dump());
+      clip.captions.push_back(caption.get<std::string>());
     }
-    if (!clip.text_file.empty()) {
-      clip.text = read_matrix(root / clip.text_file, data.text_dim, "text", where);
-      if (!clip.captions.empty() && clip.captions.size() != static_cast<std::size_t>(clip.text.rows()))
-        fail(where, std::to_string(clip.captions.size()) + " captions but " + std::to_string(clip.text.rows()) +
-                        " text embeddings (one per caption)");
-    }
-    data.clips.push_back(std::move(clip));
   }
-  if (data.clips.empty()) fail(manifest_label, "no clips in split '" + split + "'");
+  return clip;
+}
 
+// A clip's arrays: motion, and audio and text where the entry names them, frame-aligned with the
+// motion and one text row per caption.
+void read_clip_arrays(const fs::path& root, const TrainingDataset& data, const std::string& where, DatasetClip& clip) {
+  clip.motion = read_matrix(root / clip.motion_file, data.motion_dim, "motion", where);
+  if (!clip.audio_file.empty()) {
+    clip.audio = read_matrix(root / clip.audio_file, data.audio_dim, "audio", where);
+    if (clip.audio.rows() != clip.motion.rows())
+      fail(where, "audio has " + std::to_string(clip.audio.rows()) + " rows but motion has " +
+                      std::to_string(clip.motion.rows()) + " (they must be frame-aligned)");
+  }
+  if (!clip.text_file.empty()) {
+    clip.text = read_matrix(root / clip.text_file, data.text_dim, "text", where);
+    if (!clip.captions.empty() && clip.captions.size() != static_cast<std::size_t>(clip.text.rows()))
+      fail(where, std::to_string(clip.captions.size()) + " captions but " + std::to_string(clip.text.rows()) +
+                      " text embeddings (one per caption)");
+  }
+}
+
+// Sampling weights of the sources in the loaded split, normalised to sum 1: equal unless the manifest
+// gives 'source_weights', which may name only sources some clip has (all_sources, of every split) and
+// must name every source of the split.
+void assign_source_weights(const json& manifest, const std::string& manifest_label, const std::set<std::string>& all_sources,
+                           const std::string& split, TrainingDataset& data) {
   std::set<std::string> present;
   for (const auto& clip : data.clips) present.insert(clip.source);
   std::map<std::string, double> given;
@@ -239,7 +245,34 @@ TrainingDataset TrainingDataset::load(const std::string& dir, const std::string&
   }
   if (!(total > 0)) fail(manifest_label, "'source_weights' are all 0 for the sources in split '" + split + "'");
   for (auto& [source, weight] : data.source_weights) weight /= total;
+}
 
+}  // namespace
+
+TrainingDataset TrainingDataset::load(const std::string& dir, const std::string& split) {
+  if (split != "all" && !kSplits.count(split))
+    throw Error("dataset split '" + split + "' is not one of train, val, test, all");
+  const fs::path root(dir);
+  const std::string manifest_label = (root / "dataset.json").string();
+  const json manifest = read_manifest(root, dir, manifest_label);
+  TrainingDataset data;
+  data.root = dir;
+  read_dimensions(manifest, manifest_label, data);
+
+  const json& clips = require_key(manifest, "clips", manifest_label);
+  if (!clips.is_array()) fail(manifest_label, "'clips' must be an array");
+  std::set<std::string> ids, all_sources;
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    DatasetClip clip = read_clip_entry(clips[i], i, manifest_label, root, ids);
+    all_sources.insert(clip.source);
+    if (split != "all" && clip.split != split) continue;
+    // Only the requested split's arrays are read; the other splits' files were checked to exist.
+    read_clip_arrays(root, data, clip_where(manifest_label, clip.id), clip);
+    data.clips.push_back(std::move(clip));
+  }
+  if (data.clips.empty()) fail(manifest_label, "no clips in split '" + split + "'");
+
+  assign_source_weights(manifest, manifest_label, all_sources, split, data);
   data.mean = read_stats(root / "stats" / "mean.npy", data.motion_dim, false);
   data.std = read_stats(root / "stats" / "std.npy", data.motion_dim, true);
   return data;

@@ -1,4 +1,4 @@
-// The MDM-style denoiser (SPEC §7, official-code-notes §4.2).
+// The MDM-style denoiser (DESIGN §7, DESIGN notes §4.2).
 #include "freetalker/engine/denoiser.h"
 
 #include <algorithm>

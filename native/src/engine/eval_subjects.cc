@@ -1,23 +1,25 @@
-// Model subjects for evaluation (evaluation_engine.h): batched guided sampling of clip requests.
+// Model subjects for evaluation (eval_subjects.h): batched guided sampling of clip requests.
+#include "freetalker/engine/eval_subjects.h"
+
 #include <unistd.h>
 
 #include <filesystem>
 #include <memory>
 
 #include "freetalker/base/error.h"
-#include "freetalker/engine/evaluation_engine.h"
+#include "freetalker/engine/conditions.h"
+#include "freetalker/engine/generate.h"
+#include "freetalker/engine/guidance.h"
+#include "freetalker/engine/inference_model.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/sampler.h"
-#include "freetalker/engine/text_encoder.h"
 #include "freetalker/engine/threads.h"
 
 namespace ft {
 namespace {
 
 struct LoadedModel {
-  std::string path;
-  ModelBundle bundle;
-  TextEncoder text = TextEncoder::none();
+  InferenceModel model;
   std::string temporary;   // a file to remove with the subject (the untrained model)
 
   ~LoadedModel() {
@@ -26,11 +28,8 @@ struct LoadedModel {
   }
 };
 
-std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& config, const std::vector<ClipRequest>& requests) {
-  const ThreadCountScope threads(config.threads);
-  torch::NoGradGuard no_grad;
+void check_requests(const InferenceModel& m, const std::vector<ClipRequest>& requests) {
   const DenoiserConfig& net = m.bundle.config;
-  const NoiseSchedule schedule = NoiseSchedule::cosine(net.diffusion_steps);
   for (size_t i = 0; i < requests.size(); ++i) {
     const ClipRequest& r = requests[i];
     if (r.frames < 2 || r.frames > net.max_frames)
@@ -39,6 +38,14 @@ std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& co
     if (r.audio.size() > 0 && (r.audio.rows() != r.frames || r.audio.cols() != net.audio_dim))
       throw Error("eval: request " + std::to_string(i) + " has audio of the wrong shape for " + m.path);
   }
+}
+
+std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig& config, const std::vector<ClipRequest>& requests) {
+  const ThreadCountScope threads(config.threads);
+  torch::NoGradGuard no_grad;
+  check_requests(m, requests);
+  const DenoiserConfig& net = m.bundle.config;
+  const NoiseSchedule schedule = NoiseSchedule::cosine(net.diffusion_steps);
   // Every clip is sampled in the model's full window and cropped, as DoubleTake does: the network was
   // trained on full windows (short clips zero-padded), so shorter sequences are out of its distribution.
   const int frames = net.max_frames;
@@ -46,27 +53,17 @@ std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& co
   const torch::Tensor mean = m.bundle.mean.to(torch::kFloat), std = m.bundle.std.to(torch::kFloat);
   for (size_t first = 0; first < requests.size(); first += size_t(config.max_batch)) {
     const size_t count = std::min(requests.size() - first, size_t(config.max_batch));
-    const int64_t b = int64_t(count);
-    GuidedConditions cond;
-    std::vector<std::string> prompts;
-    cond.audio = torch::zeros({b, frames, net.audio_dim});
+    std::vector<ClipCondition> batch;
+    std::vector<std::uint64_t> seeds;
     for (size_t k = 0; k < count; ++k) {
       const ClipRequest& r = requests[first + k];
-      prompts.push_back(r.text);
-      cond.has_text.push_back(!r.text.empty());
-      cond.gamma.push_back(r.gamma);
-      if (r.audio.size() > 0)
-        std::copy(r.audio.data(), r.audio.data() + r.audio.size(), cond.audio[int64_t(k)].data_ptr<float>());
+      batch.push_back({r.text, r.gamma, r.audio.size() > 0 ? &r.audio : nullptr});
+      seeds.push_back(r.seed);
     }
-    cond.text = m.text.encode(prompts);
-    SamplerConfig sampler;
-    sampler.steps = std::min(config.steps, net.diffusion_steps);
-    sampler.method = config.method == "ddim" ? SamplerMethod::ddim : SamplerMethod::ddpm;
-    std::vector<std::uint64_t> seeds;
-    for (size_t k = 0; k < count; ++k) seeds.push_back(requests[first + k].seed);
     SampleHooks hooks;
     hooks.noise = per_item_noise(seeds);   // a request's motion does not depend on its batch
-    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, cond), {b, frames, net.motion_dim}, schedule, sampler, hooks);
+    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, batch_conditions(m, batch, frames)),
+                                    {int64_t(count), frames, net.motion_dim}, schedule, m.sampler(config.steps, config.method), hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();
@@ -79,10 +76,10 @@ std::vector<Matrix> sample_requests(LoadedModel& m, const EvalSamplingConfig& co
 EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m, const EvalSamplingConfig& config) {
   EvalSubject s;
   s.name = name;
-  s.sample = [m, config](const std::vector<ClipRequest>& requests) { return sample_requests(*m, config, requests); };
+  s.sample = [m, config](const std::vector<ClipRequest>& requests) { return sample_requests(m->model, config, requests); };
   s.generate_timeline = [m, config](const Timeline& timeline, bool handshakes) {
     GenerateConfig g;
-    g.model = m->temporary.empty() ? m->path : m->temporary;
+    g.model = m->temporary.empty() ? m->model.path : m->temporary;
     g.steps = config.steps;
     g.method = config.method;
     g.max_batch = config.max_batch;
@@ -95,11 +92,7 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
 
 std::shared_ptr<LoadedModel> load(const std::string& path) {
   auto m = std::make_shared<LoadedModel>();
-  m->path = path;
-  m->bundle = load_model(path);
-  m->bundle.denoiser->eval();
-  m->text = TextEncoder::from_bundle(m->bundle, std::filesystem::path(path).parent_path().string());
-  m->text.train(false);
+  m->model = InferenceModel::load(path);
   return m;
 }
 
@@ -121,18 +114,18 @@ EvalSubject untrained_subject(const std::string& name, const std::string& model_
                               std::uint64_t seed) {
   config.validate();
   std::shared_ptr<LoadedModel> m = load(model_path);
-  ModelBundle fresh = ModelBundle::create(m->bundle.config, seed);
-  fresh.mean = m->bundle.mean;
-  fresh.std = m->bundle.std;
-  fresh.text_encoder = m->bundle.text_encoder;
-  fresh.text_encoder_tensors = m->bundle.text_encoder_tensors;
-  fresh.audio = m->bundle.audio;
+  ModelBundle fresh = ModelBundle::create(m->model.bundle.config, seed);
+  fresh.mean = m->model.bundle.mean;
+  fresh.std = m->model.bundle.std;
+  fresh.text_encoder = m->model.bundle.text_encoder;
+  fresh.text_encoder_tensors = m->model.bundle.text_encoder_tensors;
+  fresh.audio = m->model.bundle.audio;
   fresh.card = {{"name", "untrained"}, {"description", "evaluation baseline: " + model_path + " with random denoiser weights"}};
   fresh.denoiser->eval();
-  m->bundle = std::move(fresh);
+  m->model.bundle = std::move(fresh);
   m->temporary = (std::filesystem::temp_directory_path() /
                   ("freetalker-untrained-" + std::to_string(getpid()) + "-" + std::to_string(seed) + ".ftm")).string();
-  save_model(m->temporary, m->bundle);
+  save_model(m->temporary, m->model.bundle);
   return subject_for(name, m, config);
 }
 

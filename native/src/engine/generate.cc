@@ -1,37 +1,107 @@
-// generate(): timeline → conditions → plan → DoubleTake → decode → timeline fps (SPEC §9).
+// generate(): load → plan → conditions → DoubleTake → decode → the timeline's fps (DESIGN §9).
 #include "freetalker/engine/generate.h"
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <filesystem>
-#include <map>
 
-#include "freetalker/engine/double_take.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
-#include "freetalker/motion/kinematics.h"
-#include "freetalker/engine/model_file.h"
-#include "freetalker/motion/motion_features.h"
+#include "freetalker/engine/conditions.h"
+#include "freetalker/engine/double_take.h"
+#include "freetalker/engine/inference_model.h"
+#include "freetalker/engine/threads.h"
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/skeleton.h"
-#include "freetalker/engine/text_encoder.h"
-#include "freetalker/engine/threads.h"
 #include "freetalker/timeline/timeline_plan.h"
-#include "freetalker/engine/wavlm.h"
 
 namespace ft {
 namespace {
 
-constexpr int kModelFps = 20;
+using Clock = std::chrono::steady_clock;
 
-torch::Device device_for(const std::string& name) {
-  const bool cuda = torch::cuda::is_available();
-  if (name == "cuda" && !cuda) throw Error("generate: device 'cuda' requested but CUDA is not available; use cpu or auto");
-  return (name == "cpu" || !cuda) ? torch::Device(torch::kCPU) : torch::Device(torch::kCUDA);
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct StageSeconds {
+  double conditions = 0, sampling = 0, decoding = 0;
+};
+
+TimelinePlan plan_for(const Timeline& timeline, const InferenceModel& model) {
+  PlanConfig config;
+  config.model_fps = kModelFps;
+  config.max_frames = model.bundle.config.max_frames;
+  return plan_timeline(timeline, config);
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& plan, const InferenceModel& model) {
+  DoubleTakeConfig take;
+  take.handshake = plan.config.handshake;
+  take.blend = plan.config.blend;
+  take.max_batch = config.max_batch;
+  take.second_take = config.second_take && config.handshakes;
+  take.handshakes = config.handshakes;
+  take.sampler = model.sampler(config.steps, config.method);
+  return take;
+}
+
+// Samples the talk with DoubleTake, decoding each window's finished rows to the timeline's fps as they
+// come (no whole-talk feature array), and returns the posed motion.
+GeneratedMotion sample_and_decode(const Timeline& timeline, const TimelinePlan& plan, InferenceModel& model,
+                                  const TalkConditions& conditions, const std::vector<TakeClip>& clips,
+                                  const DoubleTakeConfig& take, const DoubleTakeHooks& hooks, StageSeconds& seconds) {
+  const torch::Tensor mean = model.bundle.mean.to(torch::kDouble).contiguous();
+  const torch::Tensor std = model.bundle.std.to(torch::kDouble).contiguous();
+  const int frames = timeline.output_frames();
+  StreamingDecoder decoder(Skeleton::smplx_neutral(), Eigen::Map<const Eigen::RowVectorXd>(mean.data_ptr<double>(), mean.numel()),
+                           Eigen::Map<const Eigen::RowVectorXd>(std.data_ptr<double>(), std.numel()), kModelFps, timeline.fps,
+                           frames, plan.total_frames);
+  DoubleTakeIo io;
+  io.total = plan.total_frames;
+  io.audio = [&](int from, int count) { return conditions.speech_rows(from, count); };
+  io.emit = [&](int, const torch::Tensor& rows) {
+    const auto started = Clock::now();
+    const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
+    decoder.push(Eigen::Map<const MatrixF>(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1)));
+    seconds.decoding += seconds_since(started);
+  };
+  const auto started = Clock::now();
+  double_take(model.bundle.denoiser, NoiseSchedule::cosine(model.bundle.config.diffusion_steps), clips, io, take, hooks);
+  seconds.sampling = seconds_since(started) - seconds.decoding;
+  GeneratedMotion out;
+  out.fps = timeline.fps;
+  decoder.finish(out.clip, out.positions);
+  return out;
+}
+
+// Where the clips hand over (the naive seams), and each output frame's segment.
+void label_frames(const Timeline& timeline, const TimelinePlan& plan, GeneratedMotion& out) {
+  for (size_t i = 1; i < plan.clips.size(); ++i)
+    out.transitions.push_back(double(plan.clips[i].start + plan.config.handshake) / kModelFps);
+  const int frames = timeline.output_frames();
+  out.frame_segment.assign(size_t(frames), -1);
+  for (int f = 0; f < frames; ++f) out.frame_segment[size_t(f)] = timeline.segment_at((f + 0.5) / timeline.fps);
+}
+
+nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig& config, const InferenceModel& model,
+                                 const TimelinePlan& plan, const TalkConditions& conditions, std::uint64_t seed,
+                                 int steps, const StageSeconds& seconds, double total_seconds) {
+  nlohmann::json clips = nlohmann::json::array();
+  for (const PlannedClip& p : plan.clips)
+    clips.push_back({{"start_frame", p.start}, {"frames", p.length}, {"segment", p.segment}, {"padded", p.padded}});
+  return {{"model", model.path},
+          {"model_card", model.bundle.card},
+          {"text_encoder", model.text.type()},
+          {"fps", timeline.fps},
+          {"frames", timeline.output_frames()},
+          {"model_frames", plan.total_frames},
+          {"seed", seed},
+          {"steps", steps},
+          {"method", config.method},
+          {"second_take", config.second_take},
+          {"segments", conditions.segment_report},
+          {"clips", clips},
+          {"notes", plan.notes},
+          {"seconds", {{"conditions", seconds.conditions}, {"sampling", seconds.sampling},
+                       {"decoding", seconds.decoding}, {"total", total_seconds}}}};
 }
 
 }  // namespace
@@ -45,18 +115,12 @@ void GenerateConfig::validate() const {
   if (device != "cpu" && device != "cuda" && device != "auto") bad("device", "must be cpu, cuda or auto");
 }
 
-std::string default_model_path() {
-  const std::filesystem::path models = std::filesystem::path(assets_dir()) / "models";
-  if (std::filesystem::exists(models / "default.ftm")) return (models / "default.ftm").string();
-  return (models / "tiny-random.ftm").string();
-}
-
 GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                          const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel) {
   config.validate();
-  const auto started = std::chrono::steady_clock::now();
+  const auto started = Clock::now();
   const ThreadCountScope threads(config.threads);
-  const auto report_progress = [&](const std::string& stage, double fraction, const DoubleTakeProgress* p = nullptr) {
+  const auto report = [&](const std::string& stage, double fraction, const DoubleTakeProgress* p = nullptr) {
     if (!progress) return;
     GenerateProgress e;
     e.stage = stage;
@@ -64,174 +128,32 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
     if (p) e.step = p->step, e.steps = p->steps, e.batch = p->batch, e.batches = p->batches;
     progress(e);
   };
-  const auto check_cancel = [&] {
-    if (cancel && cancel->load()) throw Cancelled();
-  };
+  StageSeconds seconds;
 
-  const std::string model_path = config.model.empty() ? default_model_path() : config.model;
-  ModelBundle model = load_model(model_path);
-  const std::string model_dir = std::filesystem::path(model_path).parent_path().string();
-  TextEncoder text = TextEncoder::from_bundle(model, model_dir);
-  const torch::Device device = device_for(config.device);
-  model.denoiser->to(device);
-  model.denoiser->eval();
-  text.to(device);
-  text.train(false);
+  InferenceModel model = InferenceModel::load(config.model.empty() ? default_model_path() : config.model, config.device);
+  const TimelinePlan plan = plan_for(timeline, model);
 
-  PlanConfig plan_config;
-  plan_config.model_fps = kModelFps;
-  plan_config.max_frames = model.config.max_frames;
-  const TimelinePlan plan = plan_timeline(timeline, plan_config);
-  const int total = plan.total_frames;
+  report("conditions", 0.0);
+  const auto conditions_started = Clock::now();
+  TalkConditions conditions = TalkConditions::build(timeline, plan, model, cancel);
+  const std::uint64_t seed = config.seed ? *config.seed : timeline.seed;
+  const std::vector<TakeClip> clips = conditions.take_clips(timeline, plan, seed);
+  seconds.conditions = seconds_since(conditions_started);
 
-  // ---- Conditions: speech features per output frame, one embedding per text segment.
-  report_progress("conditions", 0.0);
-  const auto conditions_started = std::chrono::steady_clock::now();
-  // Speech per output frame, looked up when a window of clips needs it (no whole-talk array).
-  struct AudioSpan {
-    int first_frame, end_frame, first_row;
-    const MatrixF* features;
-  };
-  std::vector<AudioSpan> spans;
-  std::map<std::string, MatrixF> decoded;
-  nlohmann::json segments = nlohmann::json::array();
-  std::vector<torch::Tensor> embedding(timeline.segments.size());
-  for (size_t s = 0; s < timeline.segments.size(); ++s) {
-    check_cancel();
-    const TimelineSegment& seg = timeline.segments[s];
-    const int f0 = int(std::lround(seg.start * kModelFps)), f1 = std::min(total, int(std::lround(seg.end * kModelFps)));
-    nlohmann::json info = {{"index", seg.index}, {"start", seg.start}, {"end", seg.end}, {"frames", f1 - f0},
-                           {"gamma", seg.gamma}, {"text", seg.text}, {"audio", seg.audio}};
-    if (seg.has_audio()) {
-      if (model.config.audio_dim != kAudioFeatureDim)
-        throw Error(timeline.source + ": segment " + std::to_string(seg.index) + " has audio but the model takes " +
-                    std::to_string(model.config.audio_dim) + " audio features, not " + std::to_string(kAudioFeatureDim));
-      auto found = decoded.find(seg.audio);
-      if (found == decoded.end()) {
-        MatrixF feats;
-        try {
-          feats = speech_features_from_file(seg.audio, model.audio, model_dir, {}, {}, cancel);
-        } catch (const Cancelled&) {
-          throw;
-        } catch (const Error& e) {
-          throw Error(timeline.source + ": segment " + std::to_string(seg.index) + ": " + e.what());
-        }
-        found = decoded.emplace(seg.audio, std::move(feats)).first;
-      }
-      const MatrixF& feats = found->second;
-      const int offset = int(std::lround(seg.audio_offset * kModelFps));
-      // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
-      const int first = std::min(f1, std::max(f0, f0 - offset));
-      const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
-      if (last > first) spans.push_back({first, last, offset + (first - f0), &feats});
-      const int used = last - first;
-      info["audio_frames"] = used;
-      if (used < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
-    }
-    if (seg.has_text()) {
-      const TextPromptInfo prompt = text.inspect(seg.text);
-      info["unknown_words"] = prompt.unknown_words;
-      info["truncated"] = prompt.truncated;
-      torch::NoGradGuard no_grad;
-      embedding[s] = text.encode({seg.text}, device)[0].to(torch::kCPU);
-    }
-    segments.push_back(info);
-  }
-  const double conditions_seconds = seconds_since(conditions_started);
-
-  // ---- Clips and DoubleTake.
-  const std::uint64_t timeline_seed = config.seed ? *config.seed : timeline.seed;
-  std::vector<TakeClip> clips;
-  nlohmann::json clip_report = nlohmann::json::array();
-  for (size_t i = 0; i < plan.clips.size(); ++i) {
-    const PlannedClip& p = plan.clips[i];
-    TakeClip c;
-    c.start = p.start;
-    c.length = p.length;
-    if (p.segment >= 0) {
-      const TimelineSegment& seg = timeline.segments[size_t(p.segment)];
-      if (seg.has_text() && embedding[size_t(p.segment)].defined()) {
-        c.text = embedding[size_t(p.segment)];
-        c.has_text = true;
-        c.gamma = seg.gamma;
-      }
-      c.seed = mix_seed(seg.seed ? *seg.seed : timeline_seed, i);
-    } else {
-      c.seed = mix_seed(timeline_seed, i);
-    }
-    clips.push_back(c);
-    clip_report.push_back({{"start_frame", p.start}, {"frames", p.length}, {"segment", p.segment}, {"padded", p.padded}});
-  }
-  DoubleTakeConfig take;
-  take.handshake = plan_config.handshake;
-  take.blend = plan_config.blend;
-  take.max_batch = config.max_batch;
-  take.second_take = config.second_take && config.handshakes;
-  take.handshakes = config.handshakes;
-  take.sampler.steps = std::min(config.steps, model.config.diffusion_steps);
-  take.sampler.method = config.method == "ddim" ? SamplerMethod::ddim : SamplerMethod::ddpm;
-  take.sampler.device = device;
+  const DoubleTakeConfig take = take_config(config, plan, model);
   DoubleTakeHooks hooks;
   hooks.cancel = cancel;
   hooks.progress = [&](const DoubleTakeProgress& p) {
-    report_progress(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
+    report(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  DoubleTakeIo io;
-  io.total = total;
-  io.audio = [&](int from, int count) {
-    torch::Tensor rows = torch::zeros({count, model.config.audio_dim});
-    for (const AudioSpan& span : spans) {
-      const int a = std::max(from, span.first_frame), z = std::min(from + count, span.end_frame);
-      if (z <= a) continue;
-      const float* src = span.features->row(span.first_row + (a - span.first_frame)).data();
-      std::copy(src, src + std::size_t(z - a) * std::size_t(model.config.audio_dim), rows[a - from].data_ptr<float>());
-    }
-    return rows;
-  };
-  // Decoded at 20 fps, resampled to the timeline's fps and posed as each window's clips finish.
-  const torch::Tensor mean = model.mean.to(torch::kDouble).contiguous(), std = model.std.to(torch::kDouble).contiguous();
-  const int frames = timeline.output_frames();
-  const Skeleton skeleton = Skeleton::smplx_neutral();
-  StreamingDecoder decoder(skeleton, Eigen::Map<const Eigen::RowVectorXd>(mean.data_ptr<double>(), mean.numel()),
-                           Eigen::Map<const Eigen::RowVectorXd>(std.data_ptr<double>(), std.numel()), kModelFps, timeline.fps,
-                           frames, total);
-  double decoding_seconds = 0;
-  io.emit = [&](int, const torch::Tensor& rows) {
-    const auto decode_started = std::chrono::steady_clock::now();
-    const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
-    decoder.push(Eigen::Map<const MatrixF>(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1)));
-    decoding_seconds += seconds_since(decode_started);
-  };
-  const auto sampling_started = std::chrono::steady_clock::now();
-  double_take(model.denoiser, NoiseSchedule::cosine(model.config.diffusion_steps), clips, io, take, hooks);
-  const double sampling_seconds = seconds_since(sampling_started) - decoding_seconds;
-  report_progress("decoding", 0.96);
-  spans.clear();
-  decoded.clear();
-  GeneratedMotion out;
-  out.fps = timeline.fps;
-  decoder.finish(out.clip, out.positions);
-  for (size_t i = 1; i < plan.clips.size(); ++i)
-    out.transitions.push_back(double(plan.clips[i].start + plan_config.handshake) / kModelFps);
-  out.frame_segment.assign(size_t(frames), -1);
-  for (int f = 0; f < frames; ++f) out.frame_segment[size_t(f)] = timeline.segment_at((f + 0.5) / timeline.fps);
-  out.report = {{"model", model_path},
-                {"model_card", model.card},
-                {"text_encoder", text.type()},
-                {"fps", timeline.fps},
-                {"frames", frames},
-                {"model_frames", total},
-                {"seed", timeline_seed},
-                {"steps", take.sampler.steps},
-                {"method", config.method},
-                {"second_take", config.second_take},
-                {"segments", segments},
-                {"clips", clip_report},
-                {"notes", plan.notes},
-                {"seconds", {{"conditions", conditions_seconds}, {"sampling", sampling_seconds},
-                             {"decoding", decoding_seconds},
-                             {"total", seconds_since(started)}}}};
-  report_progress("done", 1.0);
+  GeneratedMotion out = sample_and_decode(timeline, plan, model, conditions, clips, take, hooks, seconds);
+  report("decoding", 0.96);
+  conditions.release_speech();
+
+  label_frames(timeline, plan, out);
+  out.report = generation_report(timeline, config, model, plan, conditions, seed, take.sampler.steps, seconds,
+                                 seconds_since(started));
+  report("done", 1.0);
   return out;
 }
 

@@ -1,6 +1,8 @@
 // Text guidance, paper eq. (2): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]), with ∅ = zero text
-// (the official model is trained with zero text for text-less items; official-code-notes §0.2, §5.4).
+// (the official model is trained with zero text for text-less items; DESIGN notes §0.2, §5.4).
 // Both branches share ONE batched forward: a forward per branch would double the per-step overhead.
+#include "freetalker/engine/guidance.h"
+
 #include <cmath>
 #include <memory>
 #include <string>

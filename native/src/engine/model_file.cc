@@ -1,4 +1,4 @@
-// The .ftm model file (SPEC §7): an npz archive holding manifest, weights, text encoder and stats.
+// The .ftm model file (DESIGN §7): an npz archive holding manifest, weights, text encoder and stats.
 //
 // A model file is untrusted input: everything is checked before it is used, and each failure names
 // the file and the member at fault.

@@ -1,5 +1,5 @@
-// DDPM ancestral sampling from x̂0, respaced DDPM and DDIM (η = 0), with inpainting (SPEC §8;
-// official-code-notes §5.2). The schedule stays in double; only the per-step scalars enter the tensors.
+// DDPM ancestral sampling from x̂0, respaced DDPM and DDIM (η = 0), with inpainting (DESIGN §8;
+// DESIGN notes §5.2). The schedule stays in double; only the per-step scalars enter the tensors.
 #include "freetalker/engine/sampler.h"
 
 #include <ATen/CPUGeneratorImpl.h>

@@ -1,4 +1,4 @@
-// Noise schedules (SPEC §8; official-code-notes §5.1–5.2). Everything is double precision: the cosine
+// Noise schedules (DESIGN §8; DESIGN notes §5.1–5.2). Everything is double precision: the cosine
 // schedule's last steps have ᾱ near 1e-8, where float32 arithmetic would already distort the posterior.
 #include "freetalker/engine/schedule.h"
 

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <optional>
 
-#include "freetalker/conditions/clip_tokenizer.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/clip_tokenizer.h"
 
 namespace ft {
 namespace {

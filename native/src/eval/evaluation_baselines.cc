@@ -1,16 +1,19 @@
 // Baseline (b) of evaluation.h: nearest-neighbour retrieval of a training clip.
+#include "freetalker/eval/evaluation_baselines.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 #include <set>
 
-#include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/conditions/text_tokenizer.h"
 #include "freetalker/eval/evaluation.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/skeleton.h"
-#include "freetalker/conditions/text_tokenizer.h"
 
 namespace ft {
 namespace {
@@ -126,25 +129,24 @@ EvalSubject nearest_neighbour_subject(const TrainingDataset& train) {
     for (const auto& r : requests) out.push_back(library->rows(r));
     return out;
   };
-  // Retrieved clips joined end to end at 20 fps (no blending: the flag is ignored).
+  // Retrieved clips joined end to end at the model's rate (no blending: the flag is ignored).
   subject.generate_timeline = [library](const Timeline& timeline, bool) {
-    constexpr double kFps = 20.0;
     std::vector<Matrix> parts;
     GeneratedMotion m;
-    m.fps = kFps;
+    m.fps = kModelFps;
     int total = 0;
     for (const TimelineSegment& seg : timeline.segments) {
       ClipRequest r;
       r.text = seg.text;
-      r.frames = std::max(2, int(std::lround(seg.end * kFps)) - total);
+      r.frames = std::max(2, int(std::lround(seg.end * kModelFps)) - total);
       parts.push_back(library->rows(r));
-      if (total > 0) m.transitions.push_back(total / kFps);
+      if (total > 0) m.transitions.push_back(total / double(kModelFps));
       total += r.frames;
     }
     Matrix features(total, parts.front().cols());
     int at = 0;
     for (const auto& p : parts) features.middleRows(at, p.rows()) = p, at += int(p.rows());
-    DecodedMotion d = decode_features(Skeleton::smplx_neutral(), features, kFps);
+    DecodedMotion d = decode_features(Skeleton::smplx_neutral(), features, kModelFps);
     m.clip = std::move(d.clip);
     m.positions = forward_kinematics(Skeleton::smplx_neutral(), m.clip);   // as generate() poses its output
     return m;

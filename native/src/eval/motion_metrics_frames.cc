@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "base/gaussian_filter.h"
 #include "freetalker/base/error.h"
 #include "freetalker/eval/motion_metrics.h"
-#include "base/gaussian_filter.h"
 
 namespace ft {
 namespace detail {

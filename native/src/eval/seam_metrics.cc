@@ -4,8 +4,8 @@
 #include <cmath>
 #include <string>
 
-#include "freetalker/base/error.h"
 #include "base/gaussian_filter.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-// BVH writer and the SMPL-X ↔ BVH conversion (SPEC §11: BVH on the SMPL-X skeleton).
+// BVH writer and the SMPL-X ↔ BVH conversion (DESIGN §11: BVH on the SMPL-X skeleton).
 #include <unistd.h>
 
 #include <array>
@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <unordered_map>
 
-#include "freetalker/io/bvh.h"
 #include "freetalker/base/error.h"
+#include "freetalker/io/bvh.h"
 
 namespace ft {
 namespace {

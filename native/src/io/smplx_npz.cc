@@ -1,4 +1,4 @@
-// AMASS / BEAT2 SMPL-X npz ↔ MotionClip (SPEC §4).
+// AMASS / BEAT2 SMPL-X npz ↔ MotionClip (DESIGN §4).
 //
 // AMASS stores SMPL-X poses as T×165 (55 joints); SMPL+H-style exports may hold fewer joints, so
 // anything from the 22 body joints up is accepted and the missing joints (hands, jaw, eyes) are

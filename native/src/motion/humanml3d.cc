@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/base/error.h"
 #include "base/gaussian_filter.h"
+#include "freetalker/base/error.h"
 
 namespace ft {
 namespace {
 
-// HumanML3D's t2m skeleton: kinematic chains and raw unit offsets (official-code-notes §1.4).
+// HumanML3D's t2m skeleton: kinematic chains and raw unit offsets (DESIGN notes §1.4).
 const std::vector<std::vector<int>> kChains = {
     {0, 2, 5, 8, 11}, {0, 1, 4, 7, 10}, {0, 3, 6, 9, 12, 15}, {9, 14, 17, 19, 21}, {9, 13, 16, 18, 20}};
 const std::array<Vec3, kHumanML3DJoints> kRawOffsets = {

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <string>
 
+#include "base/gaussian_filter.h"
 #include "freetalker/base/error.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/rotations.h"
 #include "freetalker/motion/world_frame.h"
-#include "base/gaussian_filter.h"
 
 namespace ft {
 namespace {
@@ -21,7 +21,7 @@ constexpr int kFootJoints[4] = {7, 10, 8, 11};  // left ankle, left foot, right 
 double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 // Forward = up × across, where across points from the subject's left to right (the CORRECT hip order;
-// HumanML3D's IK swaps the hips — SPEC §13).
+// HumanML3D's IK swaps the hips — DESIGN §13).
 Vec3 raw_forward(const Matrix& P, int t) {
   const Vec3 across = (joint_at(P, t, kRightHip) - joint_at(P, t, kLeftHip)) +
                       (joint_at(P, t, kRightShoulder) - joint_at(P, t, kLeftShoulder));

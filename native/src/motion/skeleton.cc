@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
 #include "freetalker/io/npy.h"
 
@@ -33,11 +34,6 @@ void Skeleton::validate() const {
       throw Error("skeleton: joint " + std::to_string(j) + " ('" + names[j] + "') has parent " +
                   std::to_string(parents[j]) + "; parents must precede their children");
   if (!rest.allFinite()) throw Error("skeleton: rest positions contain NaN or Inf");
-}
-
-std::string assets_dir() {
-  if (const char* env = std::getenv("FREETALKER_ASSETS"); env && *env) return env;
-  return FT_DEFAULT_ASSETS_DIR;
 }
 
 Skeleton Skeleton::from_json_file(const std::string& path) {

@@ -1,4 +1,4 @@
-// The timeline JSON (SPEC §9, docs/TIMELINE.md): parsing, validation and the way back to JSON.
+// The timeline JSON (DESIGN §9, docs/TIMELINE.md): parsing, validation and the way back to JSON.
 //
 // Timelines are hand-written or exported from the Blender add-on, and a mistake found after minutes of
 // sampling costs those minutes, so everything is checked up front and every message names the file and
@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "base/json_checks.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
 
 namespace ft {
@@ -23,7 +24,13 @@ using nlohmann::json;
 const std::vector<std::string> kTopKeys = {"fps", "seed", "segments"};
 const std::vector<std::string> kSegmentKeys = {"start", "end", "start_frame", "end_frame", "text",
                                                "audio", "audio_offset", "gamma", "seed"};
-constexpr double kMaxFps = 1000.0, kMaxGamma = 10.0;
+constexpr double kMaxFps = 1000.0;
+
+std::string format_number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
 
 [[noreturn]] void fail(const std::string& where, const std::string& why) { throw Error(where + ": " + why); }
 
@@ -115,9 +122,10 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
   }
   if (entry.contains("gamma")) {
     const json& gamma = entry["gamma"];
-    if (!gamma.is_number() || !std::isfinite(gamma.get<double>()) || gamma.get<double>() < 0 ||
-        gamma.get<double>() > kMaxGamma)
-      fail(where, "'gamma' must be a number in [0, 10], got " + gamma.dump());
+    if (!gamma.is_number() || !std::isfinite(gamma.get<double>()) || gamma.get<double>() < kGammaMin ||
+        gamma.get<double>() > kGammaMax)
+      fail(where, "'gamma' must be a number in [" + format_number(kGammaMin) + ", " + format_number(kGammaMax) +
+                      "], got " + gamma.dump());
     segment.gamma = gamma.get<double>();
   }
   if (entry.contains("seed")) segment.seed = seed_value(entry["seed"], where);

@@ -1,4 +1,4 @@
-// Planning a timeline into DoubleTake's chain of clips (SPEC §9, docs/TIMELINE.md "Planning").
+// Planning a timeline into DoubleTake's chain of clips (DESIGN §9, docs/TIMELINE.md "Planning").
 //
 // Work happens on "units": contiguous stretches of the unfolded 20 fps timeline, each owned by one
 // segment or one gap, whose new frames are then split into clips. Every step keeps the units covering

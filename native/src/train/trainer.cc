@@ -1,7 +1,6 @@
-// Training the denoiser (SPEC §10; official-code-notes §5.3–5.5): x̂0 prediction under the cosine
+// Training the denoiser (DESIGN §10; DESIGN notes §5.3–5.5): x̂0 prediction under the cosine
 // schedule, masked Huber/MSE loss, AdamW, checkpoints into the model file.
 #include "freetalker/train/trainer.h"
-#include "freetalker/engine/threads.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,15 +9,15 @@
 #include <filesystem>
 #include <random>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/data/training_dataset.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/schedule.h"
-#include "freetalker/data/training_dataset.h"
+#include "freetalker/engine/threads.h"
 
 namespace ft {
 namespace {
-
-constexpr int kModelFps = 20;
 
 const char* loss_name(TrainingLoss loss) { return loss == TrainingLoss::huber ? "huber" : "mse"; }
 
@@ -149,6 +148,210 @@ TextMode choose_text_mode(const TrainerConfig& config, const TrainingDataset& da
   return TextMode::none;
 }
 
+// The train split; its clips must already be at the model's frame rate.
+TrainingDataset load_training_split(const TrainerConfig& config) {
+  TrainingDataset data = TrainingDataset::load(config.dataset, "train");
+  if (data.fps != kModelFps)
+    throw Error(config.dataset + ": dataset is at " + std::to_string(data.fps) + " fps; the model runs at " +
+                std::to_string(kModelFps) + " fps (convert the clips at " + std::to_string(kModelFps) + " fps)");
+  return data;
+}
+
+// Where a run starts: the model file's weights and training history when it exists, else a new model.
+struct StartingPoint {
+  ModelBundle model;
+  bool resumed = false;
+  int step = 0;
+  std::vector<double> losses;  // one per log interval so far
+  double wall_before = 0;      // seconds spent training before this run
+};
+
+StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDataset& data) {
+  StartingPoint start;
+  start.resumed = std::filesystem::exists(config.model);
+  ModelBundle& model = start.model;
+  if (start.resumed) {
+    model = load_model(config.model);
+    require_compatible(model, data, config);
+    start.step = stored_step(model, config.model);
+    const auto history = model.training.find("losses");
+    if (history != model.training.end() && history->is_array())
+      for (const auto& value : *history)
+        if (value.is_number()) start.losses.push_back(value.get<double>());
+    const auto wall = model.training.find("wall_seconds");
+    if (wall != model.training.end() && wall->is_number()) start.wall_before = wall->get<double>();
+  } else {
+    // The data decides the feature sizes; the caller's config decides the network's shape.
+    DenoiserConfig shape = config.denoiser;
+    shape.motion_dim = data.motion_dim;
+    shape.audio_dim = data.audio_dim;
+    shape.text_dim = data.text_dim;
+    model = ModelBundle::create(shape, config.seed);
+    model.mean = to_tensor(data.mean);
+    model.std = to_tensor(data.std);
+    model.card["data"] = config.dataset;
+    model.audio = data.audio_features;
+  }
+  return start;
+}
+
+// The text encoder for `mode`: a resumed model's own, a new builtin one fitted to the training
+// captions, or the CLIP tower the precomputed embeddings came from; else none.
+TextEncoder text_encoder_for(const TrainerConfig& config, const TrainingDataset& data, const ModelBundle& model, bool resumed,
+                             TextMode mode) {
+  const std::string stored = model.text_encoder.value("type", std::string());
+  if (mode == TextMode::builtin) {
+    if (resumed && stored == "builtin")
+      return TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+    std::vector<std::string> captions;
+    for (const auto& clip : data.clips) captions.insert(captions.end(), clip.captions.begin(), clip.captions.end());
+    return TextEncoder::builtin(captions, model.config.text_dim, config.builtin_text, config.seed);
+  }
+  if (mode == TextMode::precomputed && !config.clip_tower.empty()) {
+    // Loading the tower now checks the paths and that its width matches the dataset's embeddings.
+    TextEncoder tower = TextEncoder::clip(config.clip_tower, config.clip_bpe);
+    if (tower.output_dim() != model.config.text_dim)
+      throw Error(config.clip_tower + ": the tower gives " + std::to_string(tower.output_dim()) +
+                  " values per prompt but dataset '" + config.dataset + "' has text_dim " + std::to_string(model.config.text_dim));
+    return tower;
+  }
+  if (resumed && stored == "clip")
+    return TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+  return TextEncoder::none(model.config.text_dim);
+}
+
+// The config as run: window 0 stands for the model's max_frames.
+TrainerConfig run_config(const TrainerConfig& config, const ModelBundle& model) {
+  TrainerConfig run = config;
+  if (run.window == 0) run.window = model.config.max_frames;
+  if (run.window > model.config.max_frames)
+    throw Error("trainer config: 'window' " + std::to_string(run.window) + " exceeds the model's max_frames " +
+                std::to_string(model.config.max_frames));
+  return run;
+}
+
+// Both networks on the device in training mode; returns what the optimiser updates (the text
+// encoder's parameters are empty unless it is trainable).
+std::vector<torch::Tensor> prepare_for_training(Denoiser& net, TextEncoder& text_encoder, const torch::Device& device) {
+  net->to(device);
+  net->train();
+  text_encoder.to(device);
+  text_encoder.train(true);
+  std::vector<torch::Tensor> parameters = net->parameters();
+  for (const torch::Tensor& p : text_encoder.parameters()) parameters.push_back(p);
+  return parameters;
+}
+
+// The cosine schedule's q(x_t | x0) = signal[t]·x0 + noise[t]·ε, on the device.
+struct NoiseScales {
+  torch::Tensor signal, noise;
+  int steps = 0;  // t is drawn from [0, steps)
+};
+
+NoiseScales noise_scales(int diffusion_steps, const torch::Device& device) {
+  const NoiseSchedule schedule = NoiseSchedule::cosine(diffusion_steps);
+  const auto on_device = [&](const std::vector<double>& values) {
+    return torch::tensor(values, torch::kDouble).to(device, torch::kFloat);
+  };
+  NoiseScales scales;
+  scales.signal = on_device(schedule.sqrt_alphas_cumprod);
+  scales.noise = on_device(schedule.sqrt_one_minus_alphas_cumprod);
+  scales.steps = diffusion_steps;
+  return scales;
+}
+
+// One batch's loss: x0 noised to a random timestep per window, x̂0 predicted back, the mean over the
+// real (masked) rows.
+torch::Tensor denoising_loss(Denoiser& net, TextEncoder& text_encoder, const Batch& batch, TextMode text_mode,
+                             const NoiseScales& scales, const TrainerConfig& config, const torch::Device& device,
+                             int motion_dim) {
+  const torch::Tensor x0 = batch.motion.to(device), audio = batch.audio.to(device),
+                      mask = batch.mask.to(device).unsqueeze(-1);
+  const torch::Tensor text =
+      text_mode == TextMode::builtin ? text_encoder.encode(batch.captions, device) : batch.text.to(device);
+  const torch::Tensor t = torch::randint(0, scales.steps, {config.batch},
+                                         torch::TensorOptions().dtype(torch::kLong).device(device));
+  const torch::Tensor noise = torch::randn_like(x0);
+  const torch::Tensor x_t =
+      scales.signal.index_select(0, t).view({-1, 1, 1}) * x0 + scales.noise.index_select(0, t).view({-1, 1, 1}) * noise;
+  const torch::Tensor x0_hat = net->forward(x_t, t, text, audio);
+  // Huber δ = 1 as the paper says (the official code trains with MSE; both are offered).
+  const torch::Tensor per_value = config.loss == TrainingLoss::huber
+                                      ? torch::smooth_l1_loss(x0_hat, x0, at::Reduction::None, 1.0)
+                                      : (x0_hat - x0).square();
+  return (per_value * mask).sum() / (mask.sum() * static_cast<double>(motion_dim));
+}
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); }
+
+// The steps since the last log line. Their losses are summed on the device, so a step does not wait
+// for the GPU just to log.
+struct LossInterval {
+  torch::Tensor sum;
+  int steps = 0;
+  int first_step = 0;
+  Clock::time_point start;
+
+  void restart(int at_step) {
+    sum.zero_();
+    steps = 0;
+    start = Clock::now();
+    first_step = at_step;
+  }
+};
+
+// The interval's mean loss. A diverged run stops here, so it never overwrites the last good checkpoint.
+double interval_mean(const LossInterval& interval, int step, int saved_step, const std::string& model_path) {
+  const double mean = interval.steps > 0 ? interval.sum.item<double>() / interval.steps : 0.0;
+  if (!std::isfinite(mean))
+    throw Error("training diverged at step " + std::to_string(step) + " (loss " + std::to_string(mean) + "); " +
+                (saved_step >= 0 ? model_path + " keeps step " + std::to_string(saved_step)
+                                 : std::string("no checkpoint was written")) +
+                " — try a lower learning rate");
+  return mean;
+}
+
+// A log or checkpoint event after `step`: the interval's mean loss and pace.
+TrainingProgress step_event(const LossInterval& interval, int step, int saved_step, const TrainerConfig& config) {
+  TrainingProgress event;
+  event.step = step;
+  event.total = config.steps;
+  event.loss = interval_mean(interval, step, saved_step, config.model);
+  const double elapsed = seconds_since(interval.start);
+  event.steps_per_second = elapsed > 0 ? (step - interval.first_step) / elapsed : 0.0;
+  event.eta_seconds = event.steps_per_second > 0 ? (config.steps - step) / event.steps_per_second : 0.0;
+  return event;
+}
+
+// The model file with the training state at `at_step`: what a resumed run starts from.
+void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
+                     int at_step, const std::vector<double>& losses, double wall_seconds, const torch::Device& device) {
+  model.training = {{"step", at_step},          {"losses", losses},
+                    {"log_every", config.log_every}, {"config", config_json(run)},
+                    {"wall_seconds", wall_seconds},
+                    {"device", device.str()}};
+  model.card["steps"] = at_step;
+  text_encoder.store_in(model);
+  save_model(config.model, model);
+}
+
+// The event before the first step: where the run starts, on what.
+TrainingProgress starting_event(int step, const TrainerConfig& config, const torch::Device& device, const TrainingDataset& data,
+                                TextMode text_mode, const TextEncoder& text_encoder) {
+  TrainingProgress start;
+  start.starting = true;
+  start.step = step;
+  start.total = config.steps;
+  start.device = device.str();
+  start.clips = static_cast<int>(data.clips.size());
+  start.dataset_minutes = data.total_minutes();
+  start.text_encoder = text_mode == TextMode::builtin ? "builtin" : text_mode == TextMode::none ? "none"
+                       : text_encoder.type() == "clip" ? "clip" : "precomputed";
+  return start;
+}
+
 }  // namespace
 
 void TrainerConfig::validate() const {
@@ -181,64 +384,15 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   const torch::Device device = resolve_device(config.device);
   const ThreadCountScope threads(config.threads);  // 0 = all cores
 
-  TrainingDataset data = TrainingDataset::load(config.dataset, "train");
-  if (data.fps != kModelFps)
-    throw Error(config.dataset + ": dataset is at " + std::to_string(data.fps) + " fps; the model runs at " +
-                std::to_string(kModelFps) + " fps (convert the clips at 20 fps)");
-
-  ModelBundle model;
-  int step = 0;
-  std::vector<double> losses;
-  double wall_before = 0;
-  const bool resumed = std::filesystem::exists(config.model);
-  if (resumed) {
-    model = load_model(config.model);
-    require_compatible(model, data, config);
-    step = stored_step(model, config.model);
-    const auto history = model.training.find("losses");
-    if (history != model.training.end() && history->is_array())
-      for (const auto& value : *history)
-        if (value.is_number()) losses.push_back(value.get<double>());
-    const auto wall = model.training.find("wall_seconds");
-    if (wall != model.training.end() && wall->is_number()) wall_before = wall->get<double>();
-  } else {
-    // The data decides the feature sizes; the caller's config decides the network's shape.
-    DenoiserConfig shape = config.denoiser;
-    shape.motion_dim = data.motion_dim;
-    shape.audio_dim = data.audio_dim;
-    shape.text_dim = data.text_dim;
-    model = ModelBundle::create(shape, config.seed);
-    model.mean = to_tensor(data.mean);
-    model.std = to_tensor(data.std);
-    model.card["data"] = config.dataset;
-    model.audio = data.audio_features;
-  }
-  TextEncoder text_encoder = TextEncoder::none(model.config.text_dim);
-  const TextMode text_mode = choose_text_mode(config, data, model, resumed);
-  if (text_mode == TextMode::builtin) {
-    if (resumed && model.text_encoder.value("type", std::string()) == "builtin") {
-      text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
-    } else {
-      std::vector<std::string> captions;
-      for (const auto& clip : data.clips) captions.insert(captions.end(), clip.captions.begin(), clip.captions.end());
-      text_encoder = TextEncoder::builtin(captions, model.config.text_dim, config.builtin_text, config.seed);
-    }
-  } else if (text_mode == TextMode::precomputed && !config.clip_tower.empty()) {
-    // Loading the tower now checks the paths and that its width matches the dataset's embeddings.
-    text_encoder = TextEncoder::clip(config.clip_tower, config.clip_bpe);
-    if (text_encoder.output_dim() != model.config.text_dim)
-      throw Error(config.clip_tower + ": the tower gives " + std::to_string(text_encoder.output_dim()) +
-                  " values per prompt but dataset '" + config.dataset + "' has text_dim " + std::to_string(model.config.text_dim));
-  } else if (resumed && model.text_encoder.value("type", std::string()) == "clip") {
-    text_encoder = TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
-  }
+  TrainingDataset data = load_training_split(config);
+  StartingPoint start = resume_or_create(config, data);
+  ModelBundle& model = start.model;
+  int step = start.step;
+  std::vector<double>& losses = start.losses;
+  const TextMode text_mode = choose_text_mode(config, data, model, start.resumed);
+  TextEncoder text_encoder = text_encoder_for(config, data, model, start.resumed, text_mode);
   text_encoder.store_in(model);
-
-  TrainerConfig run = config;
-  if (run.window == 0) run.window = model.config.max_frames;
-  if (run.window > model.config.max_frames)
-    throw Error("trainer config: 'window' " + std::to_string(run.window) + " exceeds the model's max_frames " +
-                std::to_string(model.config.max_frames));
+  const TrainerConfig run = run_config(config, model);
 
   TrainingReport report;
   report.device = device.str();
@@ -248,117 +402,48 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
 
   normalise_motion(data, to_floats(model.mean), to_floats(model.std));
   Denoiser net = model.denoiser;
-  net->to(device);
-  net->train();
-  text_encoder.to(device);
-  text_encoder.train(true);
-  std::vector<torch::Tensor> parameters = net->parameters();
-  for (const torch::Tensor& p : text_encoder.parameters()) parameters.push_back(p);
-  torch::optim::AdamW optimizer(parameters,
+  torch::optim::AdamW optimizer(prepare_for_training(net, text_encoder, device),
                                 torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
-  const NoiseSchedule schedule = NoiseSchedule::cosine(model.config.diffusion_steps);
-  const auto on_device = [&](const std::vector<double>& values) {
-    return torch::tensor(values, torch::kDouble).to(device, torch::kFloat);
-  };
-  const torch::Tensor signal_scale = on_device(schedule.sqrt_alphas_cumprod);
-  const torch::Tensor noise_scale = on_device(schedule.sqrt_one_minus_alphas_cumprod);
+  const NoiseScales scales = noise_scales(model.config.diffusion_steps, device);
 
   // A resumed run must not replay the batches and noise of the steps before its checkpoint.
   const std::uint64_t seed = mix_seed(config.seed, static_cast<std::uint64_t>(step));
   std::mt19937_64 rng(seed);
   torch::manual_seed(seed);  // timesteps, noise and dropout (CPU and CUDA generators)
 
-  using Clock = std::chrono::steady_clock;
   const auto run_start = Clock::now();
-  auto interval_start = run_start;
-  int interval_first_step = step;
-  torch::Tensor interval_loss = torch::zeros({}, torch::TensorOptions().device(device));
-  int interval_steps = 0;
+  LossInterval interval{torch::zeros({}, torch::TensorOptions().device(device)), 0, step, run_start};
   int saved_step = std::filesystem::exists(config.model) ? step : -1;
-
-  const auto seconds_since = [](Clock::time_point from) {
-    return std::chrono::duration<double>(Clock::now() - from).count();
-  };
   const auto save = [&](int at_step) {
-    model.training = {{"step", at_step},          {"losses", losses},
-                      {"log_every", config.log_every}, {"config", config_json(run)},
-                      {"wall_seconds", wall_before + seconds_since(run_start)},
-                      {"device", device.str()}};
-    model.card["steps"] = at_step;
-    text_encoder.store_in(model);
-    save_model(config.model, model);
+    save_checkpoint(model, text_encoder, config, run, at_step, losses, start.wall_before + seconds_since(run_start), device);
     saved_step = at_step;
   };
-  // A diverged run must not overwrite the last good checkpoint.
-  const auto interval_mean = [&]() {
-    const double mean = interval_steps > 0 ? interval_loss.item<double>() / interval_steps : 0.0;
-    if (!std::isfinite(mean))
-      throw Error("training diverged at step " + std::to_string(step) + " (loss " + std::to_string(mean) + "); " +
-                  (saved_step >= 0 ? config.model + " keeps step " + std::to_string(saved_step)
-                                   : std::string("no checkpoint was written")) +
-                  " — try a lower learning rate");
-    return mean;
-  };
 
-  if (progress) {
-    TrainingProgress start;
-    start.starting = true;
-    start.step = step;
-    start.total = config.steps;
-    start.device = device.str();
-    start.clips = static_cast<int>(data.clips.size());
-    start.dataset_minutes = data.total_minutes();
-    start.text_encoder = text_mode == TextMode::builtin ? "builtin" : text_mode == TextMode::none ? "none"
-                         : text_encoder.type() == "clip" ? "clip" : "precomputed";
-    progress(start);
-  }
+  if (progress) progress(starting_event(step, config, device, data, text_mode, text_encoder));
   while (step < config.steps) {
     if (cancel != nullptr && cancel->load()) {
-      interval_mean();
+      interval_mean(interval, step, saved_step, config.model);
       save(step);
       report.cancelled = true;
       break;
     }
-    Batch batch = make_batch(data, rng, run, text_mode);
-    const torch::Tensor x0 = batch.motion.to(device), audio = batch.audio.to(device),
-                        mask = batch.mask.to(device).unsqueeze(-1);
-    const torch::Tensor text =
-        text_mode == TextMode::builtin ? text_encoder.encode(batch.captions, device) : batch.text.to(device);
-    const torch::Tensor t = torch::randint(0, model.config.diffusion_steps, {config.batch},
-                                           torch::TensorOptions().dtype(torch::kLong).device(device));
-    const torch::Tensor noise = torch::randn_like(x0);
-    const torch::Tensor x_t =
-        signal_scale.index_select(0, t).view({-1, 1, 1}) * x0 + noise_scale.index_select(0, t).view({-1, 1, 1}) * noise;
-    const torch::Tensor x0_hat = net->forward(x_t, t, text, audio);
-    // Huber δ = 1 as the paper says (the official code trains with MSE; both are offered).
-    const torch::Tensor per_value = config.loss == TrainingLoss::huber
-                                        ? torch::smooth_l1_loss(x0_hat, x0, at::Reduction::None, 1.0)
-                                        : (x0_hat - x0).square();
-    const torch::Tensor loss = (per_value * mask).sum() / (mask.sum() * static_cast<double>(data.motion_dim));
+    const Batch batch = make_batch(data, rng, run, text_mode);
+    const torch::Tensor loss = denoising_loss(net, text_encoder, batch, text_mode, scales, config, device, data.motion_dim);
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
 
     ++step;
-    interval_loss += loss.detach();
-    ++interval_steps;
+    interval.sum += loss.detach();
+    ++interval.steps;
     const bool log_now = step % config.log_every == 0 || step == config.steps;
     const bool checkpoint_now =
         (config.checkpoint_every > 0 && step % config.checkpoint_every == 0) || step == config.steps;
     if (!log_now && !checkpoint_now) continue;
-    TrainingProgress event;
-    event.step = step;
-    event.total = config.steps;
-    event.loss = interval_mean();
-    const double elapsed = seconds_since(interval_start);
-    event.steps_per_second = elapsed > 0 ? (step - interval_first_step) / elapsed : 0.0;
-    event.eta_seconds = event.steps_per_second > 0 ? (config.steps - step) / event.steps_per_second : 0.0;
+    TrainingProgress event = step_event(interval, step, saved_step, config);
     if (log_now) {
       losses.push_back(event.loss);
-      interval_loss.zero_();
-      interval_steps = 0;
-      interval_start = Clock::now();
-      interval_first_step = step;
+      interval.restart(step);
     }
     if (checkpoint_now) save(step);
     event.checkpoint = checkpoint_now;

@@ -1,4 +1,4 @@
-"""Writes the numpy-made fixtures read by tests/native/test_npy.cc and test_smplx_npz.cc, and the
+"""Writes the numpy-made fixtures read by tests/native/io/test_npy.cc and test_smplx_npz.cc, and the
 seed corpus of native/fuzz/fuzz_npy.cc. Run with a Python that has numpy (made with numpy 1.24.2):
 
     /usr/bin/python3 tests/data/npy/make_fixtures.py

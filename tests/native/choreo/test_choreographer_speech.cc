@@ -9,13 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "freetalker/conditions/audio_features.h"
-#include "freetalker/choreo/choreographer.h"
 #include "freetalker/base/error.h"
+#include "freetalker/choreo/choreographer.h"
+#include "freetalker/choreo/espeak_speech.h"
+#include "freetalker/choreo/synthetic_dataset.h"
+#include "freetalker/conditions/audio_features.h"
+#include "freetalker/data/training_dataset.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
-#include "freetalker/choreo/synthetic_dataset.h"
-#include "freetalker/data/training_dataset.h"
 #include "test_support.h"
 
 namespace {

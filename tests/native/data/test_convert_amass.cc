@@ -1,15 +1,15 @@
 // `convert amass`: Z-up SMPL-X npz (made from the BEAT2 clip turned to Z-up) cut and captioned by the
 // real HumanML3D index.csv, with HumanML3D's head trims, tagged-caption sub-clips and file-name mapping.
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/data/convert_amass.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "freetalker/motion/motion_features.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/world_frame.h"
 #include "test_support.h"
 

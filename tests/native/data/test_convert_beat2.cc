@@ -1,6 +1,6 @@
 // `freetalker convert beat2` in the core: the real BEAT2 recording in ../shared/data/beat2 becomes a
 // loadable training clip with aligned audio; bad files are skipped and listed; splits are fixed.
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/data/convert_beat2.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
-#include "freetalker/io/smplx_npz.h"
 #include "test_support.h"
 
 namespace {

@@ -10,11 +10,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "freetalker/data/convert_bvh.h"
 #include "freetalker/io/bvh.h"
-#include "freetalker/data/dataset_convert.h"
+#include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/rotations.h"
-#include "freetalker/io/smplx_npz.h"
 #include "test_support.h"
 
 namespace {

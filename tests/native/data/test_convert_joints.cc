@@ -1,6 +1,6 @@
 // Fitting SMPL-X to joint positions and `convert joints`: a known motion's FK positions fit back to
 // within 1 cm; the real HumanML3D new_joints clip fits with its residual reported.
-#include "freetalker/data/joints_fit.h"
+#include "freetalker/data/convert_joints.h"
 
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "freetalker/motion/kinematics.h"
 #include "freetalker/io/npy.h"
-#include "freetalker/motion/rotations.h"
 #include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/kinematics.h"
+#include "freetalker/motion/rotations.h"
 #include "test_support.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// The training-dataset reader (SPEC §10): round trip, validation messages, window sampling.
+// The training-dataset reader (DESIGN §10): round trip, validation messages, window sampling.
 #include "freetalker/data/training_dataset.h"
 
 #include <gtest/gtest.h>

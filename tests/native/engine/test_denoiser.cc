@@ -4,23 +4,15 @@
 #include <cmath>
 #include <string>
 
-#include "freetalker/engine/denoiser.h"
+#include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
+#include "freetalker/engine/denoiser.h"
 #include "test_support.h"
 
 namespace {
 
 // Small enough that a forward pass takes milliseconds; real feature sizes so shapes are the product's.
-ft::DenoiserConfig tiny_config() {
-  ft::DenoiserConfig config;
-  config.latent_dim = 16;
-  config.layers = 2;
-  config.heads = 2;
-  config.ff_dim = 32;
-  config.max_frames = 12;
-  config.diffusion_steps = 50;
-  return config;
-}
+ft::DenoiserConfig tiny_config() { return tiny_denoiser_config(2, 12, 50); }
 
 struct Inputs {
   torch::Tensor x_t, t, text, audio;

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 
+#include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/model_file.h"
 #include "test_support.h"
@@ -17,15 +18,9 @@ namespace {
 namespace fs = std::filesystem;
 
 ft::Denoiser tiny_net(int max_frames = 120) {
-  ft::DenoiserConfig c;
-  c.latent_dim = 16;
-  c.layers = 1;
-  c.heads = 2;
-  c.ff_dim = 32;
-  c.max_frames = max_frames;
+  ft::DenoiserConfig c = tiny_denoiser_config(1, max_frames, 100);
   c.audio_dim = 1133;
   c.text_dim = 8;
-  c.diffusion_steps = 100;
   torch::manual_seed(2);
   ft::Denoiser net(c);
   net->eval();

@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "freetalker/engine/evaluation_engine.h"
+#include "freetalker/engine/eval_subjects.h"
 #include "test_support.h"
 
 namespace {

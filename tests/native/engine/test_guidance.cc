@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/engine/denoiser.h"
+#include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/engine/guidance.h"
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/schedule.h"
 #include "test_support.h"
@@ -20,13 +22,7 @@ constexpr int64_t kFrames = 6;
 ft::Denoiser small_net() {
   at::set_num_threads(1);
   torch::manual_seed(21);
-  ft::DenoiserConfig config;
-  config.latent_dim = 16;
-  config.layers = 1;
-  config.heads = 2;
-  config.ff_dim = 32;
-  config.max_frames = 8;
-  ft::Denoiser net(config);
+  ft::Denoiser net(tiny_denoiser_config(1, 8));
   net->eval();
   return net;
 }

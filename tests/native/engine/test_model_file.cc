@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/text_encoder.h"
@@ -28,16 +29,7 @@ const std::vector<std::string> kTinyCaptions = {
     "someone claps", "a person nods", "the speaker shrugs", "a person raises both arms", "someone stands idle",
     "a person walks in a circle", "the speaker steps to the left", "a person crosses the arms"};
 
-ft::DenoiserConfig small_config() {
-  ft::DenoiserConfig config;
-  config.latent_dim = 16;
-  config.layers = 2;
-  config.heads = 2;
-  config.ff_dim = 32;
-  config.max_frames = 10;
-  config.diffusion_steps = 40;
-  return config;
-}
+ft::DenoiserConfig small_config() { return tiny_denoiser_config(2, 10, 40); }
 
 ft::ModelBundle small_model() {
   at::set_num_threads(1);

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "freetalker/base/error.h"
-#include "freetalker/io/npy.h"
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/schedule.h"
+#include "freetalker/io/npy.h"
 #include "test_support.h"
 
 namespace {

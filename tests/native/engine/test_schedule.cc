@@ -1,4 +1,4 @@
-// Noise schedules: the SPEC §8 check values, golden arrays from the independent numpy implementation
+// Noise schedules: the DESIGN §8 check values, golden arrays from the independent numpy implementation
 // (tests/golden/make_sampler_golden.py), respacing and input validation.
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "freetalker/base/error.h"
-#include "freetalker/io/npy.h"
 #include "freetalker/engine/schedule.h"
+#include "freetalker/io/npy.h"
 #include "test_support.h"
 
 namespace {
@@ -47,7 +47,7 @@ TEST(Schedule, CosineCheckValuesFromSpec) {
   EXPECT_NEAR(s.alphas_cumprod[899], 0.02409, 5e-6);
   EXPECT_NEAR(s.sqrt_alphas_cumprod[899], 0.1552, 5e-5);
   EXPECT_DOUBLE_EQ(s.betas[999], 0.999);                 // clipped
-  EXPECT_NEAR(s.posterior_variance[1], 2.179e-5, 5e-9);  // σ²₁, official-code-notes §5.2
+  EXPECT_NEAR(s.posterior_variance[1], 2.179e-5, 5e-9);  // σ²₁, DESIGN notes §5.2
   EXPECT_EQ(s.posterior_variance[0], 0.0);
   EXPECT_EQ(s.posterior_log_variance_clipped[0], s.posterior_log_variance_clipped[1]);
   EXPECT_EQ(s.alphas_cumprod_prev[0], 1.0);

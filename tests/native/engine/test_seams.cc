@@ -1,4 +1,4 @@
-// The seam criterion (SPEC §9, issue 5): on a trained model, DoubleTake's transitions stand out from the
+// The seam criterion (DESIGN §9, issue 5): on a trained model, DoubleTake's transitions stand out from the
 // motion around them far less than naive concatenation of independently sampled clips. The model is
 // tests/data/models/synth-small.ftm, trained on the procedural corpus (its README has the recipe): a
 // random-weight model cannot show it, its every frame is a jump.

@@ -1,4 +1,4 @@
-// Text encoders (SPEC §6): builtin (trainable, stored in the model file) and clip (TorchScript tower +
+// Text encoders (DESIGN §6): builtin (trainable, stored in the model file) and clip (TorchScript tower +
 // BPE file), both with tiny stand-ins the test makes itself.
 #include "freetalker/engine/text_encoder.h"
 
@@ -7,8 +7,9 @@
 
 #include <fstream>
 
-#include "freetalker/conditions/clip_tokenizer.h"
+#include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/clip_tokenizer.h"
 #include "freetalker/engine/model_file.h"
 #include "test_support.h"
 
@@ -18,12 +19,7 @@ const std::vector<std::string> kCaptions = {"a person walks forward", "the speak
                                             "someone walks in a circle and waves", "a man bows to the audience"};
 
 ft::ModelBundle tiny_bundle(int text_dim = 512) {
-  ft::DenoiserConfig config;
-  config.latent_dim = 16;
-  config.layers = 1;
-  config.heads = 2;
-  config.ff_dim = 32;
-  config.max_frames = 8;
+  ft::DenoiserConfig config = tiny_denoiser_config(1, 8);
   config.text_dim = text_dim;
   return ft::ModelBundle::create(config, 1);
 }

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_features.h"
 #include "test_support.h"
 
 namespace {

@@ -5,12 +5,13 @@
 #include <filesystem>
 #include <map>
 
+#include "freetalker/choreo/synthetic_dataset.h"
 #include "freetalker/eval/action_classifier.h"
 #include "freetalker/eval/evaluation.h"
+#include "freetalker/eval/evaluation_baselines.h"
 #include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/rotations.h"
 #include "freetalker/motion/skeleton.h"
-#include "freetalker/choreo/synthetic_dataset.h"
 #include "test_support.h"
 
 namespace {

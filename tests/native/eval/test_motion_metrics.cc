@@ -7,12 +7,12 @@
 #include <functional>
 #include <random>
 
+#include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_decode.h"
 #include "freetalker/conditions/audio_features.h"
-#include "freetalker/base/error.h"
-#include "freetalker/motion/kinematics.h"
 #include "freetalker/eval/motion_metrics.h"
 #include "freetalker/io/smplx_npz.h"
+#include "freetalker/motion/kinematics.h"
 #include "test_support.h"
 
 namespace {

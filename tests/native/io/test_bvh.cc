@@ -11,8 +11,8 @@
 #include <random>
 #include <sstream>
 
-#include "freetalker/io/bvh.h"
 #include "freetalker/base/error.h"
+#include "freetalker/io/bvh.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/rotations.h"
 #include "test_support.h"

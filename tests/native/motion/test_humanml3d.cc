@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "freetalker/base/error.h"
-#include "freetalker/motion/humanml3d.h"
 #include "freetalker/io/npy.h"
+#include "freetalker/motion/humanml3d.h"
 #include "test_support.h"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "freetalker/base/error.h"
-#include "freetalker/motion/kinematics.h"
 #include "freetalker/io/npy.h"
+#include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/rotations.h"
 #include "test_support.h"
 

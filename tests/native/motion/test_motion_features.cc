@@ -4,10 +4,10 @@
 #include <random>
 
 #include "freetalker/base/error.h"
+#include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/rotations.h"
-#include "freetalker/io/smplx_npz.h"
 #include "test_support.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// The timeline JSON (SPEC §9, docs/TIMELINE.md): values, path resolution, validation messages, round trip.
+// The timeline JSON (DESIGN §9, docs/TIMELINE.md): values, path resolution, validation messages, round trip.
 #include "freetalker/timeline/timeline.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Planning timelines into DoubleTake clip chains (SPEC §9, docs/TIMELINE.md "Planning").
+// Planning timelines into DoubleTake clip chains (DESIGN §9, docs/TIMELINE.md "Planning").
 #include "freetalker/timeline/timeline_plan.h"
 
 #include <gtest/gtest.h>
@@ -200,7 +200,7 @@ TEST(TimelinePlan, TwoSecondTimelineIsOneClip) {
 }
 
 TEST(TimelinePlan, PaperDemoLayoutGivesThePaperClips) {
-  // DoubleTake's demo (official-code-notes §6): clips [120, 90, 130, 130, 130, 80, 70], 630 frames unfolded.
+  // DoubleTake's demo (DESIGN notes §6): clips [120, 90, 130, 130, 130, 80, 70], 630 frames unfolded.
   // Read from the bundled example, with a stand-in speech file next to a copy of it.
   const fs::path dir = ft_test::scratch_dir();
   fs::copy_file(std::string(FT_ASSETS_DIR) + "/examples/demo_timeline.json", dir / "demo_timeline.json");

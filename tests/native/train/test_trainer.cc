@@ -1,4 +1,4 @@
-// The trainer (SPEC §10): it learns a tiny synthetic dataset, resumes, checkpoints on cancel, is seeded.
+// The trainer (DESIGN §10): it learns a tiny synthetic dataset, resumes, checkpoints on cancel, is seeded.
 #include "freetalker/train/trainer.h"
 
 #include <gtest/gtest.h>
@@ -10,11 +10,12 @@
 #include <filesystem>
 
 #include "freetalker/base/error.h"
+#include "freetalker/data/training_dataset.h"
+#include "freetalker/engine/guidance.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/schedule.h"
 #include "freetalker/engine/text_encoder.h"
-#include "freetalker/data/training_dataset.h"
 #include "test_support.h"
 
 namespace {

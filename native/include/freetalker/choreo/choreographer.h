@@ -1,4 +1,4 @@
-// The procedural choreographer (SPEC §12): natural-looking, text-labelled SMPL-X motions of a speaker on
+// The procedural choreographer (DESIGN §12): natural-looking, text-labelled SMPL-X motions of a speaker on
 // stage, generated without any data, for training the default model.
 //
 //   ft::Skeleton skel = ft::Skeleton::smplx_neutral();

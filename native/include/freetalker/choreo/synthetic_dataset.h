@@ -1,4 +1,4 @@
-// The synthetic training corpus (SPEC §12): choreographer clips written in the training-dataset format
+// The synthetic training corpus (DESIGN §12): choreographer clips written in the training-dataset format
 // (training_dataset.h) — what `freetalker synth` runs.
 //
 //   ft::SynthConfig cfg;
@@ -15,8 +15,8 @@
 // Clip i (its action, seed, split, speech or not) depends only on (seed, i): the same whatever the thread
 // count or the number of clips. Text clips cycle through the action list (clip i → actions[i mod K]).
 //
-// Speech: ft::speak() runs `espeak-ng --stdout -v VOICE -s RATE -p PITCH TEXT` and decodes its WAV to
-// 16 kHz; sentences come from a transcript file (BEAT's beat_transcripts_words.txt) or a small built-in list.
+// Speech clips are spoken by espeak-ng (espeak_speech.h) from a transcript file's sentences (BEAT's
+// beat_transcripts_words.txt) or a small built-in list.
 #pragma once
 
 #include <atomic>
@@ -25,7 +25,6 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/conditions/audio_decode.h"
 #include "freetalker/choreo/choreographer.h"
 
 namespace ft {
@@ -56,23 +55,5 @@ struct SynthReport {
 using SynthProgress = std::function<void(int done, int total)>;
 SynthReport synthesize_dataset(const SynthConfig& config, const SynthProgress& progress = {},
                                const std::atomic<bool>* cancel = nullptr);
-
-struct SpeechVoice {
-  std::string voice = "en-us";
-  int rate = 160;   // words per minute
-  int pitch = 50;   // 0..99
-};
-
-// Speech from espeak-ng (a subprocess), decoded to 16 kHz mono. Throws ft::Error when espeak-ng is
-// missing or fails.
-DecodedAudio speak(const std::string& text, const SpeechVoice& voice);
-bool espeak_available();
-
-// Sentences of a transcript file (split at . ! ?), or the built-in list when path is empty.
-std::vector<std::string> load_sentences(const std::string& path);
-
-// The cue gestures are timed on: onsets (aubio, as in the audio features) and the energy column of the
-// audio features mapped to [0, 1]: 0 at 40 % of its 95th percentile and below, 1 at the percentile.
-SpeechCue speech_cue(const std::vector<float>& samples_16k, const MatrixF& audio_features);
 
 }  // namespace ft

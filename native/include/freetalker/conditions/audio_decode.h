@@ -1,4 +1,4 @@
-// Decoding speech audio for the conditions (SPEC §6): any file libsndfile reads (WAV PCM 8/16/24/32 and
+// Decoding speech audio for the conditions (DESIGN §6): any file libsndfile reads (WAV PCM 8/16/24/32 and
 // float, FLAC, OGG/Vorbis, AIFF, …), downmixed to mono and resampled with libsoxr (high quality) to the
 // rate the features are computed at, 16 kHz by default.
 //

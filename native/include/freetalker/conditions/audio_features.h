@@ -1,4 +1,4 @@
-// Speech → the 1133 audio features per 20 fps motion frame (SPEC §6, official-code-notes §3).
+// Speech → the 1133 audio features per 20 fps motion frame (DESIGN §6, DESIGN notes §3).
 //
 //   ft::AudioFeatureConfig cfg;                                  // 16 kHz, hop 800 = exactly 20 fps
 //   ft::MatrixF feats = ft::audio_features_from_file("talk.wav", cfg);   // T × 1133 float32
@@ -27,8 +27,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/conditions/audio_decode.h"
 #include "freetalker/base/types.h"
+#include "freetalker/conditions/audio_decode.h"
 
 namespace ft {
 
@@ -59,7 +59,7 @@ struct AudioFeatureConfig {
   int onset_hop = 256;
   double onset_threshold = 0.3;   // aubio peak-picking threshold
   double onset_min_interval = 0.05;  // seconds between two onsets
-  // A WavLM-Large TorchScript module (SPEC §6) for slots [108, 1132); empty = zeros. Only the engine reads
+  // A WavLM-Large TorchScript module (DESIGN §6) for slots [108, 1132); empty = zeros. Only the engine reads
   // it (core features never load torch); relative paths resolve against the model file's folder.
   std::string wavlm_module;
 

@@ -1,4 +1,4 @@
-// The torch-free front of the optional `clip` text encoder (SPEC §6 "Text"): OpenAI CLIP's byte-level
+// The torch-free front of the optional `clip` text encoder (DESIGN §6 "Text"): OpenAI CLIP's byte-level
 // BPE tokenizer (`simple_tokenizer.py` + `clip.tokenize`), re-implemented so the exported TorchScript
 // text tower (tools/export_clip.py) gets exactly the ids it was trained on.
 //

@@ -1,4 +1,4 @@
-// The torch-free front half of the `builtin` text encoder (SPEC §6 "Text"): normaliser, tokeniser
+// The torch-free front half of the `builtin` text encoder (DESIGN §6 "Text"): normaliser, tokeniser
 // with light English stemming, and a vocabulary learned from training captions plus hashed buckets
 // so unseen words still get a stable id.
 //

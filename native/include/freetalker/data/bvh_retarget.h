@@ -1,4 +1,4 @@
-// Retargeting any BVH skeleton onto SMPL-X (SPEC §10): bone-name maps with aliases, rest-pose
+// Retargeting any BVH skeleton onto SMPL-X (DESIGN §10): bone-name maps with aliases, rest-pose
 // correction, units to metres, Y up, unmapped SMPL-X joints at rest.
 //
 //   ft::BvhFile bvh = ft::read_bvh("01_01.bvh");

@@ -1,4 +1,4 @@
-// Fitting SMPL-X rotations + root translation to 3D joint positions (SPEC §10), for datasets that have
+// Fitting SMPL-X rotations + root translation to 3D joint positions (DESIGN §10), for datasets that have
 // only positions (HumanML3D new_joints: 22 joints in SMPL body order, Y up, 20 fps).
 //
 //   ft::NpyArray a = ft::read_npy("new_joints/012314.npy");                 // T × 22 × 3
@@ -25,7 +25,6 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/data/dataset_convert.h"
 #include "freetalker/motion/motion_clip.h"
 #include "freetalker/motion/skeleton.h"
 
@@ -55,16 +54,5 @@ using JointsFitProgress = std::function<void(int frames_done, int frames)>;
 // positions: T × 66 (22 joints × xyz, metres, Y up). Throws ft::Error for a wrong shape or NaN.
 JointsFit fit_smplx_to_joints(const Skeleton& skeleton, const Matrix& positions, double fps, const JointsFitConfig& config = {},
                               const JointsFitProgress& progress = {}, const std::atomic<bool>* cancel = nullptr);
-
-struct JointsConvertOptions {
-  double fps = 20.0;                 // rate of the position files (HumanML3D: 20)
-  std::string texts_dir;             // HumanML3D texts/ (<stem>.txt, whole-clip captions only); optional
-  JointsFitConfig fit;
-};
-
-// .npy files of T × 22 × 3 (or T × 66) positions → fitted SMPL-X → one clip each (id = file stem),
-// source "joints"; each file's residual is a line of the summary's notes.
-ConvertSummary convert_joints(const std::vector<std::string>& files, const JointsConvertOptions& joints,
-                              const ConvertOptions& options);
 
 }  // namespace ft

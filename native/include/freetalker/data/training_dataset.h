@@ -1,4 +1,4 @@
-// The training-dataset format (SPEC §10) that converters write and `freetalker train` reads.
+// The training-dataset format (DESIGN §10) that converters write and `freetalker train` reads.
 //
 //   DIR/dataset.json   {"format": "freetalker-dataset", "version": 1, "fps": 20,
 //                       "motion_dim": 659, "audio_dim": 1133, "text_dim": 512,
@@ -29,8 +29,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/types.h"
+#include "freetalker/conditions/audio_features.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-// The denoiser (SPEC §7): an MDM-style transformer encoder that predicts clean motion x̂0.
+// The denoiser (DESIGN §7): an MDM-style transformer encoder that predicts clean motion x̂0.
 //
 //   ft::DenoiserConfig config;                 // paper size: d 256, 8 layers, 4 heads, FFN 1024, 180 frames
 //   ft::Denoiser net(config);
@@ -8,7 +8,7 @@
 //                                   audio);    // [B, N, 1133] audio features (zeros = none)
 //
 // Token 0 = in(text, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
-// encoder layers, dropout 0.1, output head back to 659 per frame (official-code-notes §4).
+// encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4).
 #pragma once
 
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-// DoubleTake (SPEC §9, paper §2.4, official-code-notes §6): many model-length clips → one seamless motion.
+// DoubleTake (DESIGN §9, paper §2.4, DESIGN notes §6): many model-length clips → one seamless motion.
 //
 //   std::vector<ft::TakeClip> clips = ...;            // from a TimelinePlan: start, length, text, γ, seed
 //   torch::Tensor audio = ...;                         // [total, 1133] per output frame (20 fps), zeros = none

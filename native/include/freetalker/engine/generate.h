@@ -1,18 +1,16 @@
-// A timeline → one seamless SMPL-X motion (SPEC §9): conditions, planning, DoubleTake, decoding,
-// resampling to the timeline's fps. What `freetalker generate`, Python and the add-on call.
+// A timeline → one seamless SMPL-X motion (DESIGN §9), in the pipeline's order: load the model →
+// plan the clips → conditions (conditions.h) → DoubleTake → decode → the timeline's fps. What
+// `freetalker generate`, Python and the add-on call.
 //
 //   ft::Timeline timeline = ft::load_timeline("talk.json");
 //   ft::GenerateConfig cfg;  cfg.model = "assets/models/tiny-random.ftm";  cfg.steps = 50;
 //   ft::GeneratedMotion m = ft::generate(timeline, cfg, [](const ft::GenerateProgress& p) {...}, &cancel);
-//   m.clip;              // MotionClip at timeline.fps, exactly timeline.output_frames() frames, Y up, +Z forward
-//   m.positions;         // frames × 165 joint positions (metres)
-//   m.frame_segment;     // per output frame: the timeline segment index there, −1 in gaps
-//   m.report;            // JSON: per segment frames, γ, unknown words, truncation; clips; timings; model
+//   m.clip, m.positions, m.frame_segment, m.report   // timeline/generated_motion.h
 //
-// Audio of every segment is decoded once per file and its features cut at the segment's audio_offset, so
-// speech stays aligned with the frames it conditions however the planner lays out the clips. The seed
-// of a clip is the segment's seed when it has one (else the timeline's), mixed with the clip's position
-// in its segment: the same timeline, model, steps and seed give the same motion.
+// Speech and text conditions are built once by the conditions stage (conditions.h): audio aligned with
+// the frames it conditions however the planner lays out the clips, and each clip's seed the segment's
+// (else the timeline's) mixed with the clip's index in the plan: the same timeline, model, steps and seed
+// give the same motion.
 #pragma once
 
 #include <atomic>
@@ -24,14 +22,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/motion/motion_clip.h"
+#include "freetalker/base/assets.h"
+#include "freetalker/timeline/generated_motion.h"
 #include "freetalker/timeline/timeline.h"
-#include "freetalker/base/types.h"
 
 namespace ft {
 
 struct GenerateConfig {
-  std::string model;                 // .ftm path; empty = the bundled default (assets/models/default.ftm, else tiny-random)
+  std::string model;                 // .ftm path; empty = default_model_path() (base/assets.h)
   int steps = 50;                    // respaced steps (1000 = the full chain)
   std::string method = "ddpm";       // ddpm | ddim
   std::optional<std::uint64_t> seed; // overrides the timeline's seed
@@ -50,20 +48,8 @@ struct GenerateProgress {
   int batch = 0, batches = 0;
 };
 
-struct GeneratedMotion {
-  MotionClip clip;                 // timeline fps
-  Matrix positions;                // frames × 165
-  std::vector<int> frame_segment;  // per output frame
-  std::vector<double> transitions; // seconds where consecutive clips hand over (the naive seams)
-  double fps = 30;
-  nlohmann::json report;
-};
-
 GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                          const std::function<void(const GenerateProgress&)>& progress = {},
                          const std::atomic<bool>* cancel = nullptr);
-
-// The model generate() uses when GenerateConfig::model is empty.
-std::string default_model_path();
 
 }  // namespace ft

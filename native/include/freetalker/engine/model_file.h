@@ -1,4 +1,4 @@
-// The model file (.ftm, SPEC §7): ONE file with format version, config, weights, normalisation
+// The model file (.ftm, DESIGN §7): ONE file with format version, config, weights, normalisation
 // statistics, text-encoder state and a model card. It is an npz archive, so numpy can inspect it:
 //   manifest           unicode JSON: {"format": "freetalker-model", "version": 1, "config": {...},
 //                      "card": {...}, "text_encoder": {...}, "training": {...},

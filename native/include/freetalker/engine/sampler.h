@@ -1,13 +1,9 @@
-// Sampling (SPEC §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (η = 0), text guidance, inpainting.
+// Sampling (DESIGN §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (η = 0), inpainting. The x̂0
+// predictor is any function; guidance.h makes the text-guided one.
 //
 //   ft::NoiseSchedule schedule = ft::NoiseSchedule::cosine(1000);
 //   ft::SamplerConfig config;  config.steps = 50;  config.method = ft::SamplerMethod::ddim;  config.seed = 7;
-//   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item
 //   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
-//
-// Guidance, paper eq. (2): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]); items with text run both
-// branches inside ONE batched forward, items without text run one branch. γ = 0 equals the audio-only
-// prediction exactly.
 #pragma once
 
 #include <torch/torch.h>
@@ -74,21 +70,5 @@ struct SampleHooks {
 // the (inpainted, edited) x̂0 itself. Throws ft::Error for bad shapes/config, ft::Cancelled on cancel.
 torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape, const NoiseSchedule& base,
                      const SamplerConfig& config, const SampleHooks& hooks = {});
-
-struct GuidedConditions {
-  torch::Tensor text;           // [B, text_dim]
-  std::vector<bool> has_text;   // per item; false → ∅ and a single branch
-  torch::Tensor audio;          // [B, N, audio_dim] (zeros where there is no speech)
-  std::vector<double> gamma;    // per item; 0 = speech only, 1 = text fully, > 1 extrapolates
-};
-
-// The predictor runs `net` under torch::NoGradGuard but does not change its mode: call net->eval()
-// first (dropout would otherwise make every step random). Conditions must be on the net's device; the
-// sampler's x_t must match their batch and frame count. Throws ft::Error for inconsistent conditions.
-X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
-
-// How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
-// item with text and γ ∉ {0, 1}. (γ = 1 needs only the text branch, γ = 0 only the ∅ branch.)
-int64_t guided_forward_rows(const GuidedConditions& conditions);
 
 }  // namespace ft

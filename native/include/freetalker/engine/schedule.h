@@ -1,4 +1,4 @@
-// Diffusion noise schedules (SPEC §8), computed in double precision, torch-free.
+// Diffusion noise schedules (DESIGN §8), computed in double precision, torch-free.
 //
 //   ft::NoiseSchedule base = ft::NoiseSchedule::cosine(1000);       // β₀ = 4.128e-5, ᾱ[899] = 0.02409
 //   ft::NoiseSchedule draft = base.respaced(ft::evenly_spaced_timesteps(1000, 50));   // 50 steps

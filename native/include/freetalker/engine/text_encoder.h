@@ -1,4 +1,4 @@
-// Text → the 512-d condition vector (SPEC §6 "Text"), whichever encoder a model uses.
+// Text → the 512-d condition vector (DESIGN §6 "Text"), whichever encoder a model uses.
 //
 //   ft::ModelBundle model = ft::load_model("assets/models/default.ftm");
 //   ft::TextEncoder text = ft::TextEncoder::from_bundle(model, "assets/models");
@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/engine/model_file.h"
 #include "freetalker/conditions/text_tokenizer.h"
+#include "freetalker/engine/model_file.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-// The optional WavLM slots [108, 1132) of the audio features (SPEC §6), from a user-supplied
+// The optional WavLM slots [108, 1132) of the audio features (DESIGN §6), from a user-supplied
 // TorchScript module, and speech features with them filled in.
 //
 //   ft::WavlmModule wavlm = ft::WavlmModule::load("wavlm_large.pt");
@@ -12,7 +12,7 @@
 // Long audio runs in chunks (20 s + 1 s of context each side, context frames dropped) so memory stays
 // bounded. Each 20 fps feature frame k, which covers samples [800 k − 400, 800 k + 400), gets the
 // overlap-weighted mean of the WavLM frames it overlaps: exact sample arithmetic, so there is no drift
-// (the official pipeline stretches 6-s padded chunks and drifts ~4 s over a minute; official-code-notes §3.3).
+// (the official pipeline stretches 6-s padded chunks and drifts ~4 s over a minute; DESIGN notes §3.3).
 #pragma once
 
 #include <atomic>
@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/conditions/audio_features.h"
 #include "freetalker/base/types.h"
+#include "freetalker/conditions/audio_features.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-// A small action classifier for evaluation (SPEC §15 "text-action accuracy"): does a generated motion
+// A small action classifier for evaluation (DESIGN §15 "text-action accuracy"): does a generated motion
 // perform the action its prompt asked for? Trained at evaluation time on the labelled corpus (the
 // choreographer's labels.json), so it needs no stored weights and is the same in every run.
 //

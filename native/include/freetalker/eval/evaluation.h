@@ -1,10 +1,10 @@
-// Evaluation of a model on a dataset's held-out split (SPEC §15): what `freetalker eval` runs.
+// Evaluation of a model on a dataset's held-out split (DESIGN §15): what `freetalker eval` runs.
 //
 //   ft::EvalConfig config;  config.data_dir = "data/default";          // a converted / synthetic dataset
 //   std::vector<ft::EvalSubject> subjects = {
-//       ft::model_subject("model", "assets/models/default.ftm", sampling),      // engine (evaluation_engine.h)
+//       ft::model_subject("model", "assets/models/default.ftm", sampling),      // engine (eval_subjects.h)
 //       ft::untrained_subject("untrained", "assets/models/default.ftm", sampling),
-//       ft::nearest_neighbour_subject(train_split)};                              // torch-free, below
+//       ft::nearest_neighbour_subject(train_split)};                  // torch-free (evaluation_baselines.h)
 //   nlohmann::json report = ft::evaluate(config, subjects, progress, &cancel);
 //
 // For every subject the same held-out items are generated with the same seeds and measured against the
@@ -33,11 +33,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "freetalker/engine/generate.h"
-#include "freetalker/eval/seam_metrics.h"
-#include "freetalker/timeline/timeline.h"
-#include "freetalker/data/training_dataset.h"
 #include "freetalker/base/types.h"
+#include "freetalker/data/training_dataset.h"
+#include "freetalker/eval/seam_metrics.h"
+#include "freetalker/timeline/generated_motion.h"
+#include "freetalker/timeline/timeline.h"
 
 namespace ft {
 
@@ -96,12 +96,6 @@ nlohmann::json evaluate(const EvalConfig& config, const std::vector<EvalSubject>
 nlohmann::json evaluate(const EvalConfig& config, const TrainingDataset& train, const std::vector<EvalSubject>& subjects,
                         const std::function<void(const EvalProgress&)>& progress = {},
                         const std::atomic<bool>* cancel = nullptr);
-
-// Baseline (b): retrieval. A request with text (and γ ≥ ½ when it also has speech) gets the train clip
-// whose captions share the most words with it (Jaccard of stemmed tokens); a speech request gets the
-// train speech clip whose audio is nearest (mean and std of the MFCC, energy and pitch columns). Among
-// clips long enough, else the longest; the first `frames` rows. Timelines: the retrieved clips joined.
-EvalSubject nearest_neighbour_subject(const TrainingDataset& train);
 
 // Onset times (seconds) from the onset column of 20 fps audio feature rows.
 std::vector<double> onsets_from_audio_features(const MatrixF& audio, double fps = 20.0);

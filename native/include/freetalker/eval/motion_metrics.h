@@ -1,4 +1,4 @@
-// Motion-quality metrics for evaluation (SPEC §15), torch-free. `freetalker eval` calls these on joint
+// Motion-quality metrics for evaluation (DESIGN §15), torch-free. `freetalker eval` calls these on joint
 // positions (frames × 3J, metres, Y up, as ft::forward_kinematics returns) and on 659-d feature rows.
 // Seam smoothness lives in seam_metrics.h (ft::measure_seams) and is not repeated here.
 //

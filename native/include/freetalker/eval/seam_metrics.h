@@ -1,4 +1,4 @@
-// Seam smoothness (SPEC §15): how much the hand-over between two generated clips stands out from the
+// Seam smoothness (DESIGN §15): how much the hand-over between two generated clips stands out from the
 // motion around it. Used by `freetalker bench seams`, the DoubleTake tests and evaluation.
 //
 //   ft::SeamReport r = ft::measure_seams(m.positions, m.fps, m.transitions);

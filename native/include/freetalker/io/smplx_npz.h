@@ -1,4 +1,4 @@
-// AMASS / BEAT2-style SMPL-X motion files (SPEC §4): poses T×165 axis-angle in SMPL-X joint order,
+// AMASS / BEAT2-style SMPL-X motion files (DESIGN §4): poses T×165 axis-angle in SMPL-X joint order,
 // trans T×3, betas, mocap_frame_rate, gender.
 //
 //   ft::SmplxMotion m = ft::read_smplx_npz("2_scott_0_1_1.npz");   // m.clip at the file's rate
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "freetalker/motion/motion_clip.h"
 #include "freetalker/io/npy.h"
+#include "freetalker/motion/motion_clip.h"
 
 namespace ft {
 

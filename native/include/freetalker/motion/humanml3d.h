@@ -1,11 +1,11 @@
-// HumanML3D-263 compatibility (SPEC §5): the dataset's own feature algorithm on its 22 joints,
+// HumanML3D-263 compatibility (DESIGN §5): the dataset's own feature algorithm on its 22 joints,
 // quirks included, for validating against real HumanML3D files and reading that data.
 //
 //   ft::NpyArray joints = ft::read_npy("new_joints/012314.npy");          // T × 22 × 3, Y up
 //   ft::Matrix vecs = ft::encode_humanml3d(ft::Matrix::Map(...T, 66));    // (T−1) × 263
 //   ft::Matrix again = ft::recover_from_ric(vecs, 22);                     // (T−1) × 66 positions
 //
-// Quirks kept on purpose (official-code-notes §1.4): the IK's swapped hip labels, root rotation of
+// Quirks kept on purpose (DESIGN notes §1.4): the IK's swapped hip labels, root rotation of
 // frame 0 forced to identity, swing-only rotations from raw unit offsets, the root yaw velocity as a
 // HALF angle of the inverse heading, velocities rotated by frame t+1 (root) and frame t (joints).
 #pragma once

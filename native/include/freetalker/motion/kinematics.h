@@ -1,4 +1,4 @@
-// Forward kinematics over many frames (SPEC §4).
+// Forward kinematics over many frames (DESIGN §4).
 //
 //   ft::Skeleton skel = ft::Skeleton::smplx_neutral();
 //   ft::Matrix positions = ft::forward_kinematics(skel, clip);   // T × 3J world positions (m)

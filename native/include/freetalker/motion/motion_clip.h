@@ -1,4 +1,4 @@
-// A motion clip: local joint rotations and root translation over time (SPEC §4).
+// A motion clip: local joint rotations and root translation over time (DESIGN §4).
 //
 //   ft::MotionClip clip(/*frames=*/60, /*joints=*/55, /*fps=*/30.0);   // identity pose, zero root
 //   clip.set_rotation(t, j, ft::quat_from_axis_angle({0, 0, 0.3}));

@@ -1,4 +1,4 @@
-// The 659-d motion representation (SPEC §5): HumanML3D's algorithm on all 55 SMPL-X joints, Y up,
+// The 659-d motion representation (DESIGN §5): HumanML3D's algorithm on all 55 SMPL-X joints, Y up,
 // facing +Z, with TRUE parent-relative rotations in the rotation channels.
 //
 //   ft::Skeleton skel = ft::Skeleton::smplx_neutral();

@@ -14,10 +14,10 @@
 
 #include <Eigen/Core>
 
-#include "freetalker/motion/motion_clip.h"
-#include "freetalker/motion/skeleton.h"
-#include "freetalker/motion/motion_features.h"
 #include "freetalker/base/types.h"
+#include "freetalker/motion/motion_clip.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-// Rotation conversions (SPEC §3): axis-angle ↔ quaternion (w, x, y, z; Hamilton) ↔ matrix ↔ 6D, slerp.
+// Rotation conversions (DESIGN §3): axis-angle ↔ quaternion (w, x, y, z; Hamilton) ↔ matrix ↔ 6D, slerp.
 //
 //   ft::Quat q = ft::quat_from_axis_angle({0, 1.57, 0});    // 90° about +Y
 //   ft::Vec6 six = ft::rot6d_from_matrix(q.toRotationMatrix());  // (M00, M10, M20, M01, M11, M21)

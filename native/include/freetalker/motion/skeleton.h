@@ -1,4 +1,4 @@
-// The SMPL-X skeleton (SPEC §4): 55 joint names, parents and rest joint positions (metres, Y up,
+// The SMPL-X skeleton (DESIGN §4): 55 joint names, parents and rest joint positions (metres, Y up,
 // facing +Z, subject's left = +X).
 //
 //   ft::Skeleton s = ft::Skeleton::smplx_neutral();          // shipped assets/skeletons/ file
@@ -33,9 +33,6 @@ struct Skeleton {
   static Skeleton smplx_neutral();                      // the bundled neutral rest skeleton
   static Skeleton from_json_file(const std::string& path);
 };
-
-// Folder holding the project's assets (skeletons/, models/, ...). FREETALKER_ASSETS overrides it.
-std::string assets_dir();
 
 // A user's SMPL-X model file (never shipped): v_template V×3, shapedirs V×3×B, J_regressor J×V,
 // kintree_table 2×J. Only the first 55 joints are used.

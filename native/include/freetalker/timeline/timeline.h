@@ -1,4 +1,4 @@
-// The timeline (SPEC §9): what the speaker does when, as the CLI, Python and the Blender add-on write it.
+// The timeline (DESIGN §9): what the speaker does when, as the CLI, Python and the Blender add-on write it.
 //
 //   talk.json  {"fps": 30, "seed": 7,
 //               "segments": [{"start": 0.0, "end": 4.0, "text": "walks to the podium and waves"},

@@ -1,11 +1,11 @@
-// Planning (SPEC §9): a timeline → the chain of model clips that DoubleTake samples.
+// Planning (DESIGN §9): a timeline → the chain of model clips that DoubleTake samples.
 //
 //   ft::TimelinePlan plan = ft::plan_timeline(ft::load_timeline("talk.json"));
 //   for (const ft::PlannedClip& c : plan.clips)   // rows [c.start, c.start + c.length) at 20 fps
 //     ...;                                          // conditioned by timeline.segments[c.segment] (−1 = gap)
 //   for (const auto& note : plan.notes) std::cerr << note << "\n";   // what was merged or padded, and why
 //
-// The model makes clips of at most max_frames (180) rows at 20 fps. DoubleTake (official-code-notes §6)
+// The model makes clips of at most max_frames (180) rows at 20 fps. DoubleTake (DESIGN notes §6)
 // chains them with handshakes: clip i > 0 shares its first h rows with the last h rows of clip i − 1, so
 // the unfolded length is Σ length − (K − 1)·h and equals round(duration · 20). The second take needs
 // 2h + 2b + 10 rows (70 = 3.5 s) per clip, so short segments are padded with context and tiny gaps are
@@ -16,12 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/timeline/timeline.h"
 
 namespace ft {
 
 struct PlanConfig {
-  int model_fps = 20;
+  int model_fps = kModelFps;
   int max_frames = 180;  // the model's max_frames
   int handshake = 20;    // h
   int blend = 10;        // b

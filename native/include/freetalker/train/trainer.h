@@ -1,4 +1,4 @@
-// Training the denoiser (SPEC §10): `freetalker train` and the Python binding call train().
+// Training the denoiser (DESIGN §10): `freetalker train` and the Python binding call train().
 //
 //   ft::TrainerConfig cfg;  cfg.dataset = "data/beat2";  cfg.model = "out.ftm";  cfg.steps = 20000;
 //   ft::TrainingReport r = ft::train(cfg, [](const ft::TrainingProgress& p) { ... }, &cancel_flag);
@@ -10,7 +10,7 @@
 // model.training records step, losses (one per log interval), log_every, the config, wall_seconds and
 // the device. Same config + dataset + thread count on the CPU → identical weights.
 //
-// Text (SPEC §6): `text_encoder` = builtin trains the builtin encoder jointly from the clips' captions
+// Text (DESIGN §6): `text_encoder` = builtin trains the builtin encoder jointly from the clips' captions
 // (its vocabulary is built from the training split's captions when the model is created); precomputed
 // uses the dataset's text rows (e.g. CLIP features — give clip_tower/clip_bpe so the model file can encode
 // prompts the same way at generation time); none ignores text; auto = precomputed when the training split

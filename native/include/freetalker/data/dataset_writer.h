@@ -1,25 +1,21 @@
-// Converters → the training-dataset format (training_dataset.h, SPEC §10): one clip per recording,
+// What every converter writes through (DESIGN §10): the training-dataset format (training_dataset.h): one clip per recording,
 // 659 features at 20 fps, optional 1133 audio features, captions, source tag, 8:1:1 split by recording.
 //
 //   ft::ConvertOptions opt;
 //   opt.output = "data/beat2-20fps";
 //   opt.progress = [](const ft::ConvertProgress& p) { std::fprintf(stderr, "%d/%d %s\n", p.done, p.total, p.item.c_str()); };
-//   ft::ConvertSummary s = ft::convert_beat2("BEAT2/beat_english_v2.0.0", opt);   // smplxflame_30/ + wave16k/
+//   ft::ConvertSummary s = ft::convert_beat2("BEAT2/beat_english_v2.0.0", opt);   // convert_beat2.h
 //   std::puts(s.text().c_str());        // clips, minutes per split, skipped files with their reasons
 //
-//   ft::BvhConvertOptions bvh;                                  // bone map "auto", units "auto"
-//   ft::convert_bvh({"01_01.bvh", "131_01.bvh"}, bvh, opt);     // retargeted to SMPL-X (bvh_retarget.h)
-//   ft::AmassConvertOptions amass{"index.csv", "texts"};
-//   ft::convert_amass("AMASS", amass, opt);                     // HumanML3D ranges + captions
-//   ft::convert_joints({"new_joints/012314.npy"}, {}, opt);     // SMPL-X fitted to positions (joints_fit.h)
-//
-// All converters write through ft::DatasetWriter below, so every dataset has the same split rule,
+// The converters, one header each: convert_beat2.h (BEAT2 npz + wav), convert_bvh.h (BVH retargeted to
+// SMPL-X), convert_amass.h (AMASS + HumanML3D ranges), convert_joints.h (SMPL-X fitted to positions).
+// All of them write through ft::DatasetWriter below, so every dataset has the same split rule,
 // statistics, staging and summary.
 //
 // Rows: encode_features gives T−1 rows for T frames at 20 fps; row k describes frame k (time k/20 s),
 // which is also the time of audio feature row k (audio_features.h), the pairing `freetalker generate`
 // uses at inference. A clip therefore keeps min(T−1, audio rows) rows of both (no shift, unlike the
-// official h5 builder's audio[1:], official-code-notes §3.2).
+// official h5 builder's audio[1:], DESIGN notes §3.2).
 //
 // Bad files are skipped with their reason and listed in the summary; the conversion fails only when
 // nothing converted. Files are written into DIR/.convert-staging and moved into place when the run
@@ -35,7 +31,6 @@
 #include <vector>
 
 #include "freetalker/conditions/audio_features.h"
-#include "freetalker/data/bvh_retarget.h"
 #include "freetalker/motion/motion_clip.h"
 #include "freetalker/motion/skeleton.h"
 #include "freetalker/data/training_dataset.h"
@@ -131,50 +126,5 @@ class DatasetWriter {
   struct State;
   std::unique_ptr<State> state_;
 };
-
-// BEAT2: DIR/smplxflame_30/*.npz + DIR/wave16k/*.wav [+ DIR/textgrid/*.TextGrid], or all in DIR
-// (flat). Motion is read with read_smplx_npz, brought Y-up (detected), resampled to 20 fps by slerp.
-// Each recording's TextGrid "words" tier is written as DIR/transcripts/<id>.txt (not a caption: the
-// paper trains BEAT with the null text). Source tag "beat2".
-ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& options);
-
-// The words of a Praat TextGrid's "words" tier in time order (empty intervals dropped).
-std::vector<std::string> read_textgrid_words(const std::string& path);
-
-struct BvhConvertOptions {
-  std::string bone_map = "auto";      // auto (best built-in), a built-in name (beat, cmu, mixamo, smplx) or a map file
-  RetargetConfig retarget;
-  // Captions per file: a CSV whose header names a file column ("file") and a text column
-  // ("description" or "caption"), e.g. ../shared/data/cmu/descriptions.csv. Empty = none.
-  std::string captions_csv;
-  std::string audio_dir;              // where <stem>.wav is looked for besides the BVH's own folder
-};
-
-// Each BVH → one clip (id = file stem). Audio: <stem>.wav next to the file or in audio_dir. Source "bvh".
-ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConvertOptions& bvh, const ConvertOptions& options);
-
-struct AmassConvertOptions {
-  // HumanML3D's index.csv (source_path, start_frame, end_frame, new_name). Empty = every *.npz under
-  // DIR becomes one whole clip without captions.
-  std::string index_csv;
-  std::string texts_dir;              // HumanML3D texts/: <new_name>.txt lines "caption#tokens#from#to"
-  // HumanML3D's head trims before its ranges apply (raw_pose_processing: Eyes_Japan_Dataset and
-  // MPI_HDM05 −3 s, TotalCapture and MPI_Limits −1 s, Transitions_mocap −0.5 s). The official
-  // FreeTalker pipeline forgets them, so its text and motion spans of those sets disagree.
-  bool humanml3d_trims = true;
-};
-
-// AMASS SMPL-X npz (Z-up, any fps; up axis detected) → 20 fps clips. With an index, each row whose
-// AMASS file exists under DIR gives a clip (id = new_name) cut to [start, end) at 20 fps after the
-// trims; captions whose from/to tags are set give their own sub-clip "<new_name>_<k>". An index row's
-// ./pose_data/<set>/<path>_poses.npy is looked for as <set>/<path>_stageii.npz (AMASS SMPL-X),
-// <path>_poses.npz, the SMPL-X release's set names (BMLrub, HDM05, MoSh, SSM, Transitions,
-// PosePrior, DFaust) and spaces as '_'. humanact12 rows are skipped (not AMASS). SMPL+H files
-// (poses T×156) are read with their hands moved to SMPL-X's hand joints. Splits are by AMASS file.
-// Source tag "amass".
-ConvertSummary convert_amass(const std::string& dir, const AmassConvertOptions& amass, const ConvertOptions& options);
-
-// A CSV file as rows of header → value (quoted fields and doubled quotes; no newlines inside fields).
-std::vector<std::map<std::string, std::string>> read_csv(const std::string& path);
 
 }  // namespace ft

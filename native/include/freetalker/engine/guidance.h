@@ -1,0 +1,35 @@
+// Text guidance, paper eq. (2) (DESIGN §8): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]) as an x̂0
+// predictor for sampler.h. Items with text run both branches inside ONE batched forward, items without
+// text run one branch; γ = 0 equals the audio-only prediction exactly.
+//
+//   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item (conditions.h builds them)
+//   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "freetalker/engine/denoiser.h"
+#include "freetalker/engine/sampler.h"
+
+namespace ft {
+
+struct GuidedConditions {
+  torch::Tensor text;           // [B, text_dim]
+  std::vector<bool> has_text;   // per item; false → ∅ and a single branch
+  torch::Tensor audio;          // [B, N, audio_dim] (zeros where there is no speech)
+  std::vector<double> gamma;    // per item; 0 = speech only, 1 = text fully, > 1 extrapolates
+};
+
+// The predictor runs `net` under torch::NoGradGuard but does not change its mode: call net->eval()
+// first (dropout would otherwise make every step random). Conditions must be on the net's device; the
+// sampler's x_t must match their batch and frame count. Throws ft::Error for inconsistent conditions.
+X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
+
+// How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
+// item with text and γ ∉ {0, 1}. (γ = 1 needs only the text branch, γ = 0 only the ∅ branch.)
+int64_t guided_forward_rows(const GuidedConditions& conditions);
+
+}  // namespace ft
