@@ -154,7 +154,7 @@ void mirror(Performance& p);
 // Realise the plan on the skeleton: root, two-bone IK legs and arms, spine, hands → a MotionClip.
 MotionClip realise(const Performance& p, const Body& body);
 
-// Action builders (choreo_actions.cc, choreo_gestures.cc, choreo_gait.cc): each fills a performance for the
+// Action builders (choreo_actions.cc, choreo_gait.cc): each fills a performance for the
 // AUTHORED label (before mirroring) and records its variation in p.params.
 Performance build_locomotion(StageAction action, const Body& body, Rng& rng, const ChoreoOptions& options);
 Performance build_upper_body(StageAction action, const Body& body, Rng& rng, const ChoreoOptions& options);

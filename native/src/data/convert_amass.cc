@@ -12,6 +12,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/data/convert_bvh.h"
 #include "freetalker/io/npy.h"
+#include "freetalker/io/motion_input.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/world_frame.h"
 
@@ -186,13 +187,7 @@ AmassWork work_from_folder(const fs::path& root) {
 MotionClip read_recording(const fs::path& file, const std::string& set, const Skeleton& skeleton,
                           const AmassConvertOptions& amass) {
   const SmplxMotion motion = read_amass_npz(file.string());
-  UpAxis up;
-  try {
-    up = detect_up_axis(skeleton, motion.clip);
-  } catch (const Error& e) {
-    throw Error(file.string() + ": " + e.what());
-  }
-  MotionClip clip = resample(to_y_up(skeleton, motion.clip, up), kModelFps);
+  MotionClip clip = model_frame_motion(skeleton, motion.clip, file.string());
   if (amass.humanml3d_trims && !amass.index_csv.empty()) {
     const int trim = static_cast<int>(head_trim_seconds(set) * kModelFps);
     if (trim >= clip.frames()) throw Error("shorter than HumanML3D's " + std::to_string(trim / double(kModelFps)) + " s head trim");

@@ -8,6 +8,7 @@
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/io/motion_input.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/world_frame.h"
 
@@ -87,13 +88,7 @@ ConvertSummary convert_beat2(const std::string& dir, const ConvertOptions& optio
       // The npz's betas are not used: every clip is on the neutral zero-shape skeleton, as in the
       // official pipeline (DESIGN notes §1.1), so bone lengths agree across the dataset.
       const SmplxMotion motion = read_smplx_npz(file.string());
-      UpAxis up;
-      try {
-        up = detect_up_axis(skeleton, motion.clip);
-      } catch (const Error& e) {
-        throw Error(file.string() + ": " + e.what());
-      }
-      const MotionClip clip = resample(to_y_up(skeleton, motion.clip, up), kModelFps);
+      const MotionClip clip = model_frame_motion(skeleton, motion.clip, file.string());
       DatasetClip out;
       out.id = stem;
       out.motion = dataset_motion_features(skeleton, clip);
