@@ -1,6 +1,7 @@
 // io/motion_input.h → ft.load_motion(path, up="auto", skeleton=None) → MotionClip (Y up, the file's rate).
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include <filesystem>
 

@@ -3,6 +3,7 @@ FreeTalker native core (C++): SMPL-X kinematics, motion features, motion files, 
 """
 from __future__ import annotations
 import numpy
+import os
 import typing
 __all__: list[str] = ['AUDIO_FEATURE_DIM', 'AUDIO_FEATURE_LAYOUT', 'BvhFile', 'BvhJoint', 'Canonicalization', 'ClipTokenizer', 'DecodedMotion', 'FeatureConfig', 'GAMMA_MAX', 'GAMMA_MIN', 'MAX_TEXT_TOKENS', 'MODEL_FPS', 'MotionClip', 'Skeleton', 'SmplxModel', 'SmplxMotion', 'TextVocabulary', 'assets_dir', 'audio_feature_config', 'audio_features', 'axis_angle_from_quat', 'bvh_world_positions', 'canonicalize', 'clip_clean_text', 'decode_audio', 'decode_features', 'default_model_path', 'detect_onsets', 'detect_up_axis', 'encode_features', 'encode_humanml3d', 'feature_layout', 'forward_kinematics', 'load_motion', 'load_timeline', 'matrix_from_quat', 'normalize_text', 'plan_timeline', 'quat_from_axis_angle', 'quat_from_rot6d', 'read_bvh', 'read_npy', 'read_npz', 'read_smplx_npz', 'recover_from_ric', 'resample', 'resample_audio', 'rot6d_from_quat', 'slerp', 'smplx_clip_from_bvh', 'stem_word', 'to_y_up', 'tokenize', 'track_pitch', 'transform_world', 'write_bvh', 'write_npy', 'write_npz', 'write_smplx_bvh', 'write_smplx_npz']
 class Skeleton:
@@ -274,7 +275,7 @@ def forward_kinematics(skeleton: Skeleton, clip: MotionClip, return_global_rotat
     """
     World joint positions (frames, joints, 3); with return_global_rotations also (frames, joints, 4)
     """
-def load_motion(path: ..., up: str = 'auto', skeleton: Skeleton = None) -> MotionClip:
+def load_motion(path: os.PathLike, up: str = 'auto', skeleton: Skeleton = None) -> MotionClip:
     """
     A SMPL-X motion from .npz (AMASS/BEAT2) or a SMPL-X .bvh, moved into Y up. `up` is the file's up axis:
     'auto' detects it by forward kinematics, or pass 'y'/'z'. Raises ValueError naming the file.

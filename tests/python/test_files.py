@@ -84,3 +84,26 @@ def test_hostile_files_raise_value_error(tmp_path, content, match):
 def test_missing_file_names_it(tmp_path):
     with pytest.raises(ValueError, match="nope.npz"):
         ft.read_smplx_npz(str(tmp_path / "nope.npz"))
+
+
+def test_load_motion_reads_npz_and_bvh_into_y_up(tmp_path, skeleton, shared):
+    beat2 = shared / "data/beat2/2_scott_0_1_1.npz"
+    clip = ft.load_motion(beat2)                       # a pathlib.Path, up axis detected
+    assert clip.frames == 1906 and clip.fps == 30
+    np.testing.assert_allclose(ft.load_motion(str(beat2), up="y").rotations, clip.rotations)   # BEAT2 is Y up
+    path = tmp_path / "talk.bvh"
+    ft.write_smplx_bvh(str(path), skeleton, ft.resample(clip, ft.MODEL_FPS))
+    from_bvh = ft.load_motion(path)
+    assert from_bvh.frames == ft.resample(clip, ft.MODEL_FPS).frames and from_bvh.fps == ft.MODEL_FPS
+    # Forced Z up turns the body over: the head is then no longer above the pelvis along +Y.
+    head, pelvis = skeleton.names.index("head"), 0
+    upright, turned = ft.fk(clip)[0], ft.fk(ft.load_motion(beat2, up="z"))[0]
+    assert upright[head, 1] > upright[pelvis, 1] + 0.4 and turned[head, 1] < turned[pelvis, 1] + 0.2
+
+
+@pytest.mark.parametrize("name, up, match", [("take.txt", "auto", "unsupported motion file"),
+                                             ("2_scott_0_1_1.npz", "x", "up axis must be auto, y or z")])
+def test_load_motion_names_the_problem(shared, name, up, match):
+    path = shared / "data/beat2" / name
+    with pytest.raises(ValueError, match=match):
+        ft.load_motion(path, up=up)

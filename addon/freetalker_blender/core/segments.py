@@ -14,6 +14,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Optional
 
+
 @dataclass
 class Segment:
     start_frame: int

@@ -10,7 +10,6 @@
 #include "freetalker/base/error.h"
 #include "freetalker/io/motion_input.h"
 #include "freetalker/io/smplx_npz.h"
-#include "freetalker/motion/world_frame.h"
 
 namespace ft {
 namespace fs = std::filesystem;

@@ -82,18 +82,15 @@ std::vector<TakeClip> TalkConditions::take_clips(const Timeline& timeline, const
   std::vector<TakeClip> clips;
   for (size_t i = 0; i < plan.clips.size(); ++i) {
     const PlannedClip& p = plan.clips[i];
+    const TimelineSegment* seg = p.segment >= 0 ? &timeline.segments[size_t(p.segment)] : nullptr;   // null in gaps
     TakeClip c;
     c.start = p.start;
     c.length = p.length;
-    c.seed = mix_seed(seed, i);
-    if (p.segment >= 0) {
-      const TimelineSegment& seg = timeline.segments[size_t(p.segment)];
-      if (seg.has_text() && text_[size_t(p.segment)].defined()) {
-        c.text = text_[size_t(p.segment)];
-        c.has_text = true;
-        c.gamma = seg.gamma;
-      }
-      c.seed = mix_seed(seg.seed ? *seg.seed : seed, i);
+    c.seed = mix_seed(seg && seg->seed ? *seg->seed : seed, i);
+    if (seg && seg->has_text() && text_[size_t(p.segment)].defined()) {
+      c.text = text_[size_t(p.segment)];
+      c.has_text = true;
+      c.gamma = seg->gamma;
     }
     clips.push_back(c);
   }
