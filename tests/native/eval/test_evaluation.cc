@@ -1,6 +1,7 @@
 // The action classifier and evaluate() on a real (small) choreographer corpus: the metrics tell a perfect
 // subject from a frozen one, and the classifier recognises held-out clips.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <map>
@@ -16,10 +17,20 @@
 
 namespace {
 
-// One corpus for the suite: 360 clips, a quarter with espeak-ng speech.
+// One corpus per test process: 360 clips, a quarter with espeak-ng speech. Its folder carries the process
+// id (ctest runs these tests side by side, each in its own process) and goes when the process ends.
+struct CorpusFolder {
+  std::string path;
+  ~CorpusFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
+
 const std::string& corpus() {
-  static const std::string dir = [] {
-    const auto path = std::filesystem::temp_directory_path() / "freetalker-tests" / "evaluation-corpus";
+  static const CorpusFolder folder = [] {
+    const auto path = std::filesystem::temp_directory_path() / "freetalker-tests" /
+                      ("evaluation-corpus-" + std::to_string(getpid()));
     std::filesystem::remove_all(path);
     ft::SynthConfig cfg;
     cfg.out = path.string();
@@ -27,9 +38,9 @@ const std::string& corpus() {
     cfg.seed = 21;
     cfg.speech_fraction = 0.25;
     ft::synthesize_dataset(cfg);
-    return path.string();
+    return CorpusFolder{path.string()};
   }();
-  return dir;
+  return folder.path;
 }
 
 ft::Matrix positions_of(const ft::DatasetClip& clip) {
