@@ -41,6 +41,7 @@ pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
 pkg_check_modules(AUBIO REQUIRED IMPORTED_TARGET aubio)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 pkg_check_modules(PCRE2 REQUIRED IMPORTED_TARGET libpcre2-8)
+pkg_check_modules(UTF8PROC REQUIRED IMPORTED_TARGET libutf8proc)   # WordPiece tokenizer: NFD, categories
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)   # `freetalker eval` plots (pngcairo)
 find_package(ZLIB REQUIRED)
 if(FT_WITH_TORCH)

@@ -8,7 +8,7 @@ add_library(freetalker_core STATIC ${FT_CORE_SOURCES})
 target_include_directories(freetalker_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(freetalker_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PkgConfig::LIBZIP
-                      PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::AUBIO PkgConfig::FFTW3F PkgConfig::PCRE2 ZLIB::ZLIB)
+                      PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::AUBIO PkgConfig::FFTW3F PkgConfig::PCRE2 PkgConfig::UTF8PROC ZLIB::ZLIB)
 target_compile_definitions(freetalker_core PRIVATE FT_DEFAULT_ASSETS_DIR="${FT_ASSETS_DIR}")
 target_compile_options(freetalker_core PRIVATE -Wall -Wextra)
 
