@@ -1,7 +1,7 @@
 // freetalker train DATASET --model OUT.ftm [--steps N] [--batch B] [--lr X] [--loss huber|mse]
 //   [--latent D --layers L --heads H --ff F --frames N] [--checkpoint-every K] [--seed S]
 //   [--device auto|cpu|cuda] [--threads N] [--text-drop P]
-//   [--text-encoder auto|builtin|precomputed|none] [--text-embed D --text-hidden H --text-buckets B]
+//   [--text-encoder auto|builtin|minilm|clip|precomputed|none] [--text-embed D --text-hidden H --text-buckets B]
 //   [--clip-tower T.pt --clip-bpe V.txt.gz]
 // Only in builds with the libtorch engine (FT_HAVE_ENGINE). Ctrl-C saves a checkpoint; running the
 // same command again resumes from it.
@@ -34,6 +34,7 @@ void print_progress(const TrainingProgress& p, const std::string& model_path) {
     std::fprintf(stderr, "training on %s: %d clips, %.1f min of motion, text encoder %s; step %d -> %d, checkpoints in %s\n",
                  p.device.c_str(), p.clips, p.dataset_minutes, p.text_encoder.c_str(), p.step, p.total,
                  model_path.c_str());
+    if (!p.text_note.empty()) std::fprintf(stderr, "  %s\n", p.text_note.c_str());
     return;
   }
   std::fprintf(stderr, "step %d/%d  loss %.4f  %.1f steps/s  ETA %s%s\n", p.step, p.total, p.loss,
@@ -81,17 +82,18 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--threads", c.threads, "CPU threads (0 = all cores)")->capture_default_str();
   sub->add_option("--text-encoder", c.text_encoder,
-                  "builtin (trained from the captions), precomputed (the dataset's text rows), none, or auto")
-      ->check(CLI::IsMember({"auto", "builtin", "precomputed", "none"}))
+                  "builtin (trained from the captions), minilm (pretrained all-MiniLM-L6-v2, frozen), clip (a CLIP "
+                  "tower, --clip-tower/--clip-bpe, frozen), precomputed (the dataset's text rows), none, or auto")
+      ->check(CLI::IsMember({"auto", "builtin", "minilm", "clip", "precomputed", "none"}))
       ->capture_default_str();
   sub->add_option("--text-embed", c.builtin_text.embed_dim, "new builtin text encoder: embedding width")
       ->capture_default_str();
   sub->add_option("--text-hidden", c.builtin_text.hidden_dim, "new builtin text encoder: MLP width")->capture_default_str();
   sub->add_option("--text-buckets", c.builtin_text.hash_buckets, "new builtin text encoder: hash ids for unseen words")
       ->capture_default_str();
-  sub->add_option("--clip-tower", c.clip_tower, "precomputed CLIP features: the TorchScript text tower that made them")
+  sub->add_option("--clip-tower", c.clip_tower, "clip, or precomputed CLIP features: the TorchScript text tower")
       ->check(CLI::ExistingFile);
-  sub->add_option("--clip-bpe", c.clip_bpe, "precomputed CLIP features: CLIP's BPE vocabulary file")->check(CLI::ExistingFile);
+  sub->add_option("--clip-bpe", c.clip_bpe, "clip, or precomputed CLIP features: CLIP's BPE vocabulary file")->check(CLI::ExistingFile);
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
   sub->callback([opt] {

@@ -7,9 +7,13 @@
 namespace py = pybind11;
 
 void bind_generate(py::module_& m);
+void bind_text_encoder(py::module_& m);
+void bind_caption_neighbours(py::module_& m);
 
 PYBIND11_MODULE(_engine, m) {
-  m.doc() = "FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline";
+  m.doc() = "FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline; text encoders";
   register_error_translation();
   bind_generate(m);
+  bind_text_encoder(m);
+  bind_caption_neighbours(m);
 }

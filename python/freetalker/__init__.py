@@ -124,3 +124,29 @@ def CancelFlag():
 
     return _engine.CancelFlag()
 
+
+
+def text_embeddings(model_path: str, prompts) -> "numpy.ndarray":
+    """The model's own text encoder (builtin, minilm or clip) applied to prompts: (N, text_dim) float32.
+
+    "" (the null text ∅) gives a zero row. A model trained with a pretrained encoder that is not
+    installed raises ValueError saying how to install it (./setup.sh).
+    """
+    from . import _engine
+
+    return _engine.text_embeddings(str(model_path), list(prompts))
+
+
+def pretrained_text_embeddings(prompts, name: str = "all-MiniLM-L6-v2") -> "numpy.ndarray":
+    """The installed pretrained sentence encoder applied to prompts: (N, 384) float32, rows of length 1."""
+    from . import _engine
+
+    return _engine.pretrained_text_embeddings(list(prompts), name)
+
+
+def TextModel(model_path: str):
+    """A model's text encoder with its training captions, loaded once: ``.nearest(prompt, k)`` gives
+    [(caption, cosine)] best first, ``.unknown_words(prompt)`` the words the encoder cannot read."""
+    from . import _engine
+
+    return _engine.TextModel(str(model_path))

@@ -274,6 +274,12 @@ void TextEncoder::store_in(ModelBundle& model) const {
 
 const std::string& TextEncoder::type() const { return impl_->type; }
 int TextEncoder::output_dim() const { return impl_->output_dim; }
+
+std::string TextEncoder::name() const {
+  if (impl_->type == "minilm") return impl_->sentence_name;
+  if (impl_->type == "clip") return impl_->tower_path;
+  return impl_->type;
+}
 bool TextEncoder::trainable() const { return impl_->type == "builtin"; }
 bool TextEncoder::frozen() const { return impl_->type == "minilm" || impl_->type == "clip"; }
 

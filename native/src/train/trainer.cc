@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <random>
 
 #include "freetalker/base/constants.h"
@@ -15,6 +16,7 @@
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/schedule.h"
 #include "freetalker/engine/threads.h"
+#include "freetalker/train/caption_embeddings.h"
 
 namespace ft {
 namespace {
@@ -135,12 +137,16 @@ TextMode choose_text_mode(const TrainerConfig& config, const TrainingDataset& da
   }
   if (resumed && wanted == "builtin")
     throw Error(config.model + ": cannot resume with text_encoder 'builtin': the model was created without one");
+  if (resumed && (wanted == "minilm" || wanted == "clip") && stored != wanted)
+    throw Error(config.model + ": cannot resume with text_encoder '" + wanted + "': the model was created with '" + stored + "'");
   const auto need = [&](bool present, const char* what) {
     if (!present)
       throw Error("trainer: text_encoder '" + wanted + "' needs " + what + " in the training split of '" +
                   config.dataset + "'");
   };
   if (wanted == "builtin") return need(captions, "captions"), TextMode::builtin;
+  // Frozen encoders: attach_caption_embeddings has already turned the captions into text rows.
+  if (wanted == "minilm" || wanted == "clip" || stored == "minilm") return need(captions, "captions"), TextMode::precomputed;
   if (wanted == "precomputed") return need(text_rows, "text rows (precomputed embeddings)"), TextMode::precomputed;
   if (wanted == "none") return TextMode::none;
   if (text_rows) return TextMode::precomputed;
@@ -198,7 +204,8 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
 // The text encoder for `mode`: a resumed model's own, a new builtin one fitted to the training
 // captions, or the CLIP tower the precomputed embeddings came from; else none.
 TextEncoder text_encoder_for(const TrainerConfig& config, const TrainingDataset& data, const ModelBundle& model, bool resumed,
-                             TextMode mode) {
+                             TextMode mode, std::optional<TextEncoder>& frozen) {
+  if (frozen) return std::move(*frozen);
   const std::string stored = model.text_encoder.value("type", std::string());
   if (mode == TextMode::builtin) {
     if (resumed && stored == "builtin")
@@ -218,6 +225,23 @@ TextEncoder text_encoder_for(const TrainerConfig& config, const TrainingDataset&
   if (resumed && stored == "clip")
     return TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
   return TextEncoder::none(model.config.text_dim);
+}
+
+// The frozen encoder the captions are read with (minilm asked for, clip asked for, or a resumed minilm
+// model's own), else nothing.
+std::optional<TextEncoder> frozen_text_encoder(const TrainerConfig& config) {
+  if (config.text_encoder == "minilm") return TextEncoder::minilm();
+  if (config.text_encoder == "clip") {
+    if (config.clip_tower.empty())
+      throw Error("trainer: text_encoder 'clip' needs clip_tower and clip_bpe (the CLIP text tower, tools/export_clip.py)");
+    return TextEncoder::clip(config.clip_tower, config.clip_bpe);
+  }
+  if (config.text_encoder == "auto" && std::filesystem::exists(config.model)) {
+    const ModelBundle stored = load_model(config.model);
+    if (stored.text_encoder.value("type", std::string()) == "minilm")
+      return TextEncoder::from_bundle(stored, std::filesystem::path(config.model).parent_path().string());
+  }
+  return std::nullopt;
 }
 
 // The config as run: window 0 stands for the model's max_frames.
@@ -327,11 +351,12 @@ TrainingProgress step_event(const LossInterval& interval, int step, int saved_st
 
 // The model file with the training state at `at_step`: what a resumed run starts from.
 void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
-                     int at_step, const std::vector<double>& losses, double wall_seconds, const torch::Device& device) {
+                     int at_step, const std::vector<double>& losses, double wall_seconds, const torch::Device& device,
+                     const std::vector<std::string>& captions) {
   model.training = {{"step", at_step},          {"losses", losses},
                     {"log_every", config.log_every}, {"config", config_json(run)},
                     {"wall_seconds", wall_seconds},
-                    {"device", device.str()}};
+                    {"device", device.str()},   {"captions", captions}};
   model.card["steps"] = at_step;
   text_encoder.store_in(model);
   save_model(config.model, model);
@@ -348,7 +373,7 @@ TrainingProgress starting_event(int step, const TrainerConfig& config, const tor
   start.clips = static_cast<int>(data.clips.size());
   start.dataset_minutes = data.total_minutes();
   start.text_encoder = text_mode == TextMode::builtin ? "builtin" : text_mode == TextMode::none ? "none"
-                       : text_encoder.type() == "clip" ? "clip" : "precomputed";
+                       : text_encoder.frozen() ? text_encoder.type() : "precomputed";
   return start;
 }
 
@@ -371,8 +396,9 @@ void TrainerConfig::validate() const {
   if (log_every < 1) bad("log_every", "must be at least 1");
   if (device != "auto" && device != "cpu" && device != "cuda") bad("device", "must be auto, cpu or cuda, got '" + device + "'");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
-  if (text_encoder != "auto" && text_encoder != "builtin" && text_encoder != "precomputed" && text_encoder != "none")
-    bad("text_encoder", "must be auto, builtin, precomputed or none, got '" + text_encoder + "'");
+  if (text_encoder != "auto" && text_encoder != "builtin" && text_encoder != "minilm" && text_encoder != "clip" &&
+      text_encoder != "precomputed" && text_encoder != "none")
+    bad("text_encoder", "must be auto, builtin, minilm, clip, precomputed or none, got '" + text_encoder + "'");
   if (clip_tower.empty() != clip_bpe.empty()) bad("clip_tower/clip_bpe", "must be given together");
   builtin_text.validate();
   denoiser.validate();
@@ -385,12 +411,16 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   const ThreadCountScope threads(config.threads);  // 0 = all cores
 
   TrainingDataset data = load_training_split(config);
+  std::optional<TextEncoder> frozen = frozen_text_encoder(config);
+  CaptionEmbeddingReport caption_rows;
+  if (frozen) caption_rows = attach_caption_embeddings(data, *frozen, config.dataset);
+  const std::vector<std::string> captions = distinct_captions(data);
   StartingPoint start = resume_or_create(config, data);
   ModelBundle& model = start.model;
   int step = start.step;
   std::vector<double>& losses = start.losses;
   const TextMode text_mode = choose_text_mode(config, data, model, start.resumed);
-  TextEncoder text_encoder = text_encoder_for(config, data, model, start.resumed, text_mode);
+  TextEncoder text_encoder = text_encoder_for(config, data, model, start.resumed, text_mode, frozen);
   text_encoder.store_in(model);
   const TrainerConfig run = run_config(config, model);
 
@@ -415,11 +445,20 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   LossInterval interval{torch::zeros({}, torch::TensorOptions().device(device)), 0, step, run_start};
   int saved_step = std::filesystem::exists(config.model) ? step : -1;
   const auto save = [&](int at_step) {
-    save_checkpoint(model, text_encoder, config, run, at_step, losses, start.wall_before + seconds_since(run_start), device);
+    save_checkpoint(model, text_encoder, config, run, at_step, losses, start.wall_before + seconds_since(run_start), device,
+                    captions);
     saved_step = at_step;
   };
 
-  if (progress) progress(starting_event(step, config, device, data, text_mode, text_encoder));
+  if (progress) {
+    TrainingProgress event = starting_event(step, config, device, data, text_mode, text_encoder);
+    if (text_encoder.frozen())
+      event.text_note = "caption embeddings: " + std::to_string(caption_rows.cached) + " cached, " +
+                        std::to_string(caption_rows.computed) + " computed" +
+                        (caption_rows.file.empty() ? "" : " (" + caption_rows.file + ")") +
+                        (caption_rows.note.empty() ? "" : "; " + caption_rows.note);
+    progress(event);
+  }
   while (step < config.steps) {
     if (cancel != nullptr && cancel->load()) {
       interval_mean(interval, step, saved_step, config.model);

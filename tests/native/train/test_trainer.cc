@@ -362,6 +362,80 @@ TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
   EXPECT_THROW(ft::train(config), ft::Error);
 }
 
+// A frozen pretrained encoder: the model follows prompts it never saw in training when they paraphrase
+// a training caption, the caption table is cached beside the dataset, and the model lists its captions.
+TEST(Trainer, FrozenMiniLmEncoderFollowsUnseenParaphrases) {
+  const fs::path dir = ft_test::scratch_dir();
+  ft::TrainingDataset data;
+  data.audio_dim = kAudioDim;
+  const std::vector<std::vector<std::string>> captions = {{"a person raises both hands", "someone lifts the arms"},
+                                                          {"the speaker walks in a circle", "a man circles around"}};
+  for (int k = 0; k < 2; ++k) {
+    ft::DatasetClip clip;
+    clip.id = "text" + std::to_string(k);
+    clip.source = "text";
+    clip.split = "train";
+    clip.motion = sine_clip(k + 1, data.motion_dim);
+    clip.captions = captions[std::size_t(k)];
+    data.clips.push_back(clip);
+    ft::TrainingDataset::write_clip((dir / "data").string(), clip);
+  }
+  data.source_weights = {{"text", 1.0}};
+  data.compute_stats();
+  data.write_stats((dir / "data").string());
+  ft::TrainingDataset::write_manifest((dir / "data").string(), data);
+
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 800;
+  config.learning_rate = 1e-3;
+  config.denoiser.dropout = 0.0;
+  config.text_encoder = "minilm";
+  std::string reported, note;
+  ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) reported = p.text_encoder, note = p.text_note;
+  });
+  EXPECT_EQ(reported, "minilm");
+  EXPECT_NE(note.find("0 cached, 4 computed"), std::string::npos) << note;
+  EXPECT_TRUE(fs::exists(dir / "data" / "caption_embeddings" / "minilm-all-MiniLM-L6-v2.npy"));
+
+  const ft::ModelBundle model = ft::load_model(config.model);
+  EXPECT_EQ(model.text_encoder["type"], "minilm");
+  EXPECT_EQ(model.config.text_dim, 384);
+  EXPECT_EQ(model.training["captions"].size(), 4u);
+  ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
+  // Neither phrasing is a training caption.
+  const torch::Tensor prompts = text.encode({"lifts both hands up high", "circles around the stage"});
+  ft::Denoiser net = model.denoiser;
+  net->eval();
+  const ft::DenoiserConfig& c = net->config();
+  ft::GuidedConditions conditions{prompts, {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
+  ft::SamplerConfig sampler;
+  sampler.steps = 20;
+  sampler.method = ft::SamplerMethod::ddim;
+  sampler.seed = 4;
+  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
+                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
+  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
+  std::vector<torch::Tensor> clips;
+  for (const auto& clip : data.clips)
+    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double> d = distances(samples[k], clips);
+    std::printf("[ trainer ] paraphrase %d: distance to clip 0 %.3f, clip 1 %.3f\n", k, d[0], d[1]);
+    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << "paraphrase " << k;
+  }
+  // Resuming (auto) keeps the encoder and reads every caption from the cache.
+  config.steps = 810;
+  config.text_encoder = "auto";
+  ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) reported = p.text_encoder, note = p.text_note;
+  });
+  EXPECT_EQ(reported, "minilm");
+  EXPECT_NE(note.find("4 cached, 0 computed"), std::string::npos) << note;
+  config.text_encoder = "builtin";
+  ft_test::expect_error([&] { ft::train(config); }, "cannot resume");
+}
+
 TEST(Trainer, ConfigAndDeviceErrorsAreClear) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");

@@ -85,6 +85,8 @@ class TextEncoder {
   void store_in(ModelBundle& model) const;
 
   const std::string& type() const;
+  // Which encoder of its type: the pretrained name (minilm), the tower path (clip), else the type.
+  std::string name() const;
   int output_dim() const;
   // [B, output_dim] float32 on `device`. Builtin in training mode keeps the autograd graph.
   torch::Tensor encode(const std::vector<std::string>& prompts, const torch::Device& device = torch::kCPU);

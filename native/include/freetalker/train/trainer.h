@@ -14,7 +14,12 @@
 // (its vocabulary is built from the training split's captions when the model is created); precomputed
 // uses the dataset's text rows (e.g. CLIP features — give clip_tower/clip_bpe so the model file can encode
 // prompts the same way at generation time); none ignores text; auto = precomputed when the training split
-// has text rows, else builtin when it has captions, else none. A resumed model keeps its encoder.
+// has text rows, else builtin when it has captions, else none. minilm reads the captions with the
+// pretrained all-MiniLM-L6-v2 (installed by ./setup.sh) and clip with the CLIP tower given as
+// clip_tower/clip_bpe: both frozen, each distinct caption embedded once and cached beside the dataset
+// (train/caption_embeddings.h); the model's text_dim is then the encoder's (384 for minilm). A resumed
+// model keeps its encoder. The model file lists the training split's distinct captions
+// (training.captions) so `freetalker text` can show the nearest ones to a prompt.
 #pragma once
 
 #include <atomic>
@@ -46,9 +51,9 @@ struct TrainerConfig {
   std::uint64_t seed = 10;
   std::string device = "auto";    // auto | cpu | cuda
   int threads = 0;                // 0 = all cores
-  std::string text_encoder = "auto";       // auto | builtin | precomputed | none
+  std::string text_encoder = "auto";       // auto | builtin | minilm | clip | precomputed | none
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
-  std::string clip_tower, clip_bpe;        // precomputed CLIP features: the tower + BPE that made them
+  std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   void validate() const;
 };
 
@@ -62,7 +67,8 @@ struct TrainingProgress {
   std::string device;
   int clips = 0;
   double dataset_minutes = 0;
-  std::string text_encoder;  // builtin | precomputed | clip | none
+  std::string text_encoder;  // builtin | minilm | precomputed | clip | none
+  std::string text_note;     // frozen encoders: how many caption embeddings were cached / computed, and where
 };
 
 struct TrainingReport {
