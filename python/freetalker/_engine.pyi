@@ -1,9 +1,10 @@
 """
-FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline
+FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline; text encoders
 """
 from __future__ import annotations
+import numpy
 import typing
-__all__: list[str] = ['CancelFlag', 'generate']
+__all__: list[str] = ['CancelFlag', 'TextModel', 'generate', 'pretrained_text_embeddings', 'text_embeddings']
 class CancelFlag:
     """
     Set it to stop a running generate()
@@ -16,6 +17,24 @@ class CancelFlag:
         ...
     def set(self) -> None:
         ...
+class TextModel:
+    """
+    A model's text encoder and its training captions, loaded once
+    """
+    def __init__(self, model_path: str) -> None:
+        ...
+    def nearest(self, prompt: str, k: int = 3) -> list[tuple[str, float]]:
+        """
+        [(caption, cosine)] of the k training captions nearest to the prompt, best first ([] for ∅)
+        """
+    def unknown_words(self, prompt: str) -> list[str]:
+        ...
+    @property
+    def captions(self) -> list[str]:
+        ...
+    @property
+    def encoder_type(self) -> str:
+        ...
 def generate(timeline: typing.Any, model: str = '', steps: int = 50, method: str = 'ddpm', seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str = '') -> dict:
     """
     Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,
@@ -23,4 +42,12 @@ def generate(timeline: typing.Any, model: str = '', steps: int = 50, method: str
     where clips hand over), report).
     progress(stage, fraction) is called from the worker; set a CancelFlag to stop (KeyboardInterrupt).
     The GIL is released while it runs.
+    """
+def pretrained_text_embeddings(prompts: list[str], name: str = 'all-MiniLM-L6-v2') -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
+    """
+    The installed pretrained sentence encoder (./setup.sh) applied to prompts: (N, 384) float32, unit rows.
+    """
+def text_embeddings(model_path: str, prompts: list[str]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
+    """
+    The model's text encoder applied to prompts: (N, text_dim) float32; "" (∅) gives a zero row.
     """
