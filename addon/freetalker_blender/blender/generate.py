@@ -61,6 +61,30 @@ def unknown_words_function(model_path: str):
     return _vocabularies[text].unknown_words
 
 
+_text_models: dict = {}
+_nearest: dict = {}
+
+
+def nearest_captions(prompt: str, model: str = "", k: int = 3) -> list:
+    """[(caption, cosine)]: the training captions the model reads the prompt as, best first.
+
+    [] for the empty prompt and for models that list no training captions (then nothing loads torch).
+    The model's text encoder stays loaded and answers are cached per prompt, because panels redraw
+    often; ValueError (e.g. the model's pretrained encoder is not installed) propagates with its message.
+    """
+    path = resolved_model_path(model)
+    if not prompt.strip() or not vocabulary.lists_training_captions(path):
+        return []
+    key = (path, os.path.getmtime(path))
+    if (key, prompt, k) not in _nearest:
+        if key not in _text_models:
+            _text_models.clear()
+            _nearest.clear()
+            _text_models[key] = native.load_engine().TextModel(path)
+        _nearest[(key, prompt, k)] = _text_models[key].nearest(prompt, k)
+    return _nearest[(key, prompt, k)]
+
+
 def problems(scene, model: str = "") -> list:
     """Everything wrong with (errors) or worth knowing about (warnings) the scene's segment list."""
     settings = scene.freetalker

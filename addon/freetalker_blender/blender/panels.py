@@ -9,7 +9,7 @@ import os
 import bpy
 
 from ..core import segments as segment_rules
-from . import generate, ops_generate
+from . import generate, native, ops_generate
 
 
 class FREETALKER_UL_segments(bpy.types.UIList):
@@ -67,6 +67,7 @@ class FREETALKER_PT_segments(_Panel, bpy.types.Panel):
             row.prop(segment, "start_frame")
             row.prop(segment, "end_frame")
             box.prop(segment, "text")
+            _draw_nearest_captions(box, segment.text)
             box.prop(segment, "audio")
             if segment.audio:
                 box.prop(segment, "audio_offset")
@@ -78,6 +79,21 @@ class FREETALKER_PT_segments(_Panel, bpy.types.Panel):
             sub.prop(segment, "seed")
         layout.operator("freetalker.timeline_sync", icon="MARKER_HLT")
         _draw_problems(layout, generate.problems(context.scene))
+
+
+def _draw_nearest_captions(layout, prompt):
+    """What the model will understand: the training captions nearest to the prompt."""
+    try:
+        near = generate.nearest_captions(prompt)
+    except (ValueError, native.NativeModuleMissing) as e:
+        layout.label(text=str(e).splitlines()[0], icon="ERROR")
+        return
+    if not near:
+        return
+    column = layout.column(align=True)
+    column.label(text="The model reads it as:", icon="INFO")
+    for caption, cosine in near:
+        column.label(text=f"  {cosine:.2f}  {caption}")
 
 
 def _draw_problems(layout, problems):

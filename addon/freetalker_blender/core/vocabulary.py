@@ -46,6 +46,21 @@ def vocabulary_json(model_path: str):
     return _cache[key]
 
 
+def lists_training_captions(model_path: str) -> bool:
+    """True when the model file lists its training captions (models trained since issue 15), so the
+    panel can show the nearest ones to a prompt; False for older models and unreadable files."""
+    try:
+        key = ("captions", model_path, os.path.getmtime(model_path))
+    except OSError:
+        return False
+    if key not in _cache:
+        try:
+            _cache[key] = bool(read_manifest(model_path).get("training", {}).get("captions"))
+        except ValueError:
+            _cache[key] = False
+    return _cache[key]
+
+
 def model_card(model_path: str) -> dict:
     try:
         return read_manifest(model_path).get("card", {})

@@ -1,13 +1,15 @@
 """Generate with the real native module and the tiny model: a new action, keys per frame, correct pose,
 earlier actions kept, cancel and errors leave the scene as it was."""
 import json
+import os
+import subprocess
 
 import bpy
 import numpy as np
 import pytest
 
 import freetalker as ft
-from conftest import FAST, add_segment
+from conftest import BUILD, FAST, add_segment
 from freetalker_blender.blender import generate
 from freetalker_blender.core import axes
 
@@ -222,3 +224,25 @@ def test_scene_fps_changed_while_generating_is_resampled(fresh_scene):
     action = rig.animation_data.action
     assert tuple(action.frame_range) == (1.0, 180.0)  # 6 s at 30 fps
     assert all(len(c.keyframe_points) == 180 for c in action.fcurves)
+
+
+@pytest.fixture(scope="module")
+def minilm_model(tmp_path_factory):
+    """A tiny model trained for two steps with the pretrained minilm text encoder (it lists its captions)."""
+    work = tmp_path_factory.mktemp("minilm")
+    cli = os.path.join(BUILD, "bin", "freetalker")
+    subprocess.run([cli, "synth", "--out", str(work / "data"), "--clips", "12", "--seed", "2", "--speech-fraction", "0"],
+                   check=True, capture_output=True)
+    subprocess.run([cli, "train", str(work / "data"), "--model", str(work / "m.ftm"), "--latent", "32", "--layers", "1",
+                    "--heads", "2", "--ff", "64", "--frames", "120", "--batch", "2", "--steps", "2",
+                    "--text-encoder", "minilm", "--threads", "1"], check=True, capture_output=True)
+    return str(work / "m.ftm")
+
+
+def test_the_panel_shows_the_training_captions_a_prompt_is_read_as(fresh_scene, minilm_model):
+    near = generate.nearest_captions("The presenter PACES in a circle!", minilm_model, k=3)
+    assert len(near) == 3 and near[0][1] >= near[1][1] >= near[2][1]
+    assert near[0][0] == "the presenter paces in a circle" and near[0][1] > 0.95, near
+    assert generate.nearest_captions("", minilm_model) == []
+    # A model that lists no captions (the tiny random one) shows nothing and loads no engine for it.
+    assert generate.nearest_captions("takes a bow", FAST["model"]) == []
