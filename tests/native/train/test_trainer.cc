@@ -292,13 +292,11 @@ TEST(Trainer, UsesAudioAndTextAndCheckpointsPeriodically) {
   EXPECT_EQ(ft::load_model(config.model).training["config"]["window"], 25);
 }
 
-// The builtin text encoder trains jointly: two clips that differ only in their captions (no audio) must
-// come back from their prompts — including a phrasing with other inflections of the same words.
-TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
-  const fs::path dir = ft_test::scratch_dir();
+// Two text clips that differ only in their captions (no audio): clip k is sine_clip(k + 1).
+ft::TrainingDataset write_two_caption_dataset(const fs::path& dir, int text_dim) {
   ft::TrainingDataset data;
   data.audio_dim = kAudioDim;
-  data.text_dim = 16;
+  data.text_dim = text_dim;
   const std::vector<std::vector<std::string>> captions = {{"a person raises both hands", "someone lifts the arms"},
                                                           {"the speaker walks in a circle", "a man circles around"}};
   for (int k = 0; k < 2; ++k) {
@@ -309,12 +307,45 @@ TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
     clip.motion = sine_clip(k + 1, data.motion_dim);
     clip.captions = captions[std::size_t(k)];
     data.clips.push_back(clip);
-    ft::TrainingDataset::write_clip((dir / "data").string(), clip);
+    ft::TrainingDataset::write_clip(dir.string(), clip);
   }
   data.source_weights = {{"text", 1.0}};
   data.compute_stats();
-  data.write_stats((dir / "data").string());
-  ft::TrainingDataset::write_manifest((dir / "data").string(), data);
+  data.write_stats(dir.string());
+  ft::TrainingDataset::write_manifest(dir.string(), data);
+  return data;
+}
+
+// Sample k is prompted by prompts[k] (γ 1, no audio); expects it nearest to clip k, at under half the
+// distance to the other clip.
+void expect_prompts_bring_back_their_clips(const ft::ModelBundle& model, ft::TextEncoder& text, const ft::TrainingDataset& data,
+                                           const std::vector<std::string>& prompts) {
+  ft::Denoiser net = model.denoiser;
+  net->eval();
+  const ft::DenoiserConfig& c = net->config();
+  ft::GuidedConditions conditions{text.encode(prompts), {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
+  ft::SamplerConfig sampler;
+  sampler.steps = 20;
+  sampler.method = ft::SamplerMethod::ddim;
+  sampler.seed = 4;
+  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
+                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
+  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
+  std::vector<torch::Tensor> clips;
+  for (const auto& clip : data.clips)
+    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double> d = distances(samples[k], clips);
+    std::printf("[ trainer ] \"%s\": distance to clip 0 %.3f, clip 1 %.3f\n", prompts[std::size_t(k)].c_str(), d[0], d[1]);
+    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << prompts[std::size_t(k)];
+  }
+}
+
+// The builtin text encoder trains jointly: two clips that differ only in their captions (no audio) must
+// come back from their prompts — including a phrasing with other inflections of the same words.
+TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
+  const fs::path dir = ft_test::scratch_dir();
+  const ft::TrainingDataset data = write_two_caption_dataset(dir / "data", 16);
 
   ft::TrainerConfig config = tiny_config(dir);
   config.steps = 800;
@@ -334,26 +365,7 @@ TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
   ASSERT_EQ(model.text_encoder["type"], "builtin");
   ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
   EXPECT_EQ(text.unknown_words("a person raised both hands slowly"), std::vector<std::string>{"slowly"});
-  const torch::Tensor prompts = text.encode({"a person raised both hands", "the speaker walking in a circle"});
-  ft::Denoiser net = model.denoiser;
-  net->eval();
-  const ft::DenoiserConfig& c = net->config();
-  ft::GuidedConditions conditions{prompts, {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
-  ft::SamplerConfig sampler;
-  sampler.steps = 20;
-  sampler.method = ft::SamplerMethod::ddim;
-  sampler.seed = 4;
-  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
-                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
-  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
-  std::vector<torch::Tensor> clips;
-  for (const auto& clip : data.clips)
-    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
-  for (int k = 0; k < 2; ++k) {
-    const std::vector<double> d = distances(samples[k], clips);
-    std::printf("[ trainer ] prompt %d: distance to clip 0 %.3f, clip 1 %.3f\n", k, d[0], d[1]);
-    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << "prompt " << k;
-  }
+  expect_prompts_bring_back_their_clips(model, text, data, {"a person raised both hands", "the speaker walking in a circle"});
   // Resuming keeps the encoder (and its vocabulary) rather than building a new one.
   config.steps = 810;
   ft::train(config);
@@ -366,24 +378,7 @@ TEST(Trainer, TrainsTheBuiltinTextEncoderJointly) {
 // a training caption, the caption table is cached beside the dataset, and the model lists its captions.
 TEST(Trainer, FrozenMiniLmEncoderFollowsUnseenParaphrases) {
   const fs::path dir = ft_test::scratch_dir();
-  ft::TrainingDataset data;
-  data.audio_dim = kAudioDim;
-  const std::vector<std::vector<std::string>> captions = {{"a person raises both hands", "someone lifts the arms"},
-                                                          {"the speaker walks in a circle", "a man circles around"}};
-  for (int k = 0; k < 2; ++k) {
-    ft::DatasetClip clip;
-    clip.id = "text" + std::to_string(k);
-    clip.source = "text";
-    clip.split = "train";
-    clip.motion = sine_clip(k + 1, data.motion_dim);
-    clip.captions = captions[std::size_t(k)];
-    data.clips.push_back(clip);
-    ft::TrainingDataset::write_clip((dir / "data").string(), clip);
-  }
-  data.source_weights = {{"text", 1.0}};
-  data.compute_stats();
-  data.write_stats((dir / "data").string());
-  ft::TrainingDataset::write_manifest((dir / "data").string(), data);
+  const ft::TrainingDataset data = write_two_caption_dataset(dir / "data", kTextDim);  // text_dim becomes 384
 
   ft::TrainerConfig config = tiny_config(dir);
   config.steps = 800;
@@ -404,26 +399,7 @@ TEST(Trainer, FrozenMiniLmEncoderFollowsUnseenParaphrases) {
   EXPECT_EQ(model.training["captions"].size(), 4u);
   ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
   // Neither phrasing is a training caption.
-  const torch::Tensor prompts = text.encode({"lifts both hands up high", "circles around the stage"});
-  ft::Denoiser net = model.denoiser;
-  net->eval();
-  const ft::DenoiserConfig& c = net->config();
-  ft::GuidedConditions conditions{prompts, {true, true}, torch::zeros({2, kRows, c.audio_dim}), {1.0, 1.0}};
-  ft::SamplerConfig sampler;
-  sampler.steps = 20;
-  sampler.method = ft::SamplerMethod::ddim;
-  sampler.seed = 4;
-  const torch::Tensor samples = ft::sample(ft::guided_predictor(net, conditions), {2, kRows, c.motion_dim},
-                                           ft::NoiseSchedule::cosine(c.diffusion_steps), sampler);
-  const torch::Tensor mean = model.mean.view({1, -1}), std = model.std.view({1, -1});
-  std::vector<torch::Tensor> clips;
-  for (const auto& clip : data.clips)
-    clips.push_back((torch::from_blob(const_cast<float*>(clip.motion.data()), {kRows, c.motion_dim}).clone() - mean) / std);
-  for (int k = 0; k < 2; ++k) {
-    const std::vector<double> d = distances(samples[k], clips);
-    std::printf("[ trainer ] paraphrase %d: distance to clip 0 %.3f, clip 1 %.3f\n", k, d[0], d[1]);
-    EXPECT_LT(d[std::size_t(k)], 0.5 * d[std::size_t(1 - k)]) << "paraphrase " << k;
-  }
+  expect_prompts_bring_back_their_clips(model, text, data, {"lifts both hands up high", "circles around the stage"});
   // Resuming (auto) keeps the encoder and reads every caption from the cache.
   config.steps = 810;
   config.text_encoder = "auto";
