@@ -6,8 +6,16 @@ stick-figure frames seen from the audience (slightly from the side).
     freetalker synth --out /tmp/sheet-speech --clips 2 --seed 5 --speech-fraction 1 --positions
     /usr/bin/python3 tools/render_contact_sheet.py /tmp/sheet /tmp/sheet-speech --out docs/images/choreographer_contact_sheet.png
 
-Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib). Reads labels.json, dataset.json
-and positions/<id>.npy (T x 165 world joint positions, Y up, subject facing +Z, subject's left = +X).
+A converted dataset works the same way (its positions are decoded from the stored features; without a
+labels.json each row is titled by its clip id):
+
+    freetalker convert bvh ../shared/data/100style/*.bvh --out /tmp/100style --positions
+    /usr/bin/python3 tools/render_contact_sheet.py /tmp/100style --out docs/images/contact_100style.png \
+        --title "100STYLE (CC BY 4.0), retargeted to SMPL-X by freetalker convert bvh"
+
+Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib). Reads labels.json (optional),
+dataset.json and positions/<id>.npy (T x 165 world joint positions, Y up, subject facing +Z, subject's
+left = +X).
 """
 import argparse
 import json
@@ -41,8 +49,13 @@ def project(p):
 def load(folders):
     rows = []
     for folder in folders:
-        labels = json.load(open(os.path.join(folder, "labels.json")))["clips"]
         manifest = {c["id"]: c for c in json.load(open(os.path.join(folder, "dataset.json")))["clips"]}
+        labels_file = os.path.join(folder, "labels.json")
+        if os.path.exists(labels_file):
+            labels = json.load(open(labels_file))["clips"]
+        else:  # a converted dataset: every clip that has positions, titled by its id
+            labels = [{"id": i, "action": i} for i in sorted(manifest)
+                      if os.path.exists(os.path.join(folder, "positions", i + ".npy"))]
         for label in labels:
             pos = np.load(os.path.join(folder, "positions", label["id"] + ".npy")).reshape(-1, 55, 3)
             caption = (manifest[label["id"]].get("captions") or [""])[0]
@@ -57,14 +70,18 @@ def main():
     ap.add_argument("folders", nargs="+", help="dataset folders written with --positions")
     ap.add_argument("--out", required=True)
     ap.add_argument("--frames", type=int, default=6)
+    ap.add_argument("--title", default="FreeTalker procedural choreographer: one clip per action.",
+                    help="what the sheet shows (the legend of the drawing follows it)")
     args = ap.parse_args()
     rows = load(args.folders)
     k = args.frames
     blocks = 2  # actions side by side, so the sheet is not one endless column
     per = (len(rows) + blocks - 1) // blocks
-    fig = plt.figure(figsize=(blocks * (1.8 + 1.15 * k), 2.15 * per + 0.4), dpi=64)
+    height = 2.15 * per + 0.6
+    fig = plt.figure(figsize=(blocks * (1.8 + 1.15 * k), height), dpi=64)
+    top = 1 - 0.55 / height  # room for the legend line and the first row's titles, whatever the row count
     ratios = ([1.6] + [1] * k + [0.25]) * blocks
-    grid = fig.add_gridspec(per, (k + 2) * blocks, width_ratios=ratios, hspace=0.45, wspace=0.02, top=0.97, bottom=0.01,
+    grid = fig.add_gridspec(per, (k + 2) * blocks, width_ratios=ratios, hspace=0.45, wspace=0.02, top=top, bottom=0.01,
                             left=0.01, right=0.99)
     for index, (action, caption, pos) in enumerate(rows):
         r, col0 = index % per, (index // per) * (k + 2)
@@ -102,7 +119,7 @@ def main():
             ax.set_aspect("equal")
             ax.axis("off")
             ax.text(0.5, -0.01, f"{t / 20:.1f} s", transform=ax.transAxes, fontsize=7, ha="center", va="top", color="#777777")
-    fig.text(0.01, 0.985, "FreeTalker procedural choreographer: one clip per action. Stick figures seen from the audience, "
+    fig.text(0.01, 1 - 0.12 / height, args.title + " Stick figures seen from the audience, "
              "a little from the subject's right (subject's left side blue, right side red); top view: audience below, "
              "green dot = start, arrows = facing.", fontsize=10, va="bottom", wrap=True)
     fig.savefig(args.out, bbox_inches="tight")

@@ -46,3 +46,29 @@ def test_convert_refuses_an_existing_dataset_and_all_bad_input(tmp_path, shared)
     r = run("convert", "bvh", shared / "data/cmu/descriptions.csv", "--out", tmp_path / "none")
     assert r.returncode == 1 and "nothing converted" in r.stderr and "descriptions.csv" in r.stderr
     assert not (tmp_path / "none").exists()
+
+
+def test_convert_smartbody_and_asf_write_captioned_clips_that_pass_the_gate(tmp_path, shared):
+    sb = shared / "data" / "smartbody" / "PNGestures"
+    done = run("convert", "smartbody", sb, "--out", tmp_path / "sb", "--positions")
+    assert done.returncode == 0, done.stderr
+    assert "plausibility gate: 32 passed, 0 failed" in done.stdout + done.stderr
+    data = json.loads((tmp_path / "sb" / "dataset.json").read_text())
+    captions = {c["id"]: c["captions"][0] for c in data["clips"]}
+    assert captions["PNGestures_pointleft2"] == "a person points to the left with the right hand"
+    assert len(list((tmp_path / "sb" / "positions").glob("*.npy"))) == 32
+    labels = json.loads((tmp_path / "sb" / "labels.json").read_text())
+    assert {c["action"] for c in labels["clips"]} >= {"pointleft2", "idle2"}  # raw labels kept
+
+    folder = shared / "data" / "hdm05" / "amc"
+    # bd_001 passes the gate; tr_019's hands, propping the body, reach 20 cm below its feet (DATASETS.md).
+    amc = [folder / "HDM_bd_lieDownFloor_001_120.amc", folder / "HDM_tr_lieDownFloor_019_120.amc",
+           sorted(folder.glob("*squat*"))[0]]
+    warned = run("convert", "asf", *amc, "--out", tmp_path / "hdm", "--source", "hdm05")
+    strict = run("convert", "asf", *amc, "--out", tmp_path / "hdm-strict", "--source", "hdm05", "--strict")
+    assert warned.returncode == 0 and strict.returncode == 0, strict.stderr
+    kept = json.loads((tmp_path / "hdm" / "dataset.json").read_text())["clips"]
+    refused = json.loads((tmp_path / "hdm-strict" / "dataset.json").read_text())["clips"]
+    assert len(kept) == 3 and [c["id"] for c in kept if c["id"] not in {r["id"] for r in refused}] == \
+        ["HDM_tr_lieDownFloor_019_120"]
+    assert "implausible motion, refused (--strict)" in strict.stdout + strict.stderr

@@ -1,44 +1,17 @@
-// BVH → SMPL-X retargeting: bone maps, source frame and units, rest-pose corrected rotations
-// (bvh_retarget.h).
+// BVH → SMPL-X retargeting: source frame and units, rest-pose corrected rotations, the root path
+// (bvh_retarget.h; the bone maps themselves are bone_map.cc).
 #include "freetalker/data/bvh_retarget.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <map>
-#include <set>
-#include <sstream>
 
-#include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
 #include "freetalker/motion/rotations.h"
 
 namespace ft {
-namespace fs = std::filesystem;
 
 namespace {
-
-constexpr int kBodyJoints = 22;
-constexpr const char* kBuiltinMaps[] = {"beat", "cmu", "mixamo", "smplx"};
-
-// "mixamorig:LeftArm" → "leftarm": rigs exported from different tools differ in case and prefixes.
-std::string normalised_name(const std::string& name) {
-  const auto colon = name.rfind(':');
-  std::string base = colon == std::string::npos ? name : name.substr(colon + 1);
-  std::transform(base.begin(), base.end(), base.begin(), [](unsigned char c) { return std::tolower(c); });
-  return base;
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open bone map");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // The signed coordinate axis closest to v: 0..2 = +X..+Z, 3..5 = −X..−Z.
 int snapped_axis(const Vec3& v) {
@@ -53,86 +26,13 @@ struct UnitChoice {
   const char* name;
   double metres;
 };
+// Two source joints closer than this fraction of the rest hip width are one point: a bone between
+// them has no direction (CMU's LowerBack, LHipJoint, lowerneck and collars start where their parent is).
+constexpr double kApartFraction = 0.01;
+
 constexpr UnitChoice kUnits[] = {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}, {"inch", 0.0254}, {"cmu", 0.0254 / 0.45}};
 
-bool is_ancestor(const BvhFile& bvh, int ancestor, int joint) {
-  for (int j = joint; j >= 0; j = bvh.joints[j].parent)
-    if (j == ancestor) return true;
-  return false;
-}
-
 }  // namespace
-
-BoneMap BoneMap::parse(const std::string& text, const std::string& label, const Skeleton& skeleton) {
-  BoneMap map;
-  map.name = fs::path(label).stem().string();
-  std::istringstream lines(text);
-  std::string line;
-  std::set<std::string> seen;
-  for (int number = 1; std::getline(lines, line); ++number) {
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    std::istringstream words(line);
-    Entry entry;
-    if (!(words >> entry.smplx)) continue;
-    for (std::string alias; words >> alias;) entry.aliases.push_back(alias);
-    const std::string where = label + ":" + std::to_string(number);
-    try {
-      skeleton.index_of(entry.smplx);
-    } catch (const Error&) {
-      throw Error(where + ": '" + entry.smplx + "' is not an SMPL-X joint name");
-    }
-    if (entry.aliases.empty()) throw Error(where + ": '" + entry.smplx + "' has no source bone name after it");
-    if (!seen.insert(entry.smplx).second) throw Error(where + ": '" + entry.smplx + "' is mapped twice");
-    map.entries.push_back(std::move(entry));
-  }
-  if (map.entries.empty()) throw Error(label + ": bone map has no entries");
-  return map;
-}
-
-BoneMap BoneMap::load(const std::string& path, const Skeleton& skeleton) { return parse(read_text(path), path, skeleton); }
-
-BoneMap BoneMap::builtin(const std::string& name, const Skeleton& skeleton) {
-  const auto names = builtin_names();
-  if (std::find(names.begin(), names.end(), name) == names.end())
-    throw Error("bone map '" + name + "' is not built in (beat, cmu, mixamo, smplx); pass a map file instead");
-  return load(assets_dir() + "/bone_maps/" + name + ".txt", skeleton);
-}
-
-std::vector<std::string> BoneMap::builtin_names() { return {std::begin(kBuiltinMaps), std::end(kBuiltinMaps)}; }
-
-std::vector<int> BoneMap::resolve(const BvhFile& bvh, const Skeleton& skeleton) const {
-  std::map<std::string, int> by_name;
-  for (int j = 0; j < static_cast<int>(bvh.joints.size()); ++j) by_name.emplace(normalised_name(bvh.joints[j].name), j);
-  std::vector<int> source(skeleton.num_joints(), -1);
-  std::set<int> taken;
-  for (const auto& entry : entries) {
-    for (const auto& alias : entry.aliases) {
-      const auto found = by_name.find(normalised_name(alias));
-      if (found == by_name.end() || taken.count(found->second)) continue;
-      source[skeleton.index_of(entry.smplx)] = found->second;
-      taken.insert(found->second);
-      break;
-    }
-  }
-  return source;
-}
-
-BoneMap choose_bone_map(const BvhFile& bvh, const Skeleton& skeleton) {
-  BoneMap best;
-  int best_count = -1;
-  for (const auto& name : BoneMap::builtin_names()) {
-    BoneMap map = BoneMap::builtin(name, skeleton);
-    const std::vector<int> source = map.resolve(bvh, skeleton);
-    if (source[0] < 0 || source[1] < 0 || source[2] < 0) continue;
-    const int count = static_cast<int>(std::count_if(source.begin(), source.begin() + kBodyJoints, [](int s) { return s >= 0; }));
-    if (count > best_count) best = std::move(map), best_count = count;
-  }
-  if (best_count < 0)
-    throw Error("no built-in bone map (beat, cmu, mixamo, smplx) finds the pelvis and both hips in this BVH (root '" +
-                (bvh.joints.empty() ? std::string("?") : bvh.joints[0].name) + "'); pass --map FILE");
-  return best;
-}
 
 void RetargetConfig::validate() const {
   bool known = units == "auto";
@@ -155,17 +55,10 @@ std::vector<int> resolve_sources(const BvhFile& bvh, const Skeleton& skeleton, c
   result.bone_map = map.name;
   for (int j = 0; j < skeleton.num_joints(); ++j) {
     if (src[j] >= 0) result.mapped_joints++;
-    else if (j < kBodyJoints) result.unmapped_body_joints.push_back(skeleton.names[j]);
+    else if (j < kSmplxBodyJoints) result.unmapped_body_joints.push_back(skeleton.names[j]);
   }
+  result.map_problems = score_bone_map(bvh, skeleton, map).problems;
   return src;
-}
-
-// Rest pose = OFFSETS with every channel zero.
-std::vector<Vec3> rest_pose(const BvhFile& bvh) {
-  const int S = static_cast<int>(bvh.joints.size());
-  std::vector<Vec3> rest(S);
-  for (int s = 0; s < S; ++s) rest[s] = (bvh.joints[s].parent < 0 ? Vec3::Zero() : rest[bvh.joints[s].parent]) + bvh.joints[s].offset;
-  return rest;
 }
 
 // Source frame → SMPL-X frame (Y up, left +X, facing +Z), snapped to a signed axis permutation so a
@@ -227,13 +120,36 @@ std::vector<Vec3> rest_in_metres(const BvhFile& bvh, const RetargetConfig& confi
 
 Vec3 smplx_dir(const Skeleton& skeleton, int j, int c) { return Vec3(skeleton.rest_position(c) - skeleton.rest_position(j)); }
 
-// The pelvis rotation that best turns SMPL-X's pelvis → child directions into the source's (positions
-// `p` per source joint, in the SMPL-X frame).
-Quat pelvis_rotation(const Skeleton& skeleton, const std::vector<int>& src, const std::vector<int>& pelvis_children,
+// The pelvis rotation that best turns SMPL-X's pelvis → target directions into the source's (positions
+// `p` per source joint, in the SMPL-X frame). Unmapped joints between the pelvis and a target move with
+// the pelvis, so SMPL-X's rest direction to the target is also its posed one in the pelvis frame.
+Quat pelvis_rotation(const Skeleton& skeleton, const std::vector<int>& src, const std::vector<int>& targets,
                      const std::vector<Vec3>& p) {
   std::vector<Vec3> from, to;
-  for (int c : pelvis_children) from.push_back(smplx_dir(skeleton, 0, c)), to.push_back(p[src[c]] - p[src[0]]);
+  for (int c : targets) from.push_back(smplx_dir(skeleton, 0, c)), to.push_back(p[src[c]] - p[src[0]]);
   return align_directions(from, to);
+}
+
+// The pelvis's fit targets: per SMPL-X child of the pelvis (hips, spine1), the first mapped joint down
+// that chain (spine1, else spine2, spine3, neck, head) that lies below the source pelvis and away from
+// it in the rest pose. The spine target is what pins the pelvis's tilt: the two hips alone lie on one
+// line, which leaves the rotation about that line free. It came out flipped for 100STYLE mapped without
+// a spine1 (trunk upside down, head 0.84 m above the feet) and tilted for CMU, whose LowerBack starts
+// exactly at the root (a zero direction, which the fit ignores): spine2 stands in for it there.
+std::vector<int> pelvis_targets(const BvhFile& bvh, const std::vector<int>& src, const std::vector<std::vector<int>>& children,
+                                const std::vector<Vec3>& rest_w) {
+  const double apart = kApartFraction * (rest_w[src[1]] - rest_w[src[2]]).norm();
+  std::vector<int> targets;
+  for (int c : children[0]) {
+    for (int j = c; j >= 0;) {
+      if (src[j] >= 0 && is_bvh_ancestor(bvh, src[0], src[j]) && (rest_w[src[j]] - rest_w[src[0]]).norm() > apart) {
+        targets.push_back(j);
+        break;
+      }
+      j = children[j].empty() ? -1 : children[j].front();  // spine3's first child is the neck
+    }
+  }
+  return targets;
 }
 
 // The SMPL-X child whose direction defines joint j's alignment: the first mapped child that lies below
@@ -251,14 +167,26 @@ int primary_child(const BvhFile& bvh, const Skeleton& skeleton, const std::vecto
     for (const char* finger : {"_pinky1", "_ring1", "_index1", "_middle1"}) prefer((side + finger).c_str());
   }
   for (int c : order)
-    if (src[c] >= 0 && src[c] != src[j] && is_ancestor(bvh, src[j], src[c])) return c;
+    if (src[c] >= 0 && src[c] != src[j] && is_bvh_ancestor(bvh, src[j], src[c])) return c;
   return -1;
+}
+
+// The source joint that joint j's primary bone aims at: the primary child's, or, where that one sits
+// on top of j in the rest pose (CMU's lowerneck starts exactly at Chest2), the next mapped joint down
+// the same SMPL-X chain that does not: a zero-length source bone has no direction to follow.
+int aim_of(const BvhFile& bvh, const std::vector<int>& src, const std::vector<std::vector<int>>& children,
+           const std::vector<Vec3>& rest_w, double apart, int j, int primary) {
+  for (int c = primary; c >= 0; c = children[c].empty() ? -1 : children[c].front()) {
+    if (src[c] >= 0 && is_bvh_ancestor(bvh, src[j], src[c]) && (rest_w[src[c]] - rest_w[src[j]]).norm() > apart) return src[c];
+  }
+  return src[primary];
 }
 
 // Per SMPL-X joint: the rest alignment A_j and the child whose direction defines it.
 struct RestAlignment {
   std::vector<int> primary;          // −1: no mapped child to aim at (the joint keeps its ancestor's A)
-  std::vector<int> pelvis_children;  // mapped children of the pelvis that lie below the source pelvis
+  std::vector<int> aim;              // per primary: the source joint its bone follows (aim_of)
+  std::vector<int> pelvis_targets;   // pelvis_targets()
   std::vector<Quat> align;
 };
 
@@ -269,12 +197,15 @@ RestAlignment rest_alignment(const BvhFile& bvh, const Skeleton& skeleton, const
   for (int j = 1; j < J; ++j) children[skeleton.parents[j]].push_back(j);
   RestAlignment rest;
   rest.primary.assign(J, -1);
-  for (int j = 1; j < J; ++j)
+  rest.aim.assign(J, -1);
+  const double apart = kApartFraction * (rest_w[src[1]] - rest_w[src[2]]).norm();
+  for (int j = 1; j < J; ++j) {
     if (src[j] >= 0) rest.primary[j] = primary_child(bvh, skeleton, src, children[j], j);
-  for (int c : children[0])
-    if (src[c] >= 0 && is_ancestor(bvh, src[0], src[c])) rest.pelvis_children.push_back(c);
+    if (rest.primary[j] >= 0) rest.aim[j] = aim_of(bvh, src, children, rest_w, apart, j, rest.primary[j]);
+  }
+  rest.pelvis_targets = pelvis_targets(bvh, src, children, rest_w);
   rest.align.assign(J, Quat::Identity());
-  rest.align[0] = pelvis_rotation(skeleton, src, rest.pelvis_children, rest_w);
+  rest.align[0] = pelvis_rotation(skeleton, src, rest.pelvis_targets, rest_w);
   // Each alignment starts from its nearest mapped ancestor's and adds only the swing this bone needs:
   // one bone's direction cannot tell its twist, and inheriting keeps a chain (arm, fingers) consistent,
   // so a rigidly lowered arm (A-pose) is undone exactly.
@@ -286,7 +217,7 @@ RestAlignment rest_alignment(const BvhFile& bvh, const Skeleton& skeleton, const
     while (k > 0 && src[k] < 0) k = skeleton.parents[k];
     align[j] = align[k];
     if (primary[j] >= 0)
-      align[j] = (Quat::FromTwoVectors(align[k] * smplx_dir(skeleton, j, primary[j]), rest_w[src[primary[j]]] - rest_w[src[j]]) * align[k]).normalized();
+      align[j] = (Quat::FromTwoVectors(align[k] * smplx_dir(skeleton, j, primary[j]), rest_w[rest.aim[j]] - rest_w[src[j]]) * align[k]).normalized();
   }
   return rest;
 }
@@ -344,7 +275,7 @@ void source_pose(const BvhFile& bvh, int t, const Mat3& world, const Quat& world
 // moves with its parent.
 void smplx_rotations(const Skeleton& skeleton, const std::vector<int>& src, const RestAlignment& rest,
                      const std::vector<Quat>& g_src, const std::vector<Vec3>& p_src, std::vector<Quat>& g) {
-  g[0] = pelvis_rotation(skeleton, src, rest.pelvis_children, p_src);
+  g[0] = pelvis_rotation(skeleton, src, rest.pelvis_targets, p_src);
   for (int j = 1; j < skeleton.num_joints(); ++j) {
     const int s = src[j], primary = rest.primary[j];
     if (s < 0) {
@@ -353,7 +284,7 @@ void smplx_rotations(const Skeleton& skeleton, const std::vector<int>& src, cons
     }
     Quat q = (g_src[s] * rest.align[j]).normalized();
     if (primary >= 0) {
-      const Vec3 target = p_src[src[primary]] - p_src[s];
+      const Vec3 target = p_src[rest.aim[j]] - p_src[s];
       if (target.norm() > 1e-9) q = (Quat::FromTwoVectors(q * smplx_dir(skeleton, j, primary), target) * q).normalized();
     }
     g[j] = q;
@@ -391,7 +322,7 @@ RetargetResult retarget_bvh(const BvhFile& bvh, const Skeleton& skeleton, const 
   // The rest pose decides the mapping, the source's axes and units, and each joint's alignment...
   RetargetResult result;
   const std::vector<int> src = resolve_sources(bvh, skeleton, map, result);
-  const std::vector<Vec3> rest = rest_pose(bvh);
+  const std::vector<Vec3> rest = bvh_rest_pose(bvh);
   const Mat3 world = source_frame(skeleton, map, src, rest, result);
   const Quat world_q(world);
   const std::vector<Vec3> rest_w = rest_in_metres(bvh, config, world, rest, src[0], result);

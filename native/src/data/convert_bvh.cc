@@ -7,7 +7,11 @@
 #include <fstream>
 
 #include "freetalker/base/error.h"
+#include "freetalker/data/bvh_trim.h"
+#include "freetalker/data/source_labels.h"
 #include "freetalker/io/bvh.h"
+#include "freetalker/io/npy.h"
+#include "freetalker/motion/motion_features.h"
 
 namespace ft {
 namespace fs = std::filesystem;
@@ -35,6 +39,19 @@ std::vector<std::string> split_csv_line(const std::string& line, const std::stri
   return fields;
 }
 
+// The per-clip note: what the retargeter chose and what the trim cut.
+std::string retarget_note(const std::string& stem, const RetargetResult& r, const CalibrationTrim& trim) {
+  char remark[320];
+  std::snprintf(remark, sizeof remark,
+                "%s: map %s, %d SMPL-X joints mapped, units %s, %s up, pelvis %.2f m high, root scale %.3f; trimmed %d + %d "
+                "frames (%.2f s + %.2f s) of held T-pose/rest pose",
+                stem.c_str(), r.bone_map.c_str(), r.mapped_joints, r.units.c_str(), r.source_up.c_str(), r.source_height_m,
+                r.root_scale, trim.start, trim.end, trim.start_s, trim.end_s);
+  std::string note = remark;
+  for (const auto& problem : r.map_problems) note += "; map problem: " + problem;
+  return note;
+}
+
 }  // namespace
 
 std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
@@ -60,6 +77,8 @@ std::vector<std::map<std::string, std::string>> read_csv(const std::string& path
 ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConvertOptions& bvh_options,
                            const ConvertOptions& options) {
   bvh_options.retarget.validate();
+  if (bvh_options.trim != "auto" && bvh_options.trim != "none")
+    throw Error("convert bvh: 'trim' must be auto or none, got '" + bvh_options.trim + "'");
   if (files.empty()) throw Error("convert bvh: no input files");
   const Skeleton skeleton = Skeleton::smplx_neutral();
   BoneMap fixed_map;
@@ -84,16 +103,19 @@ ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConve
   std::vector<std::string> recordings;
   for (const auto& file : files) recordings.push_back(fs::path(file).stem().string());
   DatasetWriter writer(options, "bvh", recordings);
+  std::map<std::string, Matrix> positions;  // clip id → decoded joints (bvh_options.positions)
   for (const auto& file : files) {
     const std::string stem = fs::path(file).stem().string();
     writer.begin(file);
     writer.attempt(file, [&] {
-      const BvhFile bvh = read_bvh(file);
-      const BoneMap map = automatic ? choose_bone_map(bvh, skeleton) : fixed_map;
-      const RetargetResult retargeted = retarget_bvh(bvh, skeleton, map, bvh_options.retarget);
+      const BvhFile whole = read_bvh(file);
+      const BoneMap map = automatic ? choose_bone_map(whole, skeleton) : fixed_map;
+      const CalibrationTrim trim = bvh_options.trim == "auto" ? find_calibration_frames(whole, skeleton, map) : CalibrationTrim{};
+      const RetargetResult retargeted = retarget_bvh(trim_bvh(whole, trim), skeleton, map, bvh_options.retarget);
       DatasetClip clip;
       clip.id = stem;
       clip.motion = dataset_motion_features(skeleton, retargeted.clip);
+      if (bvh_options.positions) positions[dataset_clip_id(stem)] = decode_features(skeleton, clip.motion.cast<double>(), retargeted.clip.fps).positions;
       if (captions.count(stem)) clip.captions = captions[stem];
       if (options.audio) {
         std::vector<fs::path> folders = {fs::path(file).parent_path()};
@@ -105,15 +127,15 @@ ConvertSummary convert_bvh(const std::vector<std::string>& files, const BvhConve
           break;
         }
       }
+      // The note first: a clip the gate refuses keeps the retargeting facts that explain it.
+      writer.note(retarget_note(stem, retargeted, trim));
       writer.add(stem, std::move(clip));
-      char remark[256];
-      std::snprintf(remark, sizeof remark, "%s: map %s, %d SMPL-X joints mapped, units %s, %s up, pelvis %.2f m high, root scale %.3f",
-                    stem.c_str(), retargeted.bone_map.c_str(), retargeted.mapped_joints, retargeted.units.c_str(),
-                    retargeted.source_up.c_str(), retargeted.source_height_m, retargeted.root_scale);
-      writer.note(remark);
     });
   }
-  return writer.finish();
+  ConvertSummary summary = writer.finish();
+  // Beside the dataset, now that it is in place (tools/render_contact_sheet.py reads them).
+  write_clip_positions(options.output, positions, summary);
+  return summary;
 }
 
 }  // namespace ft

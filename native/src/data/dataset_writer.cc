@@ -1,5 +1,5 @@
 // DatasetWriter: the part every converter shares — split by recording, staged writes, streaming
-// train-split statistics, the manifest and the summary (dataset_convert.h).
+// train-split statistics, the manifest and the summary (dataset_writer.h).
 #include "freetalker/data/dataset_writer.h"
 
 #include <algorithm>
@@ -25,6 +25,9 @@ namespace {
 
 constexpr double kStdFloor = 1e-3;  // as TrainingDataset::compute_stats
 constexpr const char* kStaging = ".convert-staging";
+// Up to this many clips, the summary shows every clip's gate numbers (a handful of BVH files is
+// checked by reading them); a larger run (AMASS: thousands) lists only the clips that failed.
+constexpr std::size_t kGateLinesForEveryClip = 20;
 
 // Per-dimension running mean and sum of squared deviations, merged clip by clip (Chan et al.), in
 // double so near-constant dimensions keep their small variances.
@@ -65,6 +68,7 @@ void ConvertOptions::validate() const {
   if (min_frames < 1) throw Error("convert: 'min_frames' must be at least 1");
   if (append && overwrite) throw Error("convert: 'append' and 'overwrite' exclude each other");
   audio_features.validate();
+  plausibility.validate();
 }
 
 std::map<std::string, std::string> assign_splits(std::vector<std::string> recordings, std::uint64_t seed,
@@ -109,6 +113,7 @@ MatrixF dataset_motion_features(const Skeleton& skeleton, const MotionClip& clip
 
 struct DatasetWriter::State {
   ConvertOptions options;
+  Skeleton skeleton = Skeleton::smplx_neutral();  // what the gate decodes the features onto
   std::string default_source;
   std::map<std::string, std::string> splits;
   TrainingDataset manifest;          // previous clips (append) + this run's, arrays dropped after writing
@@ -231,6 +236,10 @@ void DatasetWriter::add(const std::string& recording, DatasetClip clip) {
   if (clip.motion.cols() != s.manifest.motion_dim)
     throw Error("clip '" + clip.id + "': motion has " + std::to_string(clip.motion.cols()) + " columns, not " +
                 std::to_string(s.manifest.motion_dim));
+  // The gate comes before anything is written or recorded, so a refused clip leaves no trace.
+  PlausibilityReport gate = check_feature_plausibility(s.skeleton, clip.motion, s.manifest.fps, s.options.plausibility);
+  gate.clip = clip.id;
+  if (!gate.passed() && s.options.strict) throw Error("implausible motion, refused (--strict): " + gate.text());
   if (!s.new_ids.insert(clip.id).second) throw Error("clip '" + clip.id + "': two clips of this run share the id");
   if (clip.audio.size() > 0) {
     if (clip.audio.cols() != s.manifest.audio_dim)
@@ -256,6 +265,7 @@ void DatasetWriter::add(const std::string& recording, DatasetClip clip) {
   s.summary.minutes_per_split[clip.split] += minutes;
   s.summary.minutes += minutes;
   if (clip.audio.size() > 0) s.summary.clips_with_audio++;
+  s.summary.plausibility.push_back(std::move(gate));
   // Keep only what the manifest needs; the arrays are on disk.
   clip.motion_file = "motion/" + clip.id + ".npy";
   if (clip.audio.size() > 0) clip.audio_file = "audio/" + clip.id + ".npy";
@@ -328,6 +338,12 @@ std::string ConvertSummary::text() const {
   }
   if (previous_clips > 0) out << "  kept " << previous_clips << " clips already in the dataset\n";
   for (const auto& remark : notes) out << "  note: " << remark << "\n";
+  const auto failed = std::count_if(plausibility.begin(), plausibility.end(), [](const PlausibilityReport& r) { return !r.passed(); });
+  out << "plausibility gate: " << plausibility.size() - failed << " passed, " << failed
+      << " failed and kept (--strict refuses them; refused clips are among the skipped)\n";
+  for (const auto& r : plausibility)
+    if (!r.passed() || plausibility.size() <= kGateLinesForEveryClip)
+      out << "  " << (r.passed() ? "pass" : "WARN") << " " << r.clip << ": " << r.text() << "\n";
   out << "skipped " << skipped.size() << " file" << (skipped.size() == 1 ? "" : "s") << (skipped.empty() ? "" : ":") << "\n";
   for (const auto& s : skipped) out << "  " << s.file << ": " << s.reason << "\n";
   return out.str();

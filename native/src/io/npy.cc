@@ -224,6 +224,29 @@ void decode_text(const std::uint8_t* p, const Descr& d, const std::string& name,
   out += element;
 }
 
+// Walks an array stored in Fortran order (first index fastest) in C order (last index fastest):
+// offset() is the file position, in elements, of the element the walk is at. numpy writes
+// np.asfortranarray data this way; C-order readers want the transpose.
+class FortranWalk {
+ public:
+  explicit FortranWalk(const std::vector<std::size_t>& shape) : shape_(shape), index_(shape.size(), 0), stride_(shape.size(), 1) {
+    for (std::size_t k = 1; k < shape.size(); ++k) stride_[k] = stride_[k - 1] * shape[k - 1];
+  }
+  std::size_t offset() const { return offset_; }
+  void next() {
+    for (std::size_t k = shape_.size(); k-- > 0;) {
+      offset_ += stride_[k];
+      if (++index_[k] < shape_[k]) return;
+      offset_ -= stride_[k] * shape_[k];
+      index_[k] = 0;
+    }
+  }
+
+ private:
+  std::vector<std::size_t> shape_, index_, stride_;
+  std::size_t offset_ = 0;
+};
+
 std::string dtype_name(const Descr& d) {
   if (d.kind == Kind::unicode) return "unicode (" + std::to_string(d.itemsize / 4) + " characters)";
   if (d.kind == Kind::bytes) return "bytes (" + std::to_string(d.itemsize) + " characters)";
@@ -248,8 +271,6 @@ NpyArray parse_npy(const std::uint8_t* data, std::size_t size, const std::string
                 std::to_string(size - prefix) + " follow)");
   const std::string header_text(reinterpret_cast<const char*>(data + prefix), header_length);
   const Header header = HeaderParser(header_text, name).parse();
-  if (header.fortran_order)
-    throw Error(name + ": Fortran-ordered arrays are not supported (save with C order, np.ascontiguousarray)");
 
   std::uint64_t count = 1;
   for (std::size_t dim : header.shape) {
@@ -270,11 +291,22 @@ NpyArray parse_npy(const std::uint8_t* data, std::size_t size, const std::string
   array.shape = header.shape;
   array.dtype = d.dtype;
   const std::uint8_t* body = data + prefix + header_length;
+  // Elements are decoded in C order; a Fortran-ordered file is read transposed into it.
+  FortranWalk walk(header.shape);
+  const auto element = [&](std::size_t i) {
+    return body + (header.fortran_order ? walk.offset() : i) * d.itemsize;
+  };
   if (d.dtype == NpyDType::unicode) {
-    for (std::size_t i = 0; i < count; ++i) decode_text(body + i * d.itemsize, d, name, array.text);
+    for (std::size_t i = 0; i < count; ++i) {
+      decode_text(element(i), d, name, array.text);
+      if (header.fortran_order) walk.next();
+    }
   } else {
     array.values.resize(static_cast<std::size_t>(count));
-    for (std::size_t i = 0; i < count; ++i) array.values[i] = decode_number(body + i * d.itemsize, d);
+    for (std::size_t i = 0; i < count; ++i) {
+      array.values[i] = decode_number(element(i), d);
+      if (header.fortran_order) walk.next();
+    }
   }
   return array;
 }

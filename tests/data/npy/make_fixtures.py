@@ -38,8 +38,11 @@ save("unicode_symbols.npy", np.array("日本 ✓ 🎉"))
 save("bytes_gender.npy", np.array(b"female"))
 save("bool.npy", np.array([True, False, True]))
 save("scalar_f8.npy", np.array(0.125))
-# Unsupported layouts.
+# Fortran order (read transposed into C order), also with a big-endian dtype and with text.
 save("fortran_order.npy", np.asfortranarray(np.arange(6.0).reshape(2, 3)))
+save("fortran_3d_be_f4.npy", np.asfortranarray(np.arange(24, dtype=">f4").reshape(2, 3, 4)))
+save("fortran_unicode.npy", np.asfortranarray(np.array([["a", "bc"], ["def", "g"]])))
+# Unsupported layouts.
 save("object.npy", np.array([{"a": 1}, None], dtype=object), allow_pickle=True)
 
 # Every integer type at its limits, in a stored and in a deflated archive.

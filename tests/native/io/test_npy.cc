@@ -296,7 +296,7 @@ TEST(NpyMalformed, EveryBrokenInputThrowsNamingTheFile) {
                    "truncated");
   expect_npy_error(npy_with_header("{'descr': '<f8', 'fortran_order': False, 'shape': (99999999999999999999,), }"),
                    "too large");
-  expect_npy_error(npy_with_header("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 2), }", 32), "Fortran");
+  expect_npy_error(npy_with_header("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 2), }", 31), "truncated");
   expect_npy_error(npy_with_header("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }", 8), "object");
   expect_npy_error(npy_with_header("{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (1,), }", 8),
                    "structured");
@@ -322,9 +322,25 @@ TEST(NpyMalformed, TruncationMessageStatesSizes) {
   }
 }
 
-TEST(NpyMalformed, NumpyWrittenFortranAndObjectFiles) {
-  const std::string fortran = ft_test::test_data_path("npy/fortran_order.npy");
-  expect_error([&] { ft::read_npy(fortran); }, fortran, "Fortran");
+TEST(NpyNumpyFixtures, FortranOrderIsReadTransposedIntoCOrder) {
+  const auto fixture = [](const std::string& name) { return ft::read_npy(ft_test::test_data_path("npy/" + name)); };
+  // np.asfortranarray(np.arange(6.0).reshape(2, 3)): the file holds 0 3 1 4 2 5; C order is 0..5.
+  const ft::NpyArray two_d = fixture("fortran_order.npy");
+  EXPECT_EQ(two_d.shape, (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(two_d.values, (std::vector<double>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(two_d.matrix()(1, 0), 3.0);
+  // Three dimensions and big-endian float32: np.arange(24, dtype=">f4").reshape(2, 3, 4).
+  const ft::NpyArray three_d = fixture("fortran_3d_be_f4.npy");
+  EXPECT_EQ(three_d.dtype, ft::NpyDType::f32);
+  EXPECT_EQ(three_d.shape, (std::vector<std::size_t>{2, 3, 4}));
+  std::vector<double> arange(24);
+  for (int i = 0; i < 24; ++i) arange[i] = i;
+  EXPECT_EQ(three_d.values, arange);
+  // Text elements come back in C order too: [["a", "bc"], ["def", "g"]].
+  EXPECT_EQ(fixture("fortran_unicode.npy").text, "abcdefg");
+}
+
+TEST(NpyMalformed, NumpyWrittenObjectFiles) {
   const std::string object = ft_test::test_data_path("npy/object.npy");
   expect_error([&] { ft::read_npy(object); }, object, "pickled");
 }

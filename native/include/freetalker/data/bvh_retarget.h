@@ -2,14 +2,9 @@
 // correction, units to metres, Y up, unmapped SMPL-X joints at rest.
 //
 //   ft::BvhFile bvh = ft::read_bvh("01_01.bvh");
-//   ft::BoneMap map = ft::choose_bone_map(bvh);                 // best of assets/bone_maps/*.txt (cmu here)
+//   ft::BoneMap map = ft::choose_bone_map(bvh, skeleton);       // bone_map.h: best of assets/bone_maps/ (cmu here)
 //   ft::RetargetResult r = ft::retarget_bvh(bvh, ft::Skeleton::smplx_neutral(), map);
 //   // r.clip: 55-joint SMPL-X clip at 20 fps, Y up, facing +Z; r.units == "cmu", r.mapped_joints == 22
-//
-// Bone-map files (assets/bone_maps/, format in docs/DATASETS.md): one line per SMPL-X joint,
-//   smplx_joint  SourceName [AliasName ...]      # comment
-// The first alias present in the BVH and not taken by an earlier line wins; names compare without
-// case and without a "namespace:" prefix (Mixamo's "mixamorig:").
 //
 // Rest-pose correction: a BVH's rest pose is its OFFSETS with all channels zero, which may be a
 // T-pose, an A-pose or anything else. For each mapped SMPL-X joint the rotation A_j that turns the
@@ -17,43 +12,21 @@
 // alignment plus the smallest extra swing, since one bone's direction cannot tell its twist); per frame
 // the SMPL-X world rotation is G_j = C · G_src · A_j, where C is the small swing that lays the bone
 // exactly along the source's posed bone (it absorbs unmapped in-between joints such as BEAT's Neck1).
-// The pelvis is a Kabsch fit of its mapped children's directions (hips, spine). Joints with no mapped
-// child (head, feet, last finger segments) keep the source's own rotation through their nearest mapped
-// ancestor's correction; unmapped joints (jaw, eyes, fingers of rigs without them) stay at rest.
+// The pelvis is a Kabsch fit of the directions to both hips and to the first mapped spine joint (the
+// hips alone leave its tilt free). Joints with no mapped child (head, feet, last finger segments) keep
+// the source's own rotation through their nearest mapped ancestor's correction; unmapped joints (jaw,
+// eyes, fingers of rigs without them) stay at rest.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "freetalker/data/bone_map.h"
 #include "freetalker/io/bvh.h"
 #include "freetalker/motion/motion_clip.h"
 #include "freetalker/motion/skeleton.h"
 
 namespace ft {
-
-struct BoneMap {
-  struct Entry {
-    std::string smplx;                 // SMPL-X joint name
-    std::vector<std::string> aliases;  // source names, in order of preference
-  };
-  std::string name;                    // "cmu", or the file's stem
-  std::vector<Entry> entries;
-
-  // Throws ft::Error naming `label` and the line for unknown SMPL-X joints, duplicates or empty lines.
-  static BoneMap parse(const std::string& text, const std::string& label, const Skeleton& skeleton);
-  static BoneMap load(const std::string& path, const Skeleton& skeleton);
-  // assets/bone_maps/<name>.txt: "beat" (BEAT/ZeroEGGS 75-joint), "cmu" (31-joint, both CMU name sets),
-  // "mixamo", "smplx" (SMPL-X's own names, e.g. BVH files freetalker wrote).
-  static BoneMap builtin(const std::string& name, const Skeleton& skeleton);
-  static std::vector<std::string> builtin_names();
-
-  // SMPL-X joint index → BVH joint index, −1 when unmapped.
-  std::vector<int> resolve(const BvhFile& bvh, const Skeleton& skeleton) const;
-};
-
-// The builtin map that resolves the most SMPL-X body joints (first 22) in `bvh`; throws when none
-// maps the pelvis and both hips (the file is then not a humanoid any map knows).
-BoneMap choose_bone_map(const BvhFile& bvh, const Skeleton& skeleton);
 
 struct RetargetConfig {
   // File units: "auto" (from the rest pelvis height: m, cm, mm, inch or cmu = CMU's 0.45-inch
@@ -76,6 +49,7 @@ struct RetargetResult {
   std::string bone_map;
   int mapped_joints = 0;               // of 55
   std::vector<std::string> unmapped_body_joints;  // of the first 22 (their motion is lost)
+  std::vector<std::string> map_problems;          // score_bone_map's anatomical contradictions (bone_map.h)
   std::string units;                   // as used
   double metres_per_unit = 1.0;
   double source_height_m = 0.0;        // rest pelvis height above the lowest joint, metres

@@ -8,7 +8,8 @@
 //   std::puts(s.text().c_str());        // clips, minutes per split, skipped files with their reasons
 //
 // The converters, one header each: convert_beat2.h (BEAT2 npz + wav), convert_bvh.h (BVH retargeted to
-// SMPL-X), convert_amass.h (AMASS + HumanML3D ranges), convert_joints.h (SMPL-X fitted to positions).
+// SMPL-X), convert_smartbody.h (SmartBody .sk/.skm), convert_asf.h (ASF/AMC: HDM05, CMU),
+// convert_amass.h (AMASS + HumanML3D ranges), convert_joints.h (SMPL-X fitted to positions).
 // All of them write through ft::DatasetWriter below, so every dataset has the same split rule,
 // statistics, staging and summary.
 //
@@ -16,6 +17,11 @@
 // which is also the time of audio feature row k (audio_features.h), the pairing `freetalker generate`
 // uses at inference. A clip therefore keeps min(T−1, audio rows) rows of both (no shift, unlike the
 // official h5 builder's audio[1:], DESIGN notes §3.2).
+//
+// Every clip passes through the plausibility gate (plausibility.h: standing height, bone lengths,
+// feet on the floor, joint speeds, knee direction, NaN) on the joints decoded from its features, so
+// each converter gets it without code of its own. A failing clip is written and listed with its
+// numbers in the summary; with `strict` it is refused instead (skipped with the gate's reason).
 //
 // Bad files are skipped with their reason and listed in the summary; the conversion fails only when
 // nothing converted. Files are written into DIR/.convert-staging and moved into place when the run
@@ -31,6 +37,7 @@
 #include <vector>
 
 #include "freetalker/conditions/audio_features.h"
+#include "freetalker/data/plausibility.h"
 #include "freetalker/motion/motion_clip.h"
 #include "freetalker/motion/skeleton.h"
 #include "freetalker/data/training_dataset.h"
@@ -56,6 +63,8 @@ struct ConvertOptions {
   bool append = false;                // merge into an existing DIR/dataset.json (same ids are replaced)
   bool overwrite = false;             // replace an existing dataset instead of refusing
   int min_frames = 2;                 // clips with fewer 20 fps feature rows are skipped
+  bool strict = false;                // refuse clips that fail the plausibility gate instead of warning
+  PlausibilityLimits plausibility;    // the gate's thresholds (plausibility.h says why each)
   ConvertProgressCallback progress;
   const std::atomic<bool>* cancel = nullptr;   // set → ft::Cancelled; DIR is left untouched
   void validate() const;              // throws ft::Error naming the bad field
@@ -76,8 +85,11 @@ struct ConvertSummary {
   int previous_clips = 0;                      // kept from an existing dataset (append)
   std::vector<SkippedFile> skipped;
   std::vector<std::string> notes;              // per-clip remarks (audio/motion length mismatch, ...)
+  std::vector<PlausibilityReport> plausibility;  // the gate's numbers for each clip written this run
   double seconds = 0;                          // wall time
-  std::string text() const;                    // the multi-line summary the CLI prints
+  // The multi-line summary the CLI prints: clips, splits, notes, the gate (every clip's numbers for small
+  // runs, only the failing clips' for large ones), skipped files with their reasons.
+  std::string text() const;
 };
 
 // Deterministic 8:1:1 assignment: the ids are sorted, shuffled by a splitmix-seeded Fisher–Yates
@@ -106,7 +118,8 @@ class DatasetWriter {
   DatasetWriter& operator=(const DatasetWriter&) = delete;
 
   const std::string& split_of(const std::string& recording) const;
-  // Writes the clip (motion required; audio trimmed with motion to the shorter of the two).
+  // Writes the clip (motion required; audio trimmed with motion to the shorter of the two) after the
+  // plausibility gate; throws ft::Error with the gate's numbers when it fails under options().strict.
   void add(const std::string& recording, DatasetClip clip);
   void skip(const std::string& file, const std::string& reason);  // a leading "file: " in reason is dropped
   // Runs one item's work: an ft::Error skips `item` with its message (false), a cancel propagates.

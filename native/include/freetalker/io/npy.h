@@ -1,4 +1,5 @@
-// NumPy .npy and .npz files (C order; float32/float64, signed/unsigned ints, bool, unicode scalars).
+// NumPy .npy and .npz files (float32/float64, signed/unsigned ints, bool, unicode; either byte order;
+// C order, and Fortran order read transposed into C order; files are written little-endian, C order).
 //
 //   ft::NpyArray a = ft::read_npy("feats.npy");            // shape {T, 659}, values as double
 //   ft::Matrix m = a.matrix();                             // 2-D view (1-D becomes 1×N)
@@ -8,7 +9,7 @@
 //   const ft::NpyArray& poses = z.at("poses");             // throws ft::Error naming file and key
 //   ft::write_npz("out.npz", {{"poses", poses}, {"gender", ft::NpyArray::from_string("neutral")}});
 //
-// Hostile input (wrong magic, absurd shapes, truncated data, bad zip, Fortran order, pickled objects)
+// Hostile input (wrong magic, absurd shapes, truncated data, bad zip, pickled objects)
 // fails with an ft::Error naming the file; nothing is allocated beyond what the file really holds.
 #pragma once
 
