@@ -20,14 +20,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string read_text(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open " + what);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::vector<std::string> words_of(const std::string& line) {
   std::istringstream in(line.substr(0, line.find('#')));
   std::vector<std::string> words;
@@ -149,7 +141,7 @@ int AsfSkeleton::index_of(const std::string& bone) const {
   return -1;
 }
 
-AsfSkeleton read_asf(const std::string& path) { return parse_asf(read_text(path, "ASF skeleton"), path); }
+AsfSkeleton read_asf(const std::string& path) { return parse_asf(read_motion_text(path, "ASF skeleton"), path); }
 
 AsfSkeleton parse_asf(const std::string& text, const std::string& name) {
   AsfSkeleton asf;
@@ -210,7 +202,7 @@ AsfSkeleton parse_asf(const std::string& text, const std::string& name) {
 }
 
 AmcMotion read_amc(const std::string& path, const AsfSkeleton& skeleton) {
-  return parse_amc(read_text(path, "AMC motion"), path, skeleton);
+  return parse_amc(read_motion_text(path, "AMC motion"), path, skeleton);
 }
 
 AmcMotion parse_amc(const std::string& text, const std::string& name, const AsfSkeleton& skeleton) {

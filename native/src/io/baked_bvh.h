@@ -11,13 +11,25 @@
 #pragma once
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "freetalker/base/error.h"
 #include "freetalker/io/bvh.h"
 
 namespace ft {
+
+// The whole text of a motion or skeleton file; `what` names it in the error ("ASF skeleton", ...).
+inline std::string read_motion_text(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open " + what);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 // R = Rz(a) · Rx(b) · Ry(c) (BvhFile's intrinsic channel order Z, X, Y); returns (a, b, c) in degrees
 // with b in [−90°, 90°]. Near gimbal lock (|b| → 90°) a is ill-conditioned, so c is solved from what

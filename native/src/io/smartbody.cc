@@ -21,14 +21,6 @@ namespace {
 
 constexpr double kDegrees = 3.14159265358979323846 / 180.0;
 
-std::string read_text(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open " + what);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 bool parse_channel(const std::string& word, SkChannel& channel) {
   for (SkChannel c : {SkChannel::XPos, SkChannel::YPos, SkChannel::ZPos, SkChannel::Quat})
     if (word == sk_channel_name(c)) return channel = c, true;
@@ -199,11 +191,11 @@ SmartBodySkeleton smartbody_skeleton_from_bvh(const BvhFile& bvh, const std::str
 
 SmartBodySkeleton read_smartbody_skeleton(const std::string& path) {
   if (fs::path(path).extension() == ".bvh") return smartbody_skeleton_from_bvh(read_bvh(path), fs::path(path).stem().string());
-  return parse_smartbody_skeleton(read_text(path, "SmartBody skeleton"), path);
+  return parse_smartbody_skeleton(read_motion_text(path, "SmartBody skeleton"), path);
 }
 
 SmartBodyMotion read_smartbody_motion(const std::string& path) {
-  return parse_smartbody_motion(read_text(path, "SmartBody motion"), path);
+  return parse_smartbody_motion(read_motion_text(path, "SmartBody motion"), path);
 }
 
 namespace {

@@ -12,24 +12,12 @@
 #include "freetalker/data/training_dataset.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
+#include "data/standing_human.h"
 #include "test_support.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// Frame 0 of a clip's features decoded to SMPL-X joints (the canonical frame: floor at y = 0).
-void expect_standing_human(const ft::DatasetClip& clip) {
-  const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::Matrix p = ft::decode_features(skel, clip.motion.cast<double>(), 20.0).positions;
-  ASSERT_TRUE(p.allFinite()) << clip.id;
-  const auto y = [&](const char* joint) { return ft::joint_at(p, 0, skel.index_of(joint)).y(); };
-  const double feet = std::min({y("left_ankle"), y("right_ankle"), y("left_foot"), y("right_foot")});
-  EXPECT_GT(y("head") - feet, 1.3) << clip.id;
-  EXPECT_LT(y("left_wrist"), y("head")) << clip.id;
-  EXPECT_LT(y("right_wrist"), y("head")) << clip.id;
-  EXPECT_NEAR(feet, 0.0, 0.1) << clip.id;
-}
 
 TEST(ConvertAsf, Hdm05ClipsBecomeStandingCaptionedHumans) {
   const fs::path amc = ft_test::shared_path("data/hdm05/amc");
@@ -56,7 +44,7 @@ TEST(ConvertAsf, Hdm05ClipsBecomeStandingCaptionedHumans) {
   EXPECT_EQ(data.clips[0].captions,
             std::vector<std::string>{"a person bends down and puts something on the floor with the right hand"});
   EXPECT_EQ(data.clips[1].captions, std::vector<std::string>{"a person does one squat"});
-  for (const auto& clip : data.clips) expect_standing_human(clip);
+  for (const auto& clip : data.clips) ft_test::expect_standing_human(clip);
 
   const nlohmann::json labels = nlohmann::json::parse(std::ifstream(fs::path(options.output) / "labels.json"));
   EXPECT_EQ(labels["clips"][1]["action"], "squat1Reps");

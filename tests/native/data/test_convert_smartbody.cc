@@ -13,24 +13,12 @@
 #include "freetalker/io/npy.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/motion_features.h"
+#include "data/standing_human.h"
 #include "test_support.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// Frame 0 of a clip's features decoded to SMPL-X joints (the canonical frame: floor at y = 0).
-void expect_standing_human(const ft::DatasetClip& clip) {
-  const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::Matrix p = ft::decode_features(skel, clip.motion.cast<double>(), 20.0).positions;
-  ASSERT_TRUE(p.allFinite()) << clip.id;
-  const auto y = [&](const char* joint) { return ft::joint_at(p, 0, skel.index_of(joint)).y(); };
-  const double feet = std::min({y("left_ankle"), y("right_ankle"), y("left_foot"), y("right_foot")});
-  EXPECT_GT(y("head") - feet, 1.3) << clip.id;
-  EXPECT_LT(y("left_wrist"), y("head")) << clip.id;
-  EXPECT_LT(y("right_wrist"), y("head")) << clip.id;
-  EXPECT_NEAR(feet, 0.0, 0.1) << clip.id;
-}
 
 TEST(ConvertSmartBody, IctAndPerceptionNeuronClipsBecomeStandingCaptionedHumans) {
   const fs::path root = ft_test::shared_path("data/smartbody");
@@ -58,7 +46,7 @@ TEST(ConvertSmartBody, IctAndPerceptionNeuronClipsBecomeStandingCaptionedHumans)
   EXPECT_EQ(brad.motion.rows(), 56);  // 2.83 s at 20 fps = 57 frames → 56 rows
   EXPECT_EQ(brad.captions, std::vector<std::string>{"a person points to the left with the left hand"});
   EXPECT_EQ(data.clips[1].captions, std::vector<std::string>{"a person points to the left with the right hand"});
-  for (const auto& clip : data.clips) expect_standing_human(clip);
+  for (const auto& clip : data.clips) ft_test::expect_standing_human(clip);
 
   // The raw names stay beside the dataset, with the decoded joints for contact sheets.
   const nlohmann::json labels = nlohmann::json::parse(std::ifstream(fs::path(options.output) / "labels.json"));
