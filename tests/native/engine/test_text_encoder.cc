@@ -11,6 +11,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/conditions/clip_tokenizer.h"
 #include "freetalker/engine/model_file.h"
+#include "engine/tiny_clip.h"
 #include "test_support.h"
 
 namespace {
@@ -22,27 +23,6 @@ ft::ModelBundle tiny_bundle(int text_dim = 512) {
   ft::DenoiserConfig config = tiny_denoiser_config(1, 8);
   config.text_dim = text_dim;
   return ft::ModelBundle::create(config, 1);
-}
-
-// A BPE file with a handful of merges, and a "tower" that embeds tokens and mean-pools them.
-struct TinyClip {
-  std::string tower, bpe;
-};
-TinyClip write_tiny_clip(const std::filesystem::path& dir, int width = 512) {
-  TinyClip files{(dir / "tower.pt").string(), (dir / "bpe.txt").string()};
-  std::ofstream(files.bpe) << "#version: 0.2\nw a\nl k</w>\nwa lk</w>\nt h\nth e</w>\na n\n";
-  const int vocab = ft::ClipTokenizer::load(files.bpe).vocab_size();
-  torch::manual_seed(5);
-  torch::jit::Module m("TinyClipText");
-  m.register_parameter("embedding", torch::randn({vocab, width}), false);
-  m.define(R"(
-def forward(self, tokens):
-    x = torch.embedding(self.embedding, tokens)
-    eot = tokens.argmax(dim=-1)
-    return x.mean(dim=1) + x[torch.arange(x.size(0)), eot]
-)");
-  m.save(files.tower);
-  return files;
 }
 
 }  // namespace
@@ -129,7 +109,7 @@ TEST(NoTextEncoder, OnlyTheNullPromptIsAccepted) {
 
 TEST(ClipTextEncoder, TokenisesLoadsTheTowerAndPadsToTwentyTokens) {
   const auto dir = ft_test::scratch_dir();
-  const TinyClip files = write_tiny_clip(dir);
+  const ft_test::TinyClip files = ft_test::write_tiny_clip(dir);
   ft::TextEncoder text = ft::TextEncoder::clip(files.tower, files.bpe);
   EXPECT_EQ(text.type(), "clip");
   EXPECT_EQ(text.output_dim(), 512);
@@ -156,7 +136,7 @@ TEST(ClipTextEncoder, TokenisesLoadsTheTowerAndPadsToTwentyTokens) {
   // A tower whose width differs from the model's text_dim.
   const auto narrow_dir = dir / "narrow";
   std::filesystem::create_directories(narrow_dir);
-  write_tiny_clip(narrow_dir, 64);
+  ft_test::write_tiny_clip(narrow_dir, 64);
   model.text_encoder = {{"type", "clip"}, {"tower", "narrow/tower.pt"}, {"bpe", "narrow/bpe.txt"}};
   ft_test::expect_error([&] { ft::TextEncoder::from_bundle(model, dir.string()); }, "gives 64 values per prompt");
 }

@@ -16,6 +16,7 @@
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/schedule.h"
 #include "freetalker/engine/text_encoder.h"
+#include "engine/tiny_clip.h"
 #include "test_support.h"
 
 namespace {
@@ -410,6 +411,31 @@ TEST(Trainer, FrozenMiniLmEncoderFollowsUnseenParaphrases) {
   EXPECT_NE(note.find("4 cached, 0 computed"), std::string::npos) << note;
   config.text_encoder = "builtin";
   ft_test::expect_error([&] { ft::train(config); }, "cannot resume");
+}
+
+// A CLIP tower is frozen the same way: captions embedded once into a cached table, the model records the
+// tower, and training without the tower's files is refused by name.
+TEST(Trainer, ClipTowerReadsTheCaptionsLikeAnyFrozenEncoder) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_two_caption_dataset(dir / "data", kTextDim);
+  const ft_test::TinyClip clip = ft_test::write_tiny_clip(dir, 24);
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 3;
+  config.text_encoder = "clip";
+  ft_test::expect_error([&] { ft::train(config); }, "clip_tower");
+  config.clip_tower = clip.tower;
+  config.clip_bpe = clip.bpe;
+  std::string reported, note;
+  ft::train(config, [&](const ft::TrainingProgress& p) {
+    if (p.starting) reported = p.text_encoder, note = p.text_note;
+  });
+  EXPECT_EQ(reported, "clip");
+  EXPECT_NE(note.find("0 cached, 4 computed"), std::string::npos) << note;
+  const ft::ModelBundle model = ft::load_model(config.model);
+  EXPECT_EQ(model.text_encoder["type"], "clip");
+  EXPECT_EQ(model.config.text_dim, 24);
+  ft::TextEncoder text = ft::TextEncoder::from_bundle(model, dir.string());
+  EXPECT_EQ(text.encode({"a person raises both hands"}).size(1), 24);
 }
 
 TEST(Trainer, ConfigAndDeviceErrorsAreClear) {
