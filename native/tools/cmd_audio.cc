@@ -9,7 +9,9 @@
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_features.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/io/npy.h"
+#include "output_set.h"
 #ifdef FT_HAVE_ENGINE
 #include "freetalker/engine/wavlm.h"
 #endif
@@ -55,6 +57,9 @@ void add_audio_command(CLI::App& app) {
   sub->add_option("--pitch", opt->pitch, "also write the 100 Hz pitch track as CSV: time_s,f0_hz,confidence");
   sub->add_flag("--quiet,-q", opt->quiet, "no progress on stderr");
   sub->callback([opt] {
+    OutputSet outputs({opt->input, opt->config, opt->wavlm});
+    outputs.add(opt->output, {".npy"}, "--out");
+    if (!opt->pitch.empty()) outputs.add(opt->pitch, {".csv"}, "--pitch");
     AudioFeatureConfig config = read_config(opt->config);
     if (!opt->wavlm.empty()) config.wavlm_module = opt->wavlm;
     const AudioProgress progress = opt->quiet ? AudioProgress{} : AudioProgress(show_progress);
@@ -74,12 +79,23 @@ void add_audio_command(CLI::App& app) {
     // Decoded once: the features, the optional WavLM slots and the pitch CSV all read these samples.
     AudioDecodeOptions decode;
     decode.target_rate = config.sample_rate;
-    const std::vector<float> samples = decode_audio(opt->input, decode, part(0.0, 0.2)).samples;
+    const DecodedAudio audio = decode_audio(opt->input, decode, part(0.0, 0.2));
+    if (const std::string note = narrow_band_note(audio.source_rate); !note.empty())
+      std::fprintf(stderr, "%sfreetalker: warning: %s: %s\n", opt->quiet ? "" : "\n", opt->input.c_str(), note.c_str());
+    const std::vector<float>& samples = audio.samples;
     MatrixF features = compute_audio_features(samples, config, part(0.2, config.wavlm_module.empty() ? 0.8 : 0.3));
 #ifdef FT_HAVE_ENGINE
     if (wavlm) wavlm->fill(features, samples, config.hop, part(0.5, 0.5));
 #endif
-    write_npy(opt->output, NpyArray::from_matrix(features.cast<double>(), NpyDType::f32));
+    const PitchTrack track = opt->pitch.empty() ? PitchTrack{} : track_pitch(samples, config);
+    outputs.write_all([&](const std::string& target, const std::string& temporary) {
+      if (target == opt->output) return write_npy(temporary, NpyArray::from_matrix(features.cast<double>(), NpyDType::f32));
+      std::ofstream out(temporary);
+      out << "time_s,f0_hz,confidence\n";
+      for (size_t i = 0; i < track.f0_hz.size(); ++i)
+        out << i * track.hop_seconds << ',' << track.f0_hz[i] << ',' << track.confidence[i] << '\n';
+      if (!out.flush()) throw Error(target + ": cannot write (" + os_error_text(errno) + ")");
+    });
     int onsets = 0, voiced = 0;
     for (int k = 0; k < features.rows(); ++k) {
       onsets += features(k, kAudioOnset) > 0;
@@ -88,14 +104,6 @@ void add_audio_command(CLI::App& app) {
     std::printf("%s: %.2f s -> %s: %ld × %d features (%d onsets, %d voiced frames%s)\n", opt->input.c_str(),
                 features.rows() / double(kModelFps), opt->output.c_str(), long(features.rows()), kAudioFeatureDim, onsets, voiced,
                 config.wavlm_module.empty() ? ", WavLM slots zero" : ", WavLM filled");
-    if (!opt->pitch.empty()) {
-      const PitchTrack track = track_pitch(samples, config);
-      std::ofstream out(opt->pitch);
-      out << "time_s,f0_hz,confidence\n";
-      for (size_t i = 0; i < track.f0_hz.size(); ++i)
-        out << i * track.hop_seconds << ',' << track.f0_hz[i] << ',' << track.confidence[i] << '\n';
-      if (!out.flush()) throw Error(opt->pitch + ": cannot write");
-    }
   });
 }
 

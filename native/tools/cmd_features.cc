@@ -7,6 +7,7 @@
 #include "freetalker/io/motion_input.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/motion/motion_features.h"
+#include "output_set.h"
 
 namespace ft::cli {
 
@@ -24,11 +25,15 @@ void add_features_command(CLI::App& app) {
   sub->add_option("--up", opt->up, "up axis of the input: auto (by FK), y or z")->capture_default_str();
   sub->add_flag("--float64", opt->float64, "write float64 instead of float32");
   sub->callback([opt] {
+    OutputSet outputs({opt->input});
+    outputs.add(opt->output, {".npy"}, "--out");
     const Skeleton skeleton = Skeleton::smplx_neutral();
     const MotionInput motion = load_motion(opt->input, skeleton, opt->up);
     const MotionClip clip = resample(motion.clip, opt->fps);
     const Matrix features = encode_features(skeleton, clip);
-    write_npy(opt->output, NpyArray::from_matrix(features, opt->float64 ? NpyDType::f64 : NpyDType::f32));
+    outputs.write_all([&](const std::string&, const std::string& temporary) {
+      write_npy(temporary, NpyArray::from_matrix(features, opt->float64 ? NpyDType::f64 : NpyDType::f32));
+    });
     std::printf("%s: %d frames at %.6g fps (%s up) -> %s: %ld × %ld features\n", opt->input.c_str(),
                 motion.clip.frames(), motion.clip.fps, motion.up_axis.c_str(), opt->output.c_str(),
                 long(features.rows()), long(features.cols()));

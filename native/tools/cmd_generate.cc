@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <system_error>
 
 #include "commands.h"
 #include "freetalker/base/error.h"
@@ -17,41 +19,42 @@
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/timeline.h"
+#include "freetalker/base/assets.h"
+#include "freetalker/base/seeds.h"
 #include "interrupt.h"
+#include "output_set.h"
 
 namespace ft::cli {
 namespace {
 
-std::string extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
+// One output: AMASS-layout npz (+ joints, per-frame segment), SMPL-X BVH, or the JSON report.
+void write_output(const std::string& target, const std::string& temporary, const GeneratedMotion& m) {
+  const std::string ext = lower_extension(target);
+  if (ext == ".npz") {
+    SmplxMotion motion;
+    motion.clip = m.clip;
+    NpzFile file = smplx_npz_members(motion, target);
+    const auto frames = size_t(m.clip.frames());
+    file["joints"] = NpyArray::from_values({frames, 55, 3}, std::vector<double>(m.positions.data(), m.positions.data() + m.positions.size()),
+                                           NpyDType::f32);
+    file["segment"] = NpyArray::from_values({frames}, std::vector<double>(m.frame_segment.begin(), m.frame_segment.end()),
+                                            NpyDType::i32);
+    write_npz(temporary, file, /*compress=*/true);
+  } else if (ext == ".bvh") {
+    write_smplx_bvh(temporary, Skeleton::smplx_neutral(), m.clip);
+  } else {
+    std::ofstream f(temporary);
+    if (!(f << m.report.dump(2) << "\n").flush())
+      throw Error(target + ": cannot write (" + std::error_code(errno, std::generic_category()).message() + ")");
+  }
 }
 
-void write_outputs(const std::vector<std::string>& outputs, const GeneratedMotion& m) {
-  for (const std::string& out : outputs) {
-    const std::string ext = extension(out);
-    if (ext == ".npz") {
-      SmplxMotion motion;
-      motion.clip = m.clip;
-      NpzFile file = smplx_npz_members(motion, out);
-      const auto frames = size_t(m.clip.frames());
-      file["joints"] = NpyArray::from_values({frames, 55, 3}, std::vector<double>(m.positions.data(), m.positions.data() + m.positions.size()),
-                                             NpyDType::f32);
-      file["segment"] = NpyArray::from_values({frames}, std::vector<double>(m.frame_segment.begin(), m.frame_segment.end()),
-                                              NpyDType::i32);
-      write_npz(out, file, /*compress=*/true);
-    } else if (ext == ".bvh") {
-      write_smplx_bvh(out, Skeleton::smplx_neutral(), m.clip);
-    } else {
-      const std::string temporary = out + ".tmp";
-      {
-        std::ofstream f(temporary);
-        if (!(f << m.report.dump(2) << "\n").flush()) throw Error(out + ": cannot write");
-      }
-      std::filesystem::rename(temporary, out);
-    }
-  }
+// Every file generate() reads: the timeline, the model and each segment's audio.
+std::vector<std::string> generate_inputs(const std::string& timeline_path, const Timeline& timeline, const GenerateConfig& config) {
+  std::vector<std::string> inputs = {timeline_path, config.model.empty() ? default_model_path() : config.model};
+  for (const auto& segment : timeline.segments)
+    if (!segment.audio.empty()) inputs.push_back(segment.audio);
+  return inputs;
 }
 
 }  // namespace
@@ -61,7 +64,7 @@ void add_generate_command(CLI::App& app) {
     std::string timeline;
     std::vector<std::string> outputs;
     GenerateConfig config;
-    std::int64_t seed = -1;
+    std::optional<std::uint64_t> seed;
     bool first_take_only = false, quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -73,20 +76,20 @@ void add_generate_command(CLI::App& app) {
   sub->add_option("--model,-m", opt->config.model, "model file (.ftm); default: the bundled model");
   sub->add_option("--steps", opt->config.steps, "denoising steps (50 = draft, 1000 = the full chain)")->capture_default_str();
   sub->add_option("--method", opt->config.method, "ddpm or ddim")->check(CLI::IsMember({"ddpm", "ddim"}))->capture_default_str();
-  sub->add_option("--seed", opt->seed, "overrides the timeline's seed");
+  sub->add_option("--seed", opt->seed, "overrides the timeline's seed, in [0, 2^63)")
+      ->check(CLI::Range(std::uint64_t(0), kMaxSeed));
   sub->add_option("--batch", opt->config.max_batch, "clips per batched forward (memory)")->capture_default_str();
   sub->add_option("--threads", opt->config.threads, "CPU threads (0 = all cores)")->capture_default_str();
   sub->add_option("--device", opt->config.device, "cpu, cuda or auto")->capture_default_str();
   sub->add_flag("--first-take-only", opt->first_take_only, "skip DoubleTake's second take (faster, rougher seams)");
   sub->add_flag("--quiet,-q", opt->quiet, "no progress on stderr");
   sub->callback([opt] {
-    for (const std::string& out : opt->outputs) {
-      const std::string ext = extension(out);
-      if (ext != ".npz" && ext != ".bvh" && ext != ".json") throw Error(out + ": output must end in .npz, .bvh or .json");
-    }
-    if (opt->seed >= 0) opt->config.seed = std::uint64_t(opt->seed);
+    if (opt->seed) opt->config.seed = *opt->seed;
     opt->config.second_take = !opt->first_take_only;
     const Timeline timeline = load_timeline(opt->timeline);
+    // Checked before any work: a typo in a folder must not cost the whole run.
+    OutputSet outputs(generate_inputs(opt->timeline, timeline, opt->config));
+    for (const std::string& out : opt->outputs) outputs.add(out, {".npz", ".bvh", ".json"}, "--out");
     int last_percent = -1;
     const auto progress = [&](const GenerateProgress& p) {
       if (opt->quiet) return;
@@ -107,7 +110,7 @@ void add_generate_command(CLI::App& app) {
       std::fprintf(stderr, "freetalker: generation cancelled; nothing written\n");
       throw CLI::RuntimeError(130);
     }
-    write_outputs(opt->outputs, motion);
+    outputs.write_all([&](const std::string& target, const std::string& temporary) { write_output(target, temporary, motion); });
     std::printf("%s: %d frames at %g fps (%.2f s) from %zu segments, %zu clips, %d steps in %.1f s -> %s\n",
                 opt->timeline.c_str(), motion.clip.frames(), motion.fps, motion.clip.frames() / motion.fps,
                 timeline.segments.size(), motion.report["clips"].size(), int(motion.report["steps"]),
@@ -120,6 +123,9 @@ void add_generate_command(CLI::App& app) {
     for (const auto& seg : motion.report["segments"])
       if (seg.contains("unknown_words") && !seg["unknown_words"].empty())
         std::printf("  segment %d: unknown words: %s\n", int(seg["index"]), seg["unknown_words"].dump().c_str());
+    for (const auto& seg : motion.report["segments"])
+      if (seg.contains("audio_warning"))
+        std::fprintf(stderr, "freetalker: warning: segment %d: %s\n", int(seg["index"]), seg["audio_warning"].get<std::string>().c_str());
   });
 }
 

@@ -14,6 +14,7 @@
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/text_encoder.h"
 #include "freetalker/io/npy.h"
+#include "output_set.h"
 
 namespace ft::cli {
 namespace {
@@ -54,6 +55,8 @@ void add_text_command(CLI::App& app) {
                   "compare with this dataset's training captions (default: those the model file lists)")
       ->check(CLI::ExistingDirectory);
   sub->callback([opt] {
+    OutputSet outputs({opt->model});
+    if (!opt->output.empty()) outputs.add(opt->output, {".npy"}, "--out");
     const ModelBundle model = load_model(opt->model);
     TextEncoder text = TextEncoder::from_bundle(model, std::filesystem::path(opt->model).parent_path().string());
     std::printf("%s: text encoder %s → %d values\n", opt->model.c_str(), text.type().c_str(), text.output_dim());
@@ -77,7 +80,7 @@ void add_text_command(CLI::App& app) {
       torch::NoGradGuard no_grad;
       const torch::Tensor e = text.encode(opt->prompts).contiguous().to(torch::kDouble);
       Matrix m = Eigen::Map<const Matrix>(e.data_ptr<double>(), e.size(0), e.size(1));
-      write_npy(opt->output, NpyArray::from_matrix(m, NpyDType::f32));
+      outputs.write_all([&](const std::string&, const std::string& temporary) { write_npy(temporary, NpyArray::from_matrix(m, NpyDType::f32)); });
       std::printf("wrote %s: %ld × %ld\n", opt->output.c_str(), long(m.rows()), long(m.cols()));
     }
   });

@@ -24,7 +24,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Usage errors (a bad option or value) exit 2, as most tools do; --help and --version exit 0, and
+    // a callback's CLI::RuntimeError keeps its code (130 after Ctrl-C).
+    const int code = app.exit(e);
+    return code == 0 || dynamic_cast<const CLI::RuntimeError*>(&e) != nullptr ? code : 2;
   } catch (const ft::Error& e) {
     std::fprintf(stderr, "freetalker: error: %s\n", e.what());
     return 1;

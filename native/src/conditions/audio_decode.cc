@@ -226,6 +226,27 @@ void AudioDecodeOptions::validate() const {
     throw Error("AudioDecodeOptions.max_seconds must be a positive number of seconds");
 }
 
+int audio_file_rate(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path + ": audio file not found");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not an audio file");
+  SF_INFO info{};
+  SNDFILE* file = sf_open(path.c_str(), SFM_READ, &info);
+  if (!file) throw Error(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
+  sf_close(file);
+  return info.samplerate;
+}
+
+std::string narrow_band_note(int source_rate) {
+  constexpr int kWideBandRate = 16000;
+  if (source_rate <= 0 || source_rate >= kWideBandRate) return "";
+  return "the speech is sampled at " + std::to_string(source_rate) +
+         " Hz: narrow-band audio has no content above " + std::to_string(source_rate / 2) +
+         " Hz, and the models were trained on 16 kHz speech, so its speech features differ (30 s of BEAT speech at "
+         "8 kHz: correlation 0.85 with the same speech at 16 kHz, 0.50 per standardised column, docs/CONDITIONS.md); use the "
+         "original recording if you have it";
+}
+
 DecodedAudio decode_audio(const std::string& path, const AudioDecodeOptions& options, const AudioProgress& progress,
                           const std::atomic<bool>* cancel) {
   options.validate();

@@ -7,6 +7,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/base/seeds.h"
 #include "freetalker/conditions/audio_features.h"
+#include "freetalker/conditions/audio_decode.h"
 #include "freetalker/engine/wavlm.h"
 
 namespace ft {
@@ -48,11 +49,16 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
       }
       const MatrixF& feats = found->second;
       const int offset = int(std::lround(seg.audio_offset * kModelFps));
+      // An offset past the file's end would give silence without a word: say so before any sampling.
+      if (offset >= feats.rows())
+        throw Error(segment_name(timeline, seg) + ": audio_offset " + std::to_string(seg.audio_offset) + " s is at or past the end of " +
+                    seg.audio + " (" + std::to_string(double(feats.rows()) / kModelFps) + " s long)");
       // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
       const int first = std::min(f1, std::max(f0, f0 - offset));
       const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
       if (last > first) c.spans_.push_back({first, last, offset + (first - f0), &feats});
       info["audio_frames"] = last - first;
+      if (const std::string note = narrow_band_note(audio_file_rate(seg.audio)); !note.empty()) info["audio_warning"] = note;
       if (last - first < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
     }
     if (seg.has_text()) {

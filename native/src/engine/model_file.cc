@@ -4,6 +4,7 @@
 // the file and the member at fault.
 #include "freetalker/engine/model_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/io/npy.h"
 
 namespace ft {
@@ -83,8 +85,9 @@ void require_stats(const std::string& path, const std::string& what, const NpyAr
 }
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  require_readable_file(path, "model file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open model file");
+  if (!in) fail(path, "cannot open model file (" + os_error_text(errno) + ")");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) fail(path, "cannot read model file");
   return bytes;
@@ -217,6 +220,14 @@ ModelBundle load_model(const std::string& path) {
   if (needed > 2 * weight_values)
     fail(path, "the config needs " + with_thousands(needed) + " parameters but the file holds only " +
                    with_thousands(weight_values) + " weight values (weights missing, or the config is wrong)");
+  // The constructor also fills its sinusoidal positions buffer (DenoiserImpl: max(max_frames + 1,
+  // diffusion_steps) rows × latent_dim), which the parameter count leaves out: without this bound a
+  // small file saying "diffusion_steps": 1048576 made it allocate and compute gigabytes.
+  const int64_t rows = std::max<int64_t>(model.config.max_frames + 1, model.config.diffusion_steps);
+  if (rows * model.config.latent_dim > 2 * weight_values)
+    fail(path, "the config's positions table (" + with_thousands(rows) + " rows from max_frames and diffusion_steps, × " +
+                   std::to_string(model.config.latent_dim) + ") is larger than the file's " + with_thousands(weight_values) +
+                   " weight values (weights missing, or the config is wrong)");
 
   const auto mean = archive.find("stats/mean"), std = archive.find("stats/std");
   if (mean == archive.end()) fail(path, "stats/mean missing");

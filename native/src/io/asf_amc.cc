@@ -7,9 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "freetalker/base/error.h"
 #include "io/baked_bvh.h"
@@ -48,6 +49,13 @@ struct Line {
     return v;
   }
   Vec3 vec3_at(std::size_t k) const { return Vec3(number_at(k), number_at(k + 1), number_at(k + 2)); }
+  // A whole number that fits an int (casting a larger double to int is undefined behaviour).
+  int integer_at(std::size_t k) const {
+    const double v = number_at(k);
+    if (v != std::floor(v) || std::abs(v) > std::numeric_limits<int>::max())
+      fail("'" + words[0] + "': expected an integer, got '" + words[k] + "'");
+    return static_cast<int>(v);
+  }
 };
 
 // Rotations about the fixed X, Y, Z axes applied one after the other: axes "XZ" with angles (a, b)
@@ -91,7 +99,7 @@ void parse_root_line(const Line& line, AsfSkeleton& asf) {
 // One `begin … end` block's line. `limits` continuation lines start with '(' and are skipped.
 void parse_bone_line(const Line& line, AsfBone& bone) {
   const std::string key = lower(line.words[0]);
-  if (key == "id") bone.id = static_cast<int>(line.number_at(1));
+  if (key == "id") bone.id = line.integer_at(1);
   else if (key == "name" && line.words.size() == 2) bone.name = line.words[1];
   else if (key == "direction") bone.direction = line.vec3_at(1);
   else if (key == "length") bone.length = line.number_at(1);
@@ -111,25 +119,47 @@ void parse_bone_line(const Line& line, AsfBone& bone) {
   }
 }
 
+// Bone name → index (the first bone of a name, as AsfSkeleton::index_of): lookups per line stay cheap
+// for a file with many bones, where a linear search per name would make reading quadratic.
+using BoneIndex = std::unordered_map<std::string, int>;
+BoneIndex bone_index(const AsfSkeleton& asf) {
+  BoneIndex index;
+  for (int b = 0; b < static_cast<int>(asf.bones.size()); ++b) index.emplace(asf.bones[b].name, b);
+  return index;
+}
+int find_bone(const BoneIndex& index, const std::string& name) {
+  const auto found = index.find(name);
+  return found == index.end() ? -1 : found->second;
+}
+
 // `parent child child …` lines; children are listed in the order they will be written.
-void parse_hierarchy_line(const Line& line, AsfSkeleton& asf, std::set<std::string>& placed) {
-  const int parent = line.words[0] == "root" ? -1 : asf.index_of(line.words[0]);
+void parse_hierarchy_line(const Line& line, AsfSkeleton& asf, const BoneIndex& index, std::set<std::string>& placed) {
+  const int parent = line.words[0] == "root" ? -1 : find_bone(index, line.words[0]);
   if (parent < 0 && line.words[0] != "root") line.fail("hierarchy: unknown bone '" + line.words[0] + "'");
   for (std::size_t k = 1; k < line.words.size(); ++k) {
-    const int child = asf.index_of(line.words[k]);
+    const int child = find_bone(index, line.words[k]);
     if (child < 0) line.fail("hierarchy: unknown bone '" + line.words[k] + "'");
     if (!placed.insert(line.words[k]).second) line.fail("hierarchy: bone '" + line.words[k] + "' has two parents");
     asf.bones[child].parent = parent;
   }
 }
 
-// Bones depth first from the root, children in :hierarchy order (parents precede children).
+// Bones depth first from the root, children in :hierarchy order (parents precede children). `children`
+// is indexed by bone + 1 (0 = the root). An explicit stack, since a chain of bones is as deep as the file
+// is long and recursion would overflow the call stack.
 std::vector<int> depth_first(const std::vector<std::vector<int>>& children) {
   std::vector<int> order;
-  std::function<void(int)> visit = [&](int bone) {
-    for (int c : children[bone + 1]) order.push_back(c), visit(c);
-  };
-  visit(-1);
+  std::vector<std::pair<int, std::size_t>> stack = {{-1, 0}};  // (bone, its next child)
+  while (!stack.empty()) {
+    auto& [bone, next] = stack.back();
+    if (next == children[bone + 1].size()) {
+      stack.pop_back();
+      continue;
+    }
+    const int child = children[bone + 1][next++];
+    order.push_back(child);
+    stack.emplace_back(child, 0);
+  }
   return order;
 }
 
@@ -149,6 +179,7 @@ AsfSkeleton parse_asf(const std::string& text, const std::string& name) {
   std::string raw, section;
   bool in_bone = false, in_hierarchy = false;
   std::set<std::string> placed;
+  BoneIndex index;  // of the bones read so far, made when a :hierarchy block begins
   for (int number = 1; std::getline(lines, raw); ++number) {
     const Line line{name, number, words_of(raw)};
     if (line.words.empty()) continue;
@@ -177,9 +208,9 @@ AsfSkeleton parse_asf(const std::string& text, const std::string& name) {
       else if (in_bone) parse_bone_line(line, asf.bones.back());
       else line.fail("':bonedata' line outside a begin … end block");
     } else if (section == ":hierarchy") {
-      if (w == "begin") in_hierarchy = true;
+      if (w == "begin") in_hierarchy = true, index = bone_index(asf);
       else if (w == "end") in_hierarchy = false;
-      else if (in_hierarchy) parse_hierarchy_line(line, asf, placed);
+      else if (in_hierarchy) parse_hierarchy_line(line, asf, index, placed);
       else line.fail("':hierarchy' line outside begin … end");
     } else if (section.empty()) {
       line.fail("text before the first ':' section (not an ASF file?)");
@@ -212,6 +243,7 @@ AmcMotion parse_amc(const std::string& text, const std::string& name, const AsfS
   // Values collect frame by frame (−1 = root); `seen` catches a frame that misses a bone.
   std::vector<std::vector<double>> values(B + 1);
   std::vector<int> seen(B + 1, 0);
+  const BoneIndex index = bone_index(skeleton);
   const auto width = [&](int b) { return b < 0 ? skeleton.root_order.size() : skeleton.bones[b].dof.size(); };
   const auto close_frame = [&](const Line& at) {
     if (amc.frame_numbers.empty()) return;
@@ -233,10 +265,14 @@ AmcMotion parse_amc(const std::string& text, const std::string& name, const AsfS
     }
     if (line.words.size() == 1 && std::all_of(w.begin(), w.end(), [](unsigned char c) { return std::isdigit(c); })) {
       close_frame(line);
-      amc.frame_numbers.push_back(std::stoi(w));
+      // Digits only, but maybe more than an int holds (std::stoi would throw std::out_of_range).
+      const std::size_t first = w.find_first_not_of('0');
+      const std::string digits = first == std::string::npos ? "0" : w.substr(first);
+      if (digits.size() > 9) line.fail("frame number '" + w + "' is too large (at most 999999999)");
+      amc.frame_numbers.push_back(std::stoi(digits));
       continue;
     }
-    const int b = w == "root" ? -1 : skeleton.index_of(w);
+    const int b = w == "root" ? -1 : find_bone(index, w);
     if (b < 0 && w != "root") line.fail("'" + w + "' is not a bone of the ASF skeleton");
     if (amc.frame_numbers.empty()) line.fail("bone values before the first frame number");
     if (line.words.size() - 1 != width(b))

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 
 namespace ft {
 namespace {
@@ -363,8 +364,9 @@ BvhFile parse_bvh(const std::string& text, const std::string& name) {
 }
 
 BvhFile read_bvh(const std::string& path) {
+  require_readable_file(path, "BVH file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open BVH file");
+  if (!in) throw Error(path + ": cannot open BVH file (" + os_error_text(errno) + ")");
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) throw Error(path + ": read error");

@@ -151,8 +151,9 @@ void write_file_atomically(const std::string& path, const std::function<void(con
   }
   std::filesystem::rename(temp, path, ec);
   if (ec) {
+    const std::string why = std::filesystem::is_directory(path) ? "it is a folder" : ec.message();  // before remove() resets ec
     std::filesystem::remove(temp, ec);
-    throw Error(path + ": cannot replace the file (" + ec.message() + ")");
+    throw Error(path + ": cannot replace the file (" + why + ")");
   }
 }
 

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "freetalker/base/error.h"
 #include "freetalker/motion/rotations.h"
@@ -20,6 +22,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kDegrees = 3.14159265358979323846 / 180.0;
+// Real skeletons nest a few dozen joints deep; the reader recurses once per level, so a limit keeps a
+// hostile file from overflowing the call stack (the BVH reader uses the same one).
+constexpr int kMaxNestingDepth = 1000;
 
 bool parse_channel(const std::string& word, SkChannel& channel) {
   for (SkChannel c : {SkChannel::XPos, SkChannel::YPos, SkChannel::ZPos, SkChannel::Quat})
@@ -66,7 +71,7 @@ class SkParser {
       const Word& w = words_[pos_++];
       if (w.text == "set_name") skeleton.name = word_after(w, "a name");
       else if (w.text == "skeleton" || w.text == "end") continue;
-      else if (w.text == "root" && skeleton.joints.empty()) joint_block(skeleton, -1);
+      else if (w.text == "root" && skeleton.joints.empty()) joint_block(skeleton, -1, 1);
       else fail(w, "'" + w.text + "' is not a .sk keyword this reader knows (set_name, skeleton, root, end)");
     }
     if (skeleton.joints.empty()) throw Error(name_ + ": no 'root' joint (not a SmartBody .sk skeleton?)");
@@ -94,12 +99,14 @@ class SkParser {
   }
 
   // `root|joint NAME { offset ... prerot ... channel ... joint ... }`; the keyword is already read.
-  void joint_block(SmartBodySkeleton& skeleton, int parent) {
+  // `depth` counts the open blocks, this one included.
+  void joint_block(SmartBodySkeleton& skeleton, int parent, int depth) {
     const Word& keyword = words_[pos_ - 1];
+    if (depth > kMaxNestingDepth) fail(keyword, "joints nested deeper than " + std::to_string(kMaxNestingDepth));
     SmartBodyJoint joint;
     joint.name = word_after(keyword, "a joint name");
     joint.parent = parent;
-    if (skeleton.index_of(joint.name) >= 0) fail(keyword, "joint '" + joint.name + "' is defined twice");
+    if (!names_.insert(joint.name).second) fail(keyword, "joint '" + joint.name + "' is defined twice");
     if (word_after(keyword, "'{'") != "{") fail(words_[pos_ - 1], "expected '{' after joint '" + joint.name + "'");
     const int index = static_cast<int>(skeleton.joints.size());
     skeleton.joints.push_back(joint);
@@ -111,7 +118,7 @@ class SkParser {
       if (w.text == "offset") self.offset = vec3_after(w);
       else if (w.text == "prerot") self.prerot = prerot(w);
       else if (w.text == "channel") channel(w, self);
-      else if (w.text == "joint") joint_block(skeleton, index);
+      else if (w.text == "joint") joint_block(skeleton, index, depth + 1);
       else fail(w, "'" + w.text + "' in joint '" + self.name + "' is not a keyword this reader knows (offset, prerot, channel, joint)");
     }
   }
@@ -142,6 +149,7 @@ class SkParser {
   std::vector<Word> words_;
   const std::string& name_;
   std::size_t pos_ = 0;
+  std::unordered_set<std::string> names_;  // joints so far (a linear search each would be quadratic)
 };
 
 std::vector<std::string> line_words(const std::string& line) {
@@ -271,7 +279,9 @@ std::vector<std::string> skm_frames(SkmLines& in, int columns, SmartBodyMotion& 
   int T = 0;
   if (!in.next(w) || w.size() != 2 || w[0] != "frames" || !parse_count(w[1], 1e7, T))
     throw Error(in.where() + "expected 'frames N' after the channel list");
-  motion.values = Matrix::Zero(T, columns);
+  // Collected as read and shaped at the end: allocating T × columns up front would let a two-line
+  // header ("channels 1000000", "frames 10000000") ask for terabytes.
+  std::vector<double> values;
   in.next(w);
   for (int t = 0; t < T; ++t) {
     const std::string frame = "frame " + std::to_string(t) + " of " + std::to_string(T);
@@ -287,12 +297,13 @@ std::vector<std::string> skm_frames(SkmLines& in, int columns, SmartBodyMotion& 
       if (next >= w.size() || w[next] == "kt" || !parse_number(w[next], value))
         throw Error(in.where() + frame + " has " + std::to_string(c) + " numbers, the channel list needs " + std::to_string(columns) +
                     " (3 per Quat as an axis·angle vector, 1 per position)");
-      motion.values(t, c) = value;
+      values.push_back(value);
     }
     if (next < w.size()) throw Error(in.where() + frame + " has more numbers than the " + std::to_string(columns) + " its channels need");
     in.next(w);
   }
   if (!w.empty() && w[0] == "kt") throw Error(in.where() + "more frames than 'frames " + std::to_string(T) + "' says");
+  motion.values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(values.data(), T, columns);
   return w;
 }
 
@@ -329,10 +340,15 @@ BvhFile smartbody_bvh(const SmartBodySkeleton& skeleton, const SmartBodyMotion& 
   // Each joint's channel columns in the motion (−1: not animated), unknown joints set aside.
   std::vector<int> quat(J, -1);
   std::vector<std::array<int, 3>> pos(J, {-1, -1, -1});
+  std::unordered_map<std::string, int> index;  // first joint of each name, as index_of
+  for (int j = 0; j < J; ++j) index.emplace(skeleton.joints[j].name, j);
+  std::unordered_set<std::string> listed;  // what *ignored holds, including names from before this call
+  if (ignored) listed.insert(ignored->begin(), ignored->end());
   for (const auto& c : motion.channels) {
-    const int j = skeleton.index_of(c.joint);
+    const auto found = index.find(c.joint);
+    const int j = found == index.end() ? -1 : found->second;
     if (j < 0) {
-      if (ignored && std::find(ignored->begin(), ignored->end(), c.joint) == ignored->end()) ignored->push_back(c.joint);
+      if (ignored && listed.insert(c.joint).second) ignored->push_back(c.joint);
       continue;
     }
     if (c.type == SkChannel::Quat) quat[j] = c.column;

@@ -9,11 +9,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 #include <sstream>
 
 #include "base/json_checks.h"
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
+#include "freetalker/base/seeds.h"
 
 namespace ft {
 namespace {
@@ -25,6 +28,8 @@ const std::vector<std::string> kTopKeys = {"fps", "seed", "segments"};
 const std::vector<std::string> kSegmentKeys = {"start", "end", "start_frame", "end_frame", "text",
                                                "audio", "audio_offset", "gamma", "seed"};
 constexpr double kMaxFps = 1000.0;
+// Below one frame a second a timeline of seconds rounds to (nearly) no output frames.
+constexpr double kMinFps = 1.0;
 
 std::string format_number(double v) {
   std::ostringstream out;
@@ -33,6 +38,20 @@ std::string format_number(double v) {
 }
 
 [[noreturn]] void fail(const std::string& where, const std::string& why) { throw Error(where + ": " + why); }
+
+// A JSON value as an error message shows it: scalars as written (long strings cut at a character
+// boundary), arrays and objects by size only. dump() recurses once per nesting level, so a value nested
+// thousands deep (a few KB of '[') would overflow the stack while the message is being made.
+std::string shown(const json& value) {
+  if (value.is_array()) return "an array of " + std::to_string(value.size()) + (value.size() == 1 ? " item" : " items");
+  if (value.is_object()) return "an object with " + std::to_string(value.size()) + (value.size() == 1 ? " key" : " keys");
+  constexpr std::size_t kMaxShown = 60;
+  std::string text = value.dump();
+  if (text.size() <= kMaxShown) return text;
+  std::size_t cut = kMaxShown;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a UTF-8 sequence
+  return text.substr(0, cut) + "...";
+}
 
 using json_checks::joined;
 using json_checks::reject_unknown_keys;
@@ -49,15 +68,16 @@ std::string seconds_text(double value) {
 
 double finite_number(const json& value, const std::string& key, const std::string& where) {
   if (!value.is_number() || !std::isfinite(value.get<double>()))
-    fail(where, "'" + key + "' must be a finite number, got " + value.dump());
+    fail(where, "'" + key + "' must be a finite number, got " + shown(value));
   return value.get<double>();
 }
 
 std::uint64_t seed_value(const json& value, const std::string& where) {
   // Parsed JSON keeps non-negative integers as unsigned, but a json built in code (or from Python) may
   // hold them as signed: accept both, refuse 7.0 and -1.
-  if (!value.is_number_integer() || (!value.is_number_unsigned() && value.get<std::int64_t>() < 0))
-    fail(where, "'seed' must be a non-negative integer, got " + value.dump());
+  if (!value.is_number_integer() || (!value.is_number_unsigned() && value.get<std::int64_t>() < 0) ||
+      (value.is_number_unsigned() && value.get<std::uint64_t>() > kMaxSeed))
+    fail(where, "'seed' must be an integer in [0, 2^63), got " + shown(value));
   return value.get<std::uint64_t>();
 }
 
@@ -71,7 +91,7 @@ void read_times(const json& entry, double fps, TimelineSegment& segment, const s
     for (const char* key : {"start_frame", "end_frame"}) {
       if (!entry.contains(key)) fail(where, std::string("missing key '") + key + "'");
       const json& value = entry[key];
-      if (!value.is_number_integer()) fail(where, std::string("'") + key + "' must be an integer, got " + value.dump());
+      if (!value.is_number_integer()) fail(where, std::string("'") + key + "' must be an integer, got " + shown(value));
     }
     segment.start = static_cast<double>(entry["start_frame"].get<std::int64_t>()) / fps;
     segment.end = static_cast<double>(entry["end_frame"].get<std::int64_t>()) / fps;
@@ -92,17 +112,17 @@ void read_times(const json& entry, double fps, TimelineSegment& segment, const s
 TimelineSegment read_segment(const json& entry, int index, double fps, const std::string& base_dir,
                              const std::string& source) {
   const std::string where = source + ": segment " + std::to_string(index);
-  if (!entry.is_object()) fail(where, "expected a JSON object, got " + entry.dump());
+  if (!entry.is_object()) fail(where, "expected a JSON object, got " + shown(entry));
   reject_unknown_keys(entry, kSegmentKeys, where);
   TimelineSegment segment;
   segment.index = index;
   read_times(entry, fps, segment, where);
   if (entry.contains("text")) {
-    if (!entry["text"].is_string()) fail(where, "'text' must be a string, got " + entry["text"].dump());
+    if (!entry["text"].is_string()) fail(where, "'text' must be a string, got " + shown(entry["text"]));
     segment.text = entry["text"].get<std::string>();
   }
   if (entry.contains("audio")) {
-    if (!entry["audio"].is_string()) fail(where, "'audio' must be a string (a file path), got " + entry["audio"].dump());
+    if (!entry["audio"].is_string()) fail(where, "'audio' must be a string (a file path), got " + shown(entry["audio"]));
     const std::string given = entry["audio"].get<std::string>();
     if (!given.empty()) {
       fs::path path(given);
@@ -118,14 +138,14 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
     // An offset without audio is most likely an audio path that went missing in an edit.
     if (!segment.has_audio()) fail(where, "'audio_offset' given without 'audio'");
     segment.audio_offset = finite_number(entry["audio_offset"], "audio_offset", where);
-    if (segment.audio_offset < 0) fail(where, "'audio_offset' must be >= 0 s, got " + entry["audio_offset"].dump());
+    if (segment.audio_offset < 0) fail(where, "'audio_offset' must be >= 0 s, got " + shown(entry["audio_offset"]));
   }
   if (entry.contains("gamma")) {
     const json& gamma = entry["gamma"];
     if (!gamma.is_number() || !std::isfinite(gamma.get<double>()) || gamma.get<double>() < kGammaMin ||
         gamma.get<double>() > kGammaMax)
       fail(where, "'gamma' must be a number in [" + format_number(kGammaMin) + ", " + format_number(kGammaMax) +
-                      "], got " + gamma.dump());
+                      "], got " + shown(gamma));
     segment.gamma = gamma.get<double>();
   }
   if (entry.contains("seed")) segment.seed = seed_value(entry["seed"], where);
@@ -155,15 +175,15 @@ Timeline parse_timeline(const json& j, const std::string& base_dir, const std::s
   timeline.source = source;
   if (j.contains("fps")) {
     const json& fps = j["fps"];
-    if (!fps.is_number() || !std::isfinite(fps.get<double>()) || !(fps.get<double>() > 0) ||
+    if (!fps.is_number() || !std::isfinite(fps.get<double>()) || fps.get<double>() < kMinFps ||
         fps.get<double>() > kMaxFps)
-      fail(source, "'fps' must be a number in (0, 1000], got " + fps.dump());
+      fail(source, "'fps' must be a number in [1, 1000], got " + shown(fps));
     timeline.fps = fps.get<double>();
   }
   if (j.contains("seed")) timeline.seed = seed_value(j["seed"], source);
   if (!j.contains("segments")) fail(source, "missing key 'segments'");
   const json& segments = j["segments"];
-  if (!segments.is_array()) fail(source, "'segments' must be an array, got " + segments.dump());
+  if (!segments.is_array()) fail(source, "'segments' must be an array, got " + shown(segments));
   if (segments.empty()) fail(source, "'segments' is empty (a timeline needs at least one segment)");
   for (std::size_t i = 0; i < segments.size(); ++i)
     timeline.segments.push_back(read_segment(segments[i], static_cast<int>(i), timeline.fps, base_dir, source));
@@ -182,18 +202,20 @@ Timeline parse_timeline(const json& j, const std::string& base_dir, const std::s
   return timeline;
 }
 
+Timeline parse_timeline_text(const std::string& text, const std::string& base_dir, const std::string& source) {
+  std::istringstream in(text);
+  return parse_timeline(json_checks::parse_without_duplicate_keys(in, source), base_dir, source);
+}
+
 Timeline load_timeline(const std::string& path) {
+  require_readable_file(path, "timeline file");
   std::ifstream in(path);
-  if (!in) fail(path, "cannot open the timeline file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    fail(path, std::string("not valid JSON (") + e.what() + ")");
-  }
+  if (!in) fail(path, "cannot open the timeline file (" + os_error_text(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();  // an empty file leaves "", which the JSON parser refuses with the path
   std::string base_dir = fs::path(path).parent_path().string();
   if (base_dir.empty()) base_dir = ".";
-  return parse_timeline(j, base_dir, path);
+  return parse_timeline_text(text.str(), base_dir, path);
 }
 
 json timeline_to_json(const Timeline& t) {

@@ -184,6 +184,11 @@ TEST_F(ModelFile, RefusesBrokenManifests) {
   // A config far bigger than the file must fail before the constructor tries to allocate it.
   expect_load_error(with_manifest("huge.ftm", [](nlohmann::json& m) { m["config"]["latent_dim"] = 8192; }),
                     "parameters but the file holds only");
+  // diffusion_steps changes no parameter count but sizes the positions table the constructor fills:
+  // 2^20 rows once passed the check above and were allocated and computed before any shape was compared
+  // (issue 21; at latent_dim 256 that is 1 GiB of floats, twice: the table and its tensor copy).
+  expect_load_error(with_manifest("steps.ftm", [](nlohmann::json& m) { m["config"]["diffusion_steps"] = 1 << 20; }),
+                    "the config's positions table (1,048,576 rows from max_frames and diffusion_steps, × 16) is larger than");
 }
 
 TEST_F(ModelFile, RefusesTruncatedFilesCleanly) {

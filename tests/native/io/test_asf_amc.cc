@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "freetalker/base/error.h"
 #include "freetalker/motion/kinematics.h"
@@ -160,6 +162,43 @@ TEST(AsfAmcErrors, NameTheFileLineAndField) {
   expect_error([] { ft::parse_asf(":bonedata\n begin\n name a\n end\n", "bad.asf"); }, "bone 'a' is not in :hierarchy");
   expect_error([] { ft::parse_asf(":skin x\n", "bad.asf"); }, "bad.asf:1: ':skin' is not an ASF section");
   expect_error([] { ft::parse_asf(":bonedata\n begin\n name a\n axis 0 0 0 XXY\n end\n", "bad.asf"); }, "bad.asf:4: axis");
+}
+
+// Hostile input that native/fuzz/fuzz_asf_amc.cc is there to catch (issue 21): each of these once
+// ended in something other than an ft::Error.
+
+// std::stoi threw std::out_of_range for a frame number past INT_MAX.
+TEST(AsfAmcHostile, AFrameNumberBeyondAnIntIsAnError) {
+  const ft::AsfSkeleton asf = ft::parse_asf(kAsf, "tiny.asf");
+  ft_test::expect_error([&] { ft::parse_amc("99999999999\nroot 0 0 0 0 0 0\n", "big.amc", asf); },
+                        "big.amc:1: frame number '99999999999' is too large");
+  const std::string frame = "\nroot 0 0 0 0 0 0\nupper 0 0 0\nlower 0\nside 0 0\n";
+  EXPECT_EQ(ft::parse_amc("0000000000007" + frame, "zeros.amc", asf).frame_numbers, std::vector<int>{7});
+}
+
+// `id 2.52222e+55` (the fuzzer's input) was cast to int: undefined behaviour.
+TEST(AsfAmcHostile, ABoneIdMustBeAnIntegerInRange) {
+  const std::string rest = "\n name a\n end\n:hierarchy\n begin\n root a\n end\n";
+  ft_test::expect_error([&] { ft::parse_asf(":bonedata\n begin\n id 2.52222e+55" + rest, "id.asf"); },
+                        "id.asf:3: 'id': expected an integer, got '2.52222e+55'");
+  ft_test::expect_error([&] { ft::parse_asf(":bonedata\n begin\n id 1.5" + rest, "id.asf"); }, "expected an integer");
+  EXPECT_EQ(ft::parse_asf(":bonedata\n begin\n id 12" + rest, "id.asf").bones[0].id, 12);
+}
+
+// A chain of 200,000 bones: the depth-first walk recursed once per bone and overflowed the call stack,
+// and each hierarchy name was found by a linear search (4·10^10 comparisons).
+TEST(AsfAmcHostile, AHierarchyAsDeepAsTheFileIsLongIsRead) {
+  constexpr int kBones = 200000;
+  std::string asf_text = ":bonedata\n", hierarchy = ":hierarchy\nbegin\nroot b0\n";
+  for (int b = 0; b < kBones; ++b) {
+    asf_text += "begin\nname b" + std::to_string(b) + "\ndirection 0 1 0\nlength 0.001\nend\n";
+    if (b > 0) hierarchy += "b" + std::to_string(b - 1) + " b" + std::to_string(b) + "\n";
+  }
+  const ft::AsfSkeleton asf = ft::parse_asf(asf_text + hierarchy + "end\n", "chain.asf");
+  const ft::BvhFile bvh = ft::asf_amc_bvh(asf, ft::parse_amc("1\nroot 0 0 0 0 0 0\n", "chain.amc", asf));
+  ASSERT_EQ(bvh.joints.size(), static_cast<std::size_t>(kBones) + 1);
+  EXPECT_EQ(bvh.joints.back().name, "b" + std::to_string(kBones - 1));
+  EXPECT_EQ(bvh.joints.back().parent, kBones - 1);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "freetalker/base/error.h"
 #include "freetalker/motion/kinematics.h"
@@ -187,6 +188,31 @@ TEST(SmartBodyErrors, NameTheFileLineAndField) {
   expect_error([] { ft::parse_smartbody_motion("SkMotion\nchannels 1\nA XPos\nframes 1\nkt 0 fr 1\nkt 1 fr 2\n", "bad.skm"); },
                "more frames");
   expect_error([] { ft::parse_smartbody_motion("HIERARCHY\n", "bad.skm"); }, "not a SmartBody motion");
+}
+
+// Hostile input that native/fuzz/fuzz_smartbody.cc is there to catch (issue 21): each of these once
+// ended in something other than an ft::Error.
+
+// A two-line header once made the reader allocate frames × columns (here 10^7 × 3000 doubles, 240 GB)
+// before reading a single frame: std::bad_alloc, or the sanitizers' out-of-memory abort.
+TEST(SmartBodyHostile, AFramesLineAllocatesOnlyWhatTheFramesHold) {
+  std::string skm = "SkMotion\nchannels 1000\n";
+  for (int k = 0; k < 1000; ++k) skm += "J" + std::to_string(k) + " Quat\n";
+  ft_test::expect_error([&] { ft::parse_smartbody_motion(skm + "frames 10000000\nkt 0 fr 0\n", "huge.skm"); },
+                        "frame 0 of 10000000 has 1 numbers, the channel list needs 3000");
+}
+
+// One recursion per nesting level: 100,000 levels overflowed the call stack (and the duplicate-name
+// check made each level scan every joint before it).
+TEST(SmartBodyHostile, NestingBeyondTheLimitIsAnErrorNotAStackOverflow) {
+  const auto nested = [](int levels) {
+    std::string sk = "root r {\n";
+    for (int k = 1; k < levels; ++k) sk += "joint j" + std::to_string(k) + " {\n";
+    return sk + std::string(static_cast<std::size_t>(levels), '}') + "\n";
+  };
+  EXPECT_EQ(ft::parse_smartbody_skeleton(nested(1000), "deep.sk").joints.size(), 1000u);
+  ft_test::expect_error([&] { ft::parse_smartbody_skeleton(nested(100000), "deep.sk"); },
+                        "deep.sk:1001: joints nested deeper than 1000");
 }
 
 }  // namespace

@@ -112,8 +112,8 @@ TEST(Timeline, SegmentErrorsNameTheSegment) {
                        "'audio_offset' given without 'audio'");
   for (const json& gamma : {json(-0.1), json(10.5), json("1"), json(nullptr)})
     expect_segment_error(dir, 2, {{"start", 12.5}, {"end", 15.0}, {"gamma", gamma}}, "'gamma' must be a number in [0, 10]");
-  for (const json& seed : {json(-3), json(3.5), json("3")})
-    expect_segment_error(dir, 2, {{"start", 12.5}, {"end", 15.0}, {"seed", seed}}, "'seed' must be a non-negative integer");
+  for (const json& seed : {json(-3), json(3.5), json("3"), json(9223372036854775808ull)})
+    expect_segment_error(dir, 2, {{"start", 12.5}, {"end", 15.0}, {"seed", seed}}, "'seed' must be an integer in [0, 2^63)");
   expect_segment_error(dir, 2, {{"start", 12.5}, {"end_frame", 450}}, "give 'start'/'end' (seconds) or 'start_frame'/'end_frame'");
   expect_segment_error(dir, 2, {{"start_frame", 375}}, "missing key 'end_frame'");
   expect_segment_error(dir, 2, {{"start_frame", 375.5}, {"end_frame", 450}}, "'start_frame' must be an integer");
@@ -142,16 +142,19 @@ TEST(Timeline, TopLevelErrorsNameTheFile) {
   json j = example();
   j["speed"] = 2;
   expect_top(j, "unknown key 'speed'");
-  for (const json& fps : {json(0), json(-30), json(1001), json("30")}) {
+  // Below 1 fps a timeline in seconds rounds to (nearly) no frames: 0.001 fps wrote empty outputs.
+  for (const json& fps : {json(0), json(-30), json(0.001), json(0.5), json(1001), json("30")}) {
     j = example();
     j["fps"] = fps;
-    expect_top(j, "'fps' must be a number in (0, 1000]");
+    expect_top(j, "'fps' must be a number in [1, 1000]");
   }
   j = example();
   j["seed"] = -1;
-  expect_top(j, "'seed' must be a non-negative integer");
+  expect_top(j, "'seed' must be an integer in [0, 2^63)");
   j["seed"] = 1.5;
-  expect_top(j, "'seed' must be a non-negative integer");
+  expect_top(j, "'seed' must be an integer in [0, 2^63)");
+  j["seed"] = 18446744073709551615ull;  // was accepted: the CLI and Python could not even hold it
+  expect_top(j, "'seed' must be an integer in [0, 2^63)");
   expect_top(json{{"fps", 30}}, "missing key 'segments'");
   expect_top(json{{"segments", json::array()}}, "'segments' is empty");
   expect_top(json{{"segments", json::object()}}, "'segments' must be an array");
@@ -192,7 +195,7 @@ TEST(Timeline, ToJsonRoundTrips) {
   touch(dir / "speech.wav");
   json j = example();
   j["fps"] = 29.97;
-  j["segments"].push_back({{"start_frame", 500}, {"end_frame", 520}, {"seed", 18446744073709551615ull}});
+  j["segments"].push_back({{"start_frame", 500}, {"end_frame", 520}, {"seed", 9223372036854775807ull}});
   std::swap(j["segments"][0], j["segments"][2]);  // out of order on purpose
   const ft::Timeline t = ft::parse_timeline(j, dir.string(), "talk.json");
   const json written = ft::timeline_to_json(t);
@@ -214,7 +217,7 @@ TEST(Timeline, ToJsonRoundTrips) {
     EXPECT_EQ(a.seed, b.seed);
   }
   EXPECT_EQ(written["segments"][0]["text"], "bows");  // JSON order is kept, not start order
-  EXPECT_EQ(*back.segments.back().seed, 18446744073709551615ull);
+  EXPECT_EQ(*back.segments.back().seed, 9223372036854775807ull);  // the largest seed, 2^63 − 1
 }
 
 }  // namespace
@@ -226,5 +229,23 @@ TEST(Timeline, SeedsBuiltInCodeAreAccepted) {
   EXPECT_EQ(t.seed, 1234567u);
   EXPECT_EQ(t.segments[0].seed, std::optional<std::uint64_t>(3));
   ft_test::expect_error([] { ft::parse_timeline({{"seed", -1}, {"segments", {{{"start", 0.0}, {"end", 1.0}}}}}, "", "code"); },
-                        "'seed' must be a non-negative integer");
+                        "'seed' must be an integer in [0, 2^63)");
+}
+
+// A key given twice kept only the last value, silently; a folder given as the timeline said nothing useful.
+TEST(Timeline, DuplicateKeysAndFoldersAreRefusedByName) {
+  const auto dir = ft_test::scratch_dir();
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream((dir / name).string()) << text;
+    return (dir / name).string();
+  };
+  ft_test::expect_error([&] { ft::load_timeline(write("top.json", R"({"fps": 30, "fps": 24, "segments": [{"start": 0, "end": 1}]})")); },
+                        "the key 'fps' is given twice");
+  ft_test::expect_error(
+      [&] { ft::load_timeline(write("seg.json", R"({"segments": [{"start": 0, "end": 1, "gamma": 1, "gamma": 3}]})")); },
+      "the key 'gamma' is given twice");
+  // The same key in two different objects is fine.
+  EXPECT_EQ(ft::load_timeline(write("ok.json", R"({"segments": [{"start": 0, "end": 1}, {"start": 1, "end": 2}]})")).segments.size(), 2u);
+  ft_test::expect_error([&] { ft::load_timeline(dir.string()); }, "it is a folder, not a file");
+  ft_test::expect_error([&] { ft::load_timeline((dir / "absent.json").string()); }, "cannot open the timeline file: not found");
 }

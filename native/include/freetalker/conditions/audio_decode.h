@@ -45,6 +45,14 @@ DecodedAudio decode_audio(const std::string& path, const AudioDecodeOptions& opt
 DecodedAudio decode_audio_bytes(const std::string& bytes, const std::string& name,
                                 const AudioDecodeOptions& options = {});
 
+// The file's own sample rate, read from its header only (no decoding); throws as decode_audio does.
+int audio_file_rate(const std::string& path);
+
+// Below 16 kHz speech is narrow-band (telephone audio: nothing above 4 kHz at 8 kHz) and its features
+// differ from the wide-band speech the models were trained on. A one-line warning naming the rate and
+// the measured effect (docs/CONDITIONS.md), or "" for a rate of 16 kHz and above.
+std::string narrow_band_note(int source_rate);
+
 // One-shot high-quality resampling (libsoxr); the output has exactly round(n · to / from) samples so
 // lengths never drift with the rate.
 std::vector<float> resample_audio(const std::vector<float>& samples, int from_rate, int to_rate);

@@ -39,7 +39,7 @@ struct TimelineSegment {
 };
 
 struct Timeline {
-  double fps = 30;          // output (scene) frame rate, in (0, 1000]
+  double fps = 30;          // output (scene) frame rate, in [1, 1000]
   std::uint64_t seed = 0;   // 0 when absent
   std::vector<TimelineSegment> segments;  // sorted by start; `index` keeps each one's JSON position
   std::string source;       // the JSON file path (or a name) for messages
@@ -57,6 +57,9 @@ constexpr double kMaxTimelineSeconds = 86400.0;
 // names the file in errors: "talk.json: segment 2: 'gamma' must be a number in [0, 10], got 12".
 // Segments may come in any order; they are sorted by start and keep their JSON position in `index`.
 Timeline parse_timeline(const nlohmann::json& j, const std::string& base_dir, const std::string& source);
+// The same from JSON text, the one path from bytes to a Timeline (load_timeline reads its file into this):
+// a syntax error or a key given twice in one object is an ft::Error naming `source`.
+Timeline parse_timeline_text(const std::string& text, const std::string& base_dir, const std::string& source);
 // Reads the file (clear error when missing or not JSON); base_dir = its folder, source = path.
 Timeline load_timeline(const std::string& path);
 // Seconds only, segments in `index` order, audio as absolute paths: parse_timeline gives it back unchanged.
