@@ -94,6 +94,11 @@ void add_train_command(CLI::App& app) {
   sub->add_option("--clip-tower", c.clip_tower, "clip, or precomputed CLIP features: the TorchScript text tower")
       ->check(CLI::ExistingFile);
   sub->add_option("--clip-bpe", c.clip_bpe, "clip, or precomputed CLIP features: CLIP's BPE vocabulary file")->check(CLI::ExistingFile);
+  sub->add_option("--stats", c.stats,
+                  "a new model's normalisation: windows (each row weighted as often as training windows see it) or rows "
+                  "(the dataset's stats/)")
+      ->check(CLI::IsMember({"windows", "rows"}))
+      ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
   sub->callback([opt] {

@@ -326,28 +326,58 @@ void TrainingDataset::write_stats(const std::string& dir) const {
   write_npy((folder / "std.npy").string(), as_npy(std));
 }
 
+namespace {
+
+// Weighted mean and std per column, two passes in double: the single-pass E[x²] − E[x]² loses the small
+// variances of near-constant dims.
+void weighted_stats(const std::vector<std::pair<const MatrixF*, double>>& rows_with_weight, int dim, std::vector<float>& mean,
+                    std::vector<float>& std) {
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(dim), squares = Eigen::VectorXd::Zero(dim);
+  double total = 0;
+  for (const auto& [motion, weight] : rows_with_weight) {
+    sum += weight * motion->cast<double>().colwise().sum().transpose();
+    total += weight * static_cast<double>(motion->rows());
+  }
+  const Eigen::VectorXd average = sum / total;
+  for (const auto& [motion, weight] : rows_with_weight)
+    squares += weight * (motion->cast<double>().rowwise() - average.transpose()).array().square().matrix().colwise().sum().transpose();
+  mean.assign(dim, 0.0f);
+  std.assign(dim, 0.0f);
+  for (int d = 0; d < dim; ++d) {
+    mean[d] = static_cast<float>(average[d]);
+    std[d] = static_cast<float>(std::max(kStdFloor, std::sqrt(squares[d] / total)));
+  }
+}
+
+}  // namespace
+
 void TrainingDataset::compute_stats(const std::string& split) {
-  std::vector<const MatrixF*> chosen;
+  std::vector<std::pair<const MatrixF*, double>> chosen;
   Eigen::Index rows = 0;
   for (const auto& clip : clips) {
     if (split != "all" && clip.split != split) continue;
     if (clip.motion.cols() != motion_dim) throw Error("clip '" + clip.id + "': motion does not have motion_dim columns");
-    chosen.push_back(&clip.motion);
+    chosen.emplace_back(&clip.motion, 1.0);
     rows += clip.motion.rows();
   }
   if (rows == 0) throw Error("cannot compute stats: no motion rows in split '" + split + "'");
-  // Two passes in double: the single-pass E[x²] − E[x]² loses the small variances of near-constant dims.
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(motion_dim), squares = Eigen::VectorXd::Zero(motion_dim);
-  for (const MatrixF* motion : chosen) sum += motion->cast<double>().colwise().sum().transpose();
-  const Eigen::VectorXd average = sum / static_cast<double>(rows);
-  for (const MatrixF* motion : chosen)
-    squares += (motion->cast<double>().rowwise() - average.transpose()).array().square().matrix().colwise().sum().transpose();
-  mean.assign(motion_dim, 0.0f);
-  std.assign(motion_dim, 0.0f);
-  for (int d = 0; d < motion_dim; ++d) {
-    mean[d] = static_cast<float>(average[d]);
-    std[d] = static_cast<float>(std::max(kStdFloor, std::sqrt(squares[d] / static_cast<double>(rows))));
+  weighted_stats(chosen, motion_dim, mean, std);
+}
+
+void TrainingDataset::compute_window_stats(int window, std::vector<float>& out_mean, std::vector<float>& out_std) const {
+  if (window < 1) throw Error("training window must be at least 1 frame, got " + std::to_string(window));
+  std::map<std::string, int> clips_per_source;
+  for (const auto& clip : clips) ++clips_per_source[clip.source];
+  std::vector<std::pair<const MatrixF*, double>> chosen;
+  for (const auto& clip : clips) {
+    const auto weight = source_weights.find(clip.source);
+    if (weight == source_weights.end() || !(weight->second > 0) || clip.motion.rows() == 0) continue;
+    if (clip.motion.cols() != motion_dim) throw Error("clip '" + clip.id + "': motion does not have motion_dim columns");
+    const double rows = static_cast<double>(clip.motion.rows());
+    chosen.emplace_back(&clip.motion, weight->second / clips_per_source[clip.source] * std::min(rows, double(window)) / rows);
   }
+  if (chosen.empty()) throw Error("dataset '" + root + "': no clip of a source with a positive weight to compute stats from");
+  weighted_stats(chosen, motion_dim, out_mean, out_std);
 }
 
 TrainingWindow TrainingDataset::sample_window(std::mt19937_64& rng, int window, double text_drop) const {

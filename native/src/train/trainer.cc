@@ -39,7 +39,8 @@ nlohmann::json config_json(const TrainerConfig& c) {
           {"text_drop", c.text_drop},     {"loss", loss_name(c.loss)},
           {"checkpoint_every", c.checkpoint_every}, {"log_every", c.log_every},
           {"seed", c.seed},               {"device", c.device},
-          {"threads", c.threads},         {"text_encoder", c.text_encoder}};
+          {"threads", c.threads},         {"text_encoder", c.text_encoder},
+          {"stats", c.stats}};
 }
 
 std::vector<float> to_floats(const torch::Tensor& tensor) {
@@ -193,8 +194,16 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
     shape.audio_dim = data.audio_dim;
     shape.text_dim = data.text_dim;
     model = ModelBundle::create(shape, config.seed);
-    model.mean = to_tensor(data.mean);
-    model.std = to_tensor(data.std);
+    if (config.stats == "windows") {
+      std::vector<float> mean, std;
+      data.compute_window_stats(config.window > 0 ? config.window : shape.max_frames, mean, std);
+      model.mean = to_tensor(mean);
+      model.std = to_tensor(std);
+    } else {
+      model.mean = to_tensor(data.mean);
+      model.std = to_tensor(data.std);
+    }
+    model.card["stats"] = config.stats;
     model.card["data"] = config.dataset;
     model.audio = data.audio_features;
   }
@@ -400,6 +409,7 @@ void TrainerConfig::validate() const {
       text_encoder != "precomputed" && text_encoder != "none")
     bad("text_encoder", "must be auto, builtin, minilm, clip, precomputed or none, got '" + text_encoder + "'");
   if (clip_tower.empty() != clip_bpe.empty()) bad("clip_tower/clip_bpe", "must be given together");
+  if (stats != "windows" && stats != "rows") bad("stats", "must be windows or rows, got '" + stats + "'");
   builtin_text.validate();
   denoiser.validate();
 }

@@ -128,6 +128,33 @@ TEST(TrainingDataset, ComputeStatsIsMeanAndFlooredStd) {
   EXPECT_FLOAT_EQ(data.std[1], 1e-3f);  // constant dimension: floored
 }
 
+// A short "real" clip drawn for half of the windows against one long "synthetic" clip (990 rows): the
+// row-weighted mean barely sees it; the window-weighted mean sits halfway, as the training windows see it.
+TEST(TrainingDataset, WindowStatsWeighRowsAsTrainingWindowsSeeThem) {
+  ft::TrainingDataset data;
+  data.motion_dim = 1;
+  ft::DatasetClip synthetic, real;
+  synthetic.source = "synthetic";
+  real.source = "real";
+  synthetic.split = real.split = "train";
+  synthetic.motion = ft::MatrixF::Constant(990, 1, 0.0f);
+  real.motion = ft::MatrixF::Constant(10, 1, 10.0f);
+  data.clips = {synthetic, real};
+  data.source_weights = {{"synthetic", 0.5}, {"real", 0.5}};
+  data.compute_stats();
+  EXPECT_NEAR(data.mean[0], 0.1f, 1e-6);  // 100 / 1000 rows
+  // Windows of 10 rows, half from each clip: as many real rows are seen as synthetic ones.
+  std::vector<float> mean, std;
+  data.compute_window_stats(10, mean, std);
+  EXPECT_NEAR(mean[0], 5.0f, 1e-4);
+  EXPECT_NEAR(std[0], 5.0f, 1e-4);
+  EXPECT_NEAR(data.mean[0], 0.1f, 1e-6);  // the dataset's own stats are left as stored
+  data.source_weights = {{"synthetic", 1.0}, {"real", 0.0}};  // a source left out counts for nothing
+  data.compute_window_stats(10, mean, std);
+  EXPECT_NEAR(mean[0], 0.0f, 1e-6);
+  ft_test::expect_error([&] { data.compute_window_stats(0, mean, std); }, "at least 1 frame");
+}
+
 TEST(TrainingDataset, ValidationErrorsNameTheFileAndClip) {
   const fs::path dir = write_dataset(ft_test::scratch_dir());
   const fs::path manifest_file = dir / "dataset.json";

@@ -74,6 +74,12 @@ struct TrainingDataset {
   void write_stats(const std::string& dir) const;
   // mean and std over every row of the clips of `split` ("all" = every clip), std floored at 1e-3.
   void compute_stats(const std::string& split = "train");
+  // mean and std as training sees the loaded clips: each row weighted by how often sample_window(window)
+  // covers it — its source's weight / the source's clip count × min(rows, window) / rows. Row-weighted
+  // stats let a small, heavily drawn source (one real clip drawn for a fifth of the windows) sit at 6σ
+  // in normalised space (docs/MODEL.md, "Diagnosis"); these do not. Std floored at 1e-3. Writes into
+  // out_mean/out_std (the dataset's own stats stay as stored).
+  void compute_window_stats(int window, std::vector<float>& out_mean, std::vector<float>& out_std) const;
   // A random window: source by weight, clip uniformly within the source, start uniformly (windows of
   // clips shorter than `window` are the whole clip); caption uniformly among the clip's text rows (or its
   // captions when it has no text rows), replaced by ∅ with probability text_drop. Uses only the engine's raw draws, so a seed gives the

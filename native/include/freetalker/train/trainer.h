@@ -52,6 +52,9 @@ struct TrainerConfig {
   std::string device = "auto";    // auto | cpu | cuda
   int threads = 0;                // 0 = all cores
   std::string text_encoder = "auto";       // auto | builtin | minilm | clip | precomputed | none
+  // A new model's normalisation: "windows" weights each row by how often training windows see it
+  // (TrainingDataset::compute_window_stats; the default), "rows" takes the dataset's stats/ as stored.
+  std::string stats = "windows";
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   void validate() const;
