@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Runs every test lane: native GoogleTest (ctest), Python (pytest), and Blender (blender -b).
+# Runs every test lane: native GoogleTest (ctest), Python (pytest), and Blender (Debian's 3.4 executable and
+# the bpy 4.2 / 4.5 / 5.0 venvs ./setup.sh makes in the build folder; tests/blender/run_blender_tests.sh).
 #   ./run_tests.sh              all lanes on the ./setup.sh build
 #   ./run_tests.sh --sanitize   the native tests rebuilt with ASan + UBSan (build-asan/)
-# Exit status is non-zero when any lane fails; a summary line per lane is printed at the end.
+# Exit status is non-zero when any lane fails; a summary line per lane (with its seconds) is printed at the end.
 set -uo pipefail
 cd "$(dirname "$0")"
 ROOT=$PWD
@@ -28,21 +29,26 @@ if [[ ! -x "$BUILD_DIR/tests/ft_native_tests" ]]; then
 fi
 cmake --build "$BUILD_DIR" -j"$JOBS" >/dev/null || { echo "run_tests: build failed" >&2; exit 1; }
 
-declare -A status
+[[ $BUILD_DIR == /* ]] || BUILD_DIR="$ROOT/$BUILD_DIR"
+declare -A status seconds
 echo "== native (ctest) =="
+start=$SECONDS
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$JOBS"
-status[native]=$?
+status[native]=$? seconds[native]=$((SECONDS - start))
 
 echo "== python (pytest) =="
-PYTHONPATH="$ROOT/$BUILD_DIR/python" FT_BUILD_DIR="$ROOT/$BUILD_DIR" /usr/bin/python3 -m pytest -q tests/python tests/addon_core
-status[python]=$?
+start=$SECONDS
+PYTHONPATH="$BUILD_DIR/python" FT_BUILD_DIR="$BUILD_DIR" /usr/bin/python3 -m pytest -q tests/python tests/addon_core
+status[python]=$? seconds[python]=$((SECONDS - start))
 
-echo "== blender (blender -b) =="
-bash tests/blender/run_blender_tests.sh "$ROOT/$BUILD_DIR"
-status[blender]=$?
+echo "== blender (each Blender found: executable and bpy venvs) =="
+start=$SECONDS
+bash tests/blender/run_blender_tests.sh "$BUILD_DIR"
+status[blender]=$? seconds[blender]=$((SECONDS - start))
 
 failed=0
 for lane in native python blender; do
-  if [[ ${status[$lane]} -eq 0 ]]; then echo "lane $lane: ok"; else echo "lane $lane: FAILED"; failed=1; fi
+  if [[ ${status[$lane]} -eq 0 ]]; then result=ok; else result=FAILED; failed=1; fi
+  echo "lane $lane: $result (${seconds[$lane]} s)"
 done
 exit $failed

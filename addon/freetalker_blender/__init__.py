@@ -29,10 +29,11 @@ except ImportError:  # plain Python (tests/addon_core, pipeline scripts): only c
     bpy = None
 
 if bpy is not None:
-    from .blender import cli, ops_export, ops_generate, ops_segments, panels, prefs, props
+    from .blender import cli, compat, ops_export, ops_generate, ops_segments, panels, prefs, props
 
     _modules = (prefs, props, ops_segments, ops_generate, ops_export, panels, cli)
 _registered = []
+_exit_hook = []  # holds the unregister hook once it is installed (Blender as a Python module)
 
 
 def register():
@@ -41,6 +42,12 @@ def register():
     for module in _modules:
         module.register()
         _registered.append(module)
+    if not compat.has_executable() and not _exit_hook:
+        # Blender as a Python module (PyPI's bpy) hangs (4.5) or crashes in its own teardown at interpreter
+        # exit while Python classes are still registered; atexit runs this before bpy's teardown.
+        import atexit
+        atexit.register(unregister)
+        _exit_hook.append(unregister)
 
 
 def unregister():

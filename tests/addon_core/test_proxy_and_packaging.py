@@ -45,3 +45,13 @@ def test_bl_info_and_manifest_agree():
         manifest = tomllib.load(f)
     assert manifest["version"] == ".".join(map(str, bl_info["version"]))
     assert manifest["type"] == "add-on" and manifest["schema_version"] == "1.0.0"
+
+
+def test_an_installed_copy_never_picks_the_repository_build(tmp_path, monkeypatch):
+    """An extension or zip install is no repository: an absolute FT_BUILD_DIR must not leak into it."""
+    monkeypatch.setenv("FT_BUILD_DIR", os.path.join(ROOT, "build"))
+    installed = tmp_path / "extensions" / "user_default" / "freetalker_blender"
+    installed.mkdir(parents=True)
+    assert native_paths.repository_python_dir(str(installed)) == ""
+    assert native_paths.repository_python_dir(os.path.join(ROOT, "addon", "freetalker_blender")) == \
+        os.path.join(ROOT, "build", "python")

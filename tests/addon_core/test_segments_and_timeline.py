@@ -1,4 +1,3 @@
-import json
 import os
 
 import pytest
@@ -78,10 +77,22 @@ def test_transitions_where_the_active_segment_changes():
     assert timeline.transitions([2, 2]) == []
 
 
-def test_segments_from_a_json_timeline(tmp_path):
-    data = json.loads('{"fps": 20, "segments": [{"start": 0.0, "end": 2.5, "text": "bows", "seed": 3},'
-                      '{"start_frame": 50, "end_frame": 90, "audio": "talk.wav", "audio_offset": 1.0, "gamma": 0}]}')
-    segs = timeline.segments_from_timeline(data, str(tmp_path), origin_frame=1)
+def test_segments_from_the_native_loader_land_on_the_scene_frames(ft, tmp_path):
+    """The native loader normalises to seconds (frames at the timeline's fps); one conversion gives scene frames."""
+    (tmp_path / "talk.wav").write_bytes(b"RIFF")
+    data = {"fps": 20, "segments": [{"start": 0.0, "end": 2.5, "text": "bows", "seed": 3},
+                                    {"start_frame": 50, "end_frame": 90, "audio": "talk.wav", "audio_offset": 1.0,
+                                     "gamma": 0}]}
+    loaded = ft.load_timeline(data, str(tmp_path))
+    segs = timeline.segments_from_seconds(loaded, 20.0, origin_frame=1)
     assert (segs[0].start_frame, segs[0].end_frame, segs[0].text, segs[0].seed) == (1, 51, "bows", 3)
     assert segs[1].audio == os.path.join(str(tmp_path), "talk.wav") and segs[1].gamma == 0.0
     assert (segs[1].start_frame, segs[1].end_frame, segs[1].audio_offset) == (51, 91, 1.0)
+    # The same timeline in a 24-fps scene: the seconds stay, the frames follow the scene (1.5 s → 36, not 45).
+    seconds = ft.load_timeline({"fps": 24, "segments": [{"start": 0.0, "end": 1.5}, {"start": 1.5, "end": 4.0}]})
+    assert [(s.start_frame, s.end_frame) for s in timeline.segments_from_seconds(seconds, 24.0, 1)] == \
+        [(1, 37), (37, 97)]
+
+
+def test_seconds_to_frame_rounds_halves_up():
+    assert [timeline.seconds_to_frame(t, 24.0) for t in (0.0, 1 / 48, 1.5, 2.0 - 1e-12)] == [0, 1, 36, 48]

@@ -3,6 +3,7 @@
 Run inside Blender (tests/blender/run_blender_tests.sh does this):
 
     blender -b --factory-startup --python-exit-code 1 -P tests/blender/test_bvh_import.py -- FILE.bvh FRAMES
+    <bpy venv>/bin/python tests/blender/test_bvh_import.py -- FILE.bvh FRAMES      # Blender as a Python module
 
 Checks: one armature with the 55 SMPL-X bones, parented as SMPL-X says; an action covering FRAMES frames;
 the subject's left on +X and the head above the pelvis after Blender's Y-up → Z-up conversion.

@@ -1,6 +1,7 @@
 """Runs inside Blender: `import freetalker` works there and gives the same numbers as outside.
 
     blender -b --factory-startup --python-exit-code 1 -P tests/blender/test_module_in_blender.py -- BUILD_DIR SHARED_DIR
+    <bpy venv>/bin/python tests/blender/test_module_in_blender.py -- BUILD_DIR SHARED_DIR     # Blender as a module
 """
 import sys
 

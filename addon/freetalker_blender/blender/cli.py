@@ -1,9 +1,13 @@
-"""Headless batch: `blender -b [scene.blend] -P <add-on>/cli.py -- TIMELINE.json [options]`.
+"""Headless batch, in a Blender executable or in Blender as a Python module (PyPI's `bpy`):
+
+    blender -b [scene.blend] -P <add-on>/cli.py -- TIMELINE.json [options]
+    python <add-on>/cli.py -- TIMELINE.json [--open scene.blend] [options]     # a Python with bpy
 
 Runs the same synchronous generate function as the Generate button (timers never fire in
 background mode), creates the rig if the scene has none, places the sound strips, optionally
-exports, saves and renders (audio muxed into movies). `main(argv)` returns the exit status: 0 on
-success, 1 on any failure (with one readable line on stderr), 2 for bad arguments.
+exports, saves and renders (audio muxed into movies where this Blender has audio). `main(argv)`
+returns the exit status: 0 on success, 1 on any failure (with one readable line on stderr), 2 for
+bad arguments.
 """
 from __future__ import annotations
 
@@ -15,10 +19,13 @@ import sys
 
 import bpy
 
-from ..core import bone_map, timeline as timeline_rules
+from ..core import bone_map, segments as segment_rules, timeline as timeline_rules
 from . import compat, exports, generate, native, rig as rig_module
 
 ENGINES = ("WORKBENCH", "EEVEE", "CYCLES")
+MOVIE_CONTAINERS = {".mp4": "MPEG4", ".mkv": "MKV", ".mov": "QUICKTIME", ".avi": "AVI"}
+IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG"}
+LARGEST_SEED = 2 ** 31 - 1  # Blender integer properties are 32-bit
 
 
 class CliError(Exception):
@@ -26,9 +33,12 @@ class CliError(Exception):
 
 
 def parser():
-    p = argparse.ArgumentParser(prog="blender -b [scene.blend] -P cli.py --",
+    p = argparse.ArgumentParser(prog="blender -b [scene.blend] -P cli.py --  |  python cli.py --",
                                 description="Generate FreeTalker motion for a timeline inside Blender.")
-    p.add_argument("timeline", help="timeline JSON (docs/TIMELINE.md); relative audio paths are next to it")
+    p.add_argument("timeline", help="timeline JSON (docs/TIMELINE.md); relative audio paths are next to it; "
+                                    "without 'fps' it is at the scene's frame rate")
+    p.add_argument("--open", metavar="SCENE.blend", help="start from this .blend (the same as giving it to "
+                                                         "`blender -b` before -P; the only way under the bpy module)")
     p.add_argument("--save", metavar="OUT.blend", help="save the scene")
     p.add_argument("--render", metavar="OUT", help="render: a movie (.mp4/.mkv, with the speech) or one image (.png)")
     p.add_argument("--engine", default="WORKBENCH", type=str.upper, choices=ENGINES)
@@ -45,7 +55,12 @@ def parser():
     return p
 
 
-def read_timeline(path: str) -> dict:
+def read_timeline(path: str, scene_fps: float) -> dict:
+    """The timeline as `freetalker.load_timeline` checks and normalises it (seconds, absolute audio paths).
+
+    Python only reads the JSON's syntax, to give a timeline without `fps` the scene's rate, so its
+    frames are scene frames and its seconds land on the right frames; every rule is the native one.
+    """
     try:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
@@ -53,9 +68,20 @@ def read_timeline(path: str) -> dict:
         raise CliError(f"{path}: cannot open the timeline file ({e.strerror})") from None
     except json.JSONDecodeError as e:
         raise CliError(f"{path}: not valid JSON ({e})") from None
-    if not isinstance(data, dict) or not isinstance(data.get("segments"), list) or not data["segments"]:
-        raise CliError(f"{path}: a timeline is a JSON object with a non-empty 'segments' array")
-    return data
+    if isinstance(data, dict) and "fps" not in data:
+        data["fps"] = scene_fps
+    try:
+        loaded = native.load().load_timeline(data, os.path.dirname(os.path.abspath(path)))
+    except native.NativeModuleMissing as e:
+        raise CliError(str(e)) from None
+    except ValueError as e:  # "timeline: segment 0: …" → "talk.json: segment 1: …", as the UI numbers them
+        message = segment_rules.renumber_native_message(str(e))
+        raise CliError(f"{path}: {message.removeprefix('timeline: ')}") from None
+    for where, seed in [("the timeline", loaded["seed"])] + [(f"segment {i + 1}", s.get("seed"))
+                                                             for i, s in enumerate(loaded["segments"])]:
+        if seed is not None and not 0 <= seed <= LARGEST_SEED:
+            raise CliError(f"{path}: {where}: seed {seed!r} must be an integer in [0, {LARGEST_SEED}] inside Blender")
+    return loaded
 
 
 def set_scene_fps(scene, fps: float):
@@ -63,25 +89,17 @@ def set_scene_fps(scene, fps: float):
     scene.render.fps, scene.render.fps_base = whole, whole / fps
 
 
-def load_segments(scene, data: dict, base_dir: str):
+def load_segments(scene, timeline: dict):
+    """Fills the scene's segment list from a loaded timeline, at the scene's frame rate."""
     settings = scene.freetalker
-    try:
-        segments = timeline_rules.segments_from_timeline(data, base_dir, scene.frame_start)
-    except (KeyError, TypeError, ValueError) as e:
-        raise CliError(f"timeline segments: {e}") from None
-    largest = 2 ** 31 - 1  # Blender integer properties are 32-bit
-    for where, seed in [("the timeline", data.get("seed", 0))] + [(f"segment {i + 1}", s.seed)
-                                                                  for i, s in enumerate(segments)]:
-        if seed is not None and not (isinstance(seed, int) and 0 <= seed <= largest):
-            raise CliError(f"{where}: seed {seed!r} must be an integer in [0, {largest}] inside Blender")
     settings.segments.clear()
-    for s in segments:
+    for s in timeline_rules.segments_from_seconds(timeline, compat.scene_fps(scene), scene.frame_start):
         item = settings.segments.add()
         item.start_frame, item.end_frame, item.text = s.start_frame, s.end_frame, s.text
         item.audio, item.audio_offset, item.gamma = s.audio, s.audio_offset, s.gamma
         item.use_seed = s.seed is not None
         item.seed = int(s.seed or 0)
-    settings.seed = int(data.get("seed", 0))
+    settings.seed = int(timeline["seed"])
 
 
 def stage_empty_scene(context, rig):
@@ -122,17 +140,23 @@ def configure_render(scene, path: str, engine: str, resolution: str):
         scene.cycles.samples = 16
         scene.cycles.device = "CPU"
     extension = os.path.splitext(path)[1].lower()
-    if extension in (".mp4", ".mkv", ".mov", ".avi"):
-        render.image_settings.file_format = "FFMPEG"
-        render.ffmpeg.format = {".mp4": "MPEG4", ".mkv": "MKV", ".mov": "QUICKTIME", ".avi": "AVI"}[extension]
+    if extension in MOVIE_CONTAINERS:
+        compat.set_file_format(render.image_settings, "FFMPEG")
+        render.ffmpeg.format = MOVIE_CONTAINERS[extension]
         render.ffmpeg.codec = "H264"
         render.ffmpeg.constant_rate_factor = "MEDIUM"
-        render.ffmpeg.audio_codec = "AAC"  # the speech strips are muxed into the movie
-        render.ffmpeg.audio_channels = "MONO"
+        if compat.has_audio():
+            render.ffmpeg.audio_codec = "AAC"  # the speech strips are muxed into the movie
+            render.ffmpeg.audio_channels = "MONO"
+        else:
+            render.ffmpeg.audio_codec = "NONE"
+            print("FreeTalker: warning: this Blender is built without audio (Audaspace): the movie has no sound",
+                  flush=True)
         return True
-    if extension not in (".png", ".jpg", ".jpeg"):
-        raise CliError(f"--render {path}: use a movie (.mp4, .mkv, .mov, .avi) or an image (.png, .jpg)")
-    render.image_settings.file_format = "PNG" if extension == ".png" else "JPEG"
+    if extension not in IMAGE_FORMATS:
+        raise CliError(f"--render {path}: use a movie ({', '.join(MOVIE_CONTAINERS)}) or an image "
+                       f"({', '.join(IMAGE_FORMATS)})")
+    compat.set_file_format(render.image_settings, IMAGE_FORMATS[extension])
     return False
 
 
@@ -152,30 +176,45 @@ def render_to(scene, path: str, movie: bool, frame):
         raise CliError(f"rendering wrote nothing to {path}")
 
 
-def run(args) -> None:
-    data = read_timeline(args.timeline)
-    if not bpy.data.filepath:  # no .blend given: start from an empty scene, not Blender's cube
+def open_scene(path):
+    """The scene to work in: the --open .blend, the one Blender was started with, else an empty one."""
+    if path:
+        if not os.path.isfile(path):
+            raise CliError(f"--open {path}: no such .blend file")
+        try:
+            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
+        except RuntimeError as e:
+            raise CliError(f"--open {path}: Blender cannot read it ({str(e).strip()})") from None
+    elif not bpy.data.filepath:  # no .blend given: start from an empty scene, not Blender's cube
         bpy.ops.wm.read_homefile(use_empty=True)
-    context = bpy.context
+    return bpy.context.scene
+
+
+def prepare_rig(context):
+    """The scene's SMPL-X rig, or a new one (staged with camera, light and floor in an empty scene)."""
     scene = context.scene
-    fps = float(data.get("fps", compat.scene_fps(scene)))
-    if abs(fps - compat.scene_fps(scene)) > 1e-9:
-        print(f"FreeTalker: scene frame rate set to the timeline's {fps:g} fps")
-        set_scene_fps(scene, fps)
-    load_segments(scene, data, os.path.dirname(os.path.abspath(args.timeline)))
     try:
         names = list(native.load().smplx_skeleton().names)
     except native.NativeModuleMissing as e:
         raise CliError(str(e)) from None
     rig = rig_module.find_rig(scene, names)
-    staged = False
     if rig is None:
         rig = rig_module.create_rig(context)
         print(f"FreeTalker: added the rig {rig.name}")
-        staged = scene.camera is None
-        if staged:
+        if scene.camera is None:
             stage_empty_scene(context, rig)
     scene.freetalker.target = rig
+    return rig
+
+
+def run(args) -> None:
+    scene = open_scene(args.open)
+    timeline = read_timeline(args.timeline, compat.scene_fps(scene))
+    if abs(timeline["fps"] - compat.scene_fps(scene)) > 1e-9:
+        print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
+        set_scene_fps(scene, timeline["fps"])
+    load_segments(scene, timeline)
+    rig = prepare_rig(bpy.context)
 
     def progress(stage, fraction):
         print(f"FreeTalker: {stage} {100 * fraction:3.0f}%", flush=True)
@@ -221,17 +260,16 @@ def main(argv) -> int:
     return 0
 
 
-def argv_after_double_dash(argv=None):
-    argv = sys.argv if argv is None else argv
-    return argv[argv.index("--") + 1:] if "--" in argv else []
-
-
 _command_handles = []
 
 
 def register():
-    """Blender 4.2+ also runs the CLI as `blender -c freetalker TIMELINE.json [options]` (not in 3.4)."""
-    if hasattr(bpy.utils, "register_cli_command"):
+    """Blender 4.2+ also runs the CLI as `blender -c freetalker TIMELINE.json [options]` (not in 3.4).
+
+    Only an executable has that command line. The bpy module (4.2, 4.5) also crashes on exit when a
+    command is still registered then, so there it is not registered at all.
+    """
+    if hasattr(bpy.utils, "register_cli_command") and compat.has_executable():
         _command_handles.append(bpy.utils.register_cli_command("freetalker", main))
 
 

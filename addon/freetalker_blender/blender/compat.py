@@ -5,6 +5,14 @@
   the legacy `Action.fcurves` only reaches the first slot and is gone in 5.0.
 - Sequencer: `sequence_editor.sequences` became `strips` in 4.4 (the old name is gone in 5.0).
 - Eevee's engine id was BLENDER_EEVEE_NEXT from 4.2 to 4.x and is BLENDER_EEVEE before and after.
+- Render output: 5.0 added `image_settings.media_type`; FFMPEG is only offered once it is VIDEO.
+- Audio: a Blender built without Audaspace (PyPI's bpy 4.2 wheel) cannot make sound strips or mix
+  sound into movies; `has_audio()` says so from the build options, not from the version number.
+- Blender as a Python module (`has_executable()` is False) has no command line or window, and its
+  teardown at exit is fragile (docs/ADDON.md, "Blender versions"): the places that work around it
+  (__init__.py, props.py, cli.py) ask this module.
+
+Tested on Debian's Blender 3.4 and on PyPI's bpy 4.2 LTS, 4.5 LTS and 5.0 (tests/blender/run_blender_tests.sh).
 """
 from __future__ import annotations
 
@@ -40,17 +48,12 @@ def new_object_action(obj, name: str):
         action.id_root = "OBJECT"
         return action, None, ChannelWriter(action.fcurves, action.groups, legacy=True)
     slot = action.slots.new(id_type="OBJECT", name=obj.name)
-    channelbag = None
-    try:
-        from bpy_extras import anim_utils
-        if hasattr(anim_utils, "action_ensure_channelbag_for_slot"):
-            channelbag = anim_utils.action_ensure_channelbag_for_slot(action, slot)
-    except ImportError:
-        pass
-    if channelbag is None:  # 4.4: build the layer and strip by hand
-        layer = action.layers.new("Layer")
-        strip = layer.strips.new(type="KEYFRAME")
-        channelbag = strip.channelbag(slot, ensure=True) if hasattr(strip, "channelbag") else strip.channelbags.new(slot)
+    from bpy_extras import anim_utils
+    if hasattr(anim_utils, "action_ensure_channelbag_for_slot"):  # 5.0+
+        channelbag = anim_utils.action_ensure_channelbag_for_slot(action, slot)
+    else:  # 4.4, 4.5: the layer and its keyframe strip by hand
+        strip = action.layers.new("Layer").strips.new(type="KEYFRAME")
+        channelbag = strip.channelbag(slot, ensure=True)
     return action, slot, ChannelWriter(channelbag.fcurves, channelbag.groups, legacy=False)
 
 
@@ -109,13 +112,38 @@ def active_strip(scene):
     return getattr(editor, "active_strip", None)
 
 
+def has_executable() -> bool:
+    """False under Blender as a Python module (PyPI's bpy): no executable, no command line, no window."""
+    return bool(bpy.app.binary_path)
+
+
+def has_audio() -> bool:
+    """Whether this Blender can make sound strips and mix audio (built with Audaspace)."""
+    return bool(getattr(bpy.app.build_options, "audaspace", True))
+
+
+def set_file_format(image_settings, file_format: str):
+    """PNG / JPEG / FFMPEG as the render output, whichever way this Blender groups formats."""
+    if hasattr(image_settings, "media_type"):  # 5.0+: movies are their own media type
+        image_settings.media_type = "VIDEO" if file_format == "FFMPEG" else "IMAGE"
+    image_settings.file_format = file_format
+
+
 def render_engine_id(name: str) -> str:
     """WORKBENCH / EEVEE / CYCLES → this Blender's engine identifier."""
     name = name.upper()
     if name != "EEVEE":
         return "BLENDER_WORKBENCH" if name == "WORKBENCH" else name
-    engines = {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
-    return "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in engines else "BLENDER_EEVEE"
+    # The engine list is dynamic (RNA's static items hold only the default), so ask by trying the 4.2–4.x id.
+    render = bpy.context.scene.render
+    current = render.engine
+    try:
+        render.engine = "BLENDER_EEVEE_NEXT"
+        return "BLENDER_EEVEE_NEXT"
+    except TypeError:
+        return "BLENDER_EEVEE"
+    finally:
+        render.engine = current
 
 
 def scene_fps(scene) -> float:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import bpy
 
 from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
-from . import compat, keyframes, native, prefs, rig as rig_module, timeline_sync
+from . import compat, keyframes, native, prefs, props, rig as rig_module, timeline_sync
 
 
 class GenerationError(Exception):
@@ -94,7 +94,7 @@ def problems(scene, model: str = "") -> list:
         gamma_range = (ft.GAMMA_MIN, ft.GAMMA_MAX)
     except native.NativeModuleMissing:
         unknown, gamma_range = None, None
-    return segment_rules.validate(settings.core_segments(), compat.scene_fps(scene), scene.frame_start, unknown,
+    return segment_rules.validate(props.core_segments(settings), compat.scene_fps(scene), scene.frame_start, unknown,
                                   gamma_range)
 
 
@@ -123,7 +123,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
         more = f" (and {len(blocking) - 3} more)" if len(blocking) > 3 else ""
         raise GenerationError("; ".join(str(p) for p in blocking[:3]) + more)
     fps = compat.scene_fps(scene)
-    segments = settings.core_segments()
+    segments = props.core_segments(settings)
     request_timeline = timeline.build_timeline(segments, fps, scene.frame_start,
                                                settings.seed if seed is None else seed)
     try:
@@ -137,7 +137,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
                         "they are not animated")
     return Request(
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=model_path,
-        steps=int(steps if steps is not None else settings.steps),
+        steps=int(steps if steps is not None else props.steps(settings)),
         method=(method or settings.method).lower(),
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
@@ -158,8 +158,10 @@ def action_name() -> str:
     return "FreeTalker " + datetime.datetime.now().strftime("%Y-%m-%d %H:%M:%S")
 
 
-def apply(scene, request: Request, result: dict):
-    """Writes `result` as a new action on the request's rig, marks transitions, places sound strips."""
+def apply(scene, request: Request, result: dict, warn=None):
+    """Writes `result` as a new action on the request's rig, marks transitions, places sound strips.
+
+    `warn(text)` hears what could not be shown (sound strips in a Blender without audio)."""
     rig = scene.objects.get(request.rig_name)
     if rig is None or rig.type != "ARMATURE":
         raise GenerationError(f'the rig "{request.rig_name}" is no longer in the scene')
@@ -198,7 +200,7 @@ def apply(scene, request: Request, result: dict):
         for name in mapping:
             if name is not None:
                 rig.pose.bones[name].rotation_mode = "QUATERNION"
-        timeline_sync.sync(scene, request.segments)
+        timeline_sync.sync(scene, request.segments, warn)
         timeline_sync.mark_transitions(scene, transitions)
         settings.last_report = summary(request, result, len(pose), len(transitions))
     except Exception as e:
@@ -250,4 +252,4 @@ def generate_now(scene, progress=None, cancel=None, warn=None, **overrides):
     result = run(request, progress=progress, cancel=cancel)
     if cancel is not None and cancel.is_set():
         raise KeyboardInterrupt
-    return apply(scene, request, result)
+    return apply(scene, request, result, warn)

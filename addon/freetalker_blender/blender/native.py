@@ -28,16 +28,19 @@ def load():
         origin, folder = choice
         if folder not in sys.path:
             sys.path.insert(0, folder)
-        if origin == "bundled" and not os.environ.get("FREETALKER_ASSETS"):
-            os.environ["FREETALKER_ASSETS"] = native_paths.vendored_assets_dir()
+    # The zip's vendored module, or the extension's wheel (then no folder matched: Blender put the wheel on
+    # sys.path), come with their assets in vendor/assets; a module the user pointed at brings its own.
+    shipped = choice is None or choice[0] == "bundled"
+    if shipped and not os.environ.get("FREETALKER_ASSETS") and os.path.isdir(native_paths.vendored_assets_dir()):
+        os.environ["FREETALKER_ASSETS"] = native_paths.vendored_assets_dir()
     try:
         return importlib.import_module("freetalker")
     except ImportError as e:
         looked = "; ".join(f"{o}: {f}" for o, f in native_paths.candidates(bpy_abspath(preference))) or "nowhere"
         raise NativeModuleMissing(
             f"the FreeTalker native module could not be loaded ({e}). Looked in {looked}. Install the add-on "
-            "zip built by tools/build_addon_zip.sh, or set 'Native module folder' in the add-on preferences "
-            "to a folder holding the freetalker package (a repository's build/python).") from None
+            "zip or extension built by tools/build_addon_zip.py, or set 'Native module folder' in the add-on "
+            "preferences to a folder holding the freetalker package (a repository's build/python).") from None
 
 
 def load_engine():

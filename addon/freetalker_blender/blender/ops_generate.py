@@ -80,7 +80,8 @@ class FREETALKER_OT_generate(bpy.types.Operator):
             self.report({"ERROR"}, f"generation failed: {self._job.error}")
             return {"CANCELLED"}
         try:
-            action = generate.apply(context.scene, self._request, self._job.result)
+            action = generate.apply(context.scene, self._request, self._job.result,
+                                    warn=lambda text: self.report({"WARNING"}, text))
         except generate.GenerationError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}

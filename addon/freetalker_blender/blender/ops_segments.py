@@ -2,7 +2,7 @@
 import bpy
 from bpy.props import EnumProperty
 
-from . import compat, timeline_sync
+from . import compat, props, timeline_sync
 
 DEFAULT_SECONDS = 4.0  # a hand-added segment's length: above the 3.5 s a clip needs (docs/TIMELINE.md)
 
@@ -11,9 +11,9 @@ def _settings(context):
     return context.scene.freetalker
 
 
-def _after_edit(context):
+def _after_edit(context, warn=None):
     settings = _settings(context)
-    timeline_sync.sync(context.scene, settings.core_segments())
+    timeline_sync.sync(context.scene, props.core_segments(settings), warn)
 
 
 def _new_segment(context, start, end):
@@ -114,7 +114,7 @@ class FREETALKER_OT_segment_duplicate(_ActiveSegmentOperator, bpy.types.Operator
         settings = _settings(context)
         start = max(s.end_frame for s in settings.segments)
         copy = settings.segments.add()  # may move the collection in memory: look the source up afterwards
-        copy.copy_from(settings.segments[settings.active_segment])
+        props.copy_segment(copy, settings.segments[settings.active_segment])
         length = copy.end_frame - copy.start_frame
         copy.start_frame, copy.end_frame = start, start + length
         settings.active_segment = len(settings.segments) - 1
@@ -149,7 +149,7 @@ class FREETALKER_OT_timeline_sync(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        _after_edit(context)
+        _after_edit(context, warn=lambda text: self.report({"WARNING"}, text))
         return {"FINISHED"}
 
 

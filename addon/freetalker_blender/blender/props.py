@@ -4,6 +4,7 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
                        StringProperty)
 
 from ..core.segments import Segment
+from . import compat
 
 STEP_PRESETS = {"DRAFT": 50, "FINAL": 1000}
 
@@ -21,23 +22,20 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
     use_seed: BoolProperty(name="Own seed", description="Give this segment its own random seed")
     seed: IntProperty(name="Seed", min=0)
 
-    def to_core(self) -> Segment:
-        return Segment(self.start_frame, self.end_frame, self.text, bpy.path.abspath(self.audio) if self.audio else "",
-                       self.audio_offset, self.gamma, self.seed if self.use_seed else None)
-
-    def copy_from(self, other):
-        for key in ("start_frame", "end_frame", "text", "audio", "audio_offset", "gamma", "use_seed", "seed"):
-            setattr(self, key, getattr(other, key))
-
 
 def _is_armature(_self, obj):
     return obj.type == "ARMATURE"
 
 
+# The armature filter only serves the Rig picker in the UI. Blender as a Python module has no UI, and
+# bpy 4.2's teardown crashes at exit once a Python poll function was registered (even if unregistered).
+_TARGET_FILTER = {"poll": _is_armature} if compat.has_executable() else {}
+
+
 class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     segments: CollectionProperty(type=FREETALKER_PG_segment)
     active_segment: IntProperty(name="Active segment", default=0)
-    target: PointerProperty(type=bpy.types.Object, name="Rig", poll=_is_armature,
+    target: PointerProperty(type=bpy.types.Object, name="Rig", **_TARGET_FILTER,
                             description="Armature with SMPL-X bone names that receives the motion")
     steps_preset: EnumProperty(
         name="Steps", default="DRAFT",
@@ -54,12 +52,25 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     threads: IntProperty(name="Threads", min=0, max=256, description="CPU threads for generation (0 = all cores)")
     last_report: StringProperty(name="Last generation", description="What the last successful generation did")
 
-    @property
-    def steps(self) -> int:
-        return STEP_PRESETS.get(self.steps_preset, self.custom_steps)
 
-    def core_segments(self) -> list:
-        return [s.to_core() for s in self.segments]
+# The property groups hold data only, their behaviour is in functions: Blender 4.2 as a Python module
+# (PyPI's bpy) crashes at exit once a PropertyGroup class with Python methods was registered.
+def segment_to_core(item) -> Segment:
+    return Segment(item.start_frame, item.end_frame, item.text, bpy.path.abspath(item.audio) if item.audio else "",
+                   item.audio_offset, item.gamma, item.seed if item.use_seed else None)
+
+
+def copy_segment(target, source):
+    for key in ("start_frame", "end_frame", "text", "audio", "audio_offset", "gamma", "use_seed", "seed"):
+        setattr(target, key, getattr(source, key))
+
+
+def steps(settings) -> int:
+    return STEP_PRESETS.get(settings.steps_preset, settings.custom_steps)
+
+
+def core_segments(settings) -> list:
+    return [segment_to_core(s) for s in settings.segments]
 
 
 classes = (FREETALKER_PG_segment, FREETALKER_PG_settings)

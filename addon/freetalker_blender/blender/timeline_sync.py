@@ -49,8 +49,12 @@ def _abspath(path):
     return bpy.path.abspath(path)
 
 
-def sync_sound_strips(scene, segments):
-    """One "FT" sound strip per audio segment, trimmed to the segment, playing from its audio offset."""
+def sync_sound_strips(scene, segments, warn=None):
+    """One "FT" sound strip per audio segment, trimmed to the segment, playing from its audio offset.
+
+    A Blender without audio support (no Audaspace) cannot hold sound strips: the strips are skipped
+    and `warn(text)` says so once; the speech still conditioned the motion.
+    """
     collection = compat.strips(scene)
     if collection is not None:
         for strip in [s for s in collection if _ours(s.name)]:
@@ -58,6 +62,13 @@ def sync_sound_strips(scene, segments):
     wanted = [(i, s) for i, s in enumerate(segments) if s.has_audio and os.path.isfile(s.audio)
               and not _user_strip_plays(scene, s.audio, s.start_frame)]
     if not wanted:
+        return []
+    if not compat.has_audio():
+        if warn is not None:
+            numbers = ", ".join(str(i + 1) for i, _ in wanted)
+            which = "segment" if len(wanted) == 1 else "segments"
+            warn(f"this Blender is built without audio (Audaspace): no sound strip for {which} {numbers}; "
+                 "the speech still drove the motion")
         return []
     collection = compat.strips(scene, create=True)
     channel = 1 + max((s.channel for s in compat.all_strips(scene) if not _ours(s.name)), default=0)
@@ -73,9 +84,9 @@ def sync_sound_strips(scene, segments):
     return made
 
 
-def sync(scene, segments):
+def sync(scene, segments, warn=None):
     sync_segment_markers(scene, segments)
-    sync_sound_strips(scene, segments)
+    sync_sound_strips(scene, segments, warn)
 
 
 def snapshot(scene):

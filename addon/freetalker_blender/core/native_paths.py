@@ -1,9 +1,11 @@
 """Where the add-on looks for the native `freetalker` package and its assets (docs/ADDON.md, "Native module").
 
 In order: the folder named in the add-on preferences, the FREETALKER_PYTHON environment variable,
-the copy vendored into the add-on by tools/build_addon_zip.sh (`<add-on>/vendor/`), and — for a
+the copy vendored into the add-on by tools/build_addon_zip.py (`<add-on>/vendor/`), and — for a
 developer install that symlinks addon/freetalker_blender into Blender's scripts folder — the
 repository's own `build/python`. Each candidate is a folder that CONTAINS the `freetalker` package.
+When none holds it, a plain `import freetalker` is tried: the 4.2+ extension ships the package as a
+wheel, which Blender installs into its extensions' site-packages, already on sys.path.
 """
 from __future__ import annotations
 
@@ -25,9 +27,10 @@ def vendored_assets_dir(root: str = "") -> str:
 def repository_python_dir(root: str = ""):
     """`<repo>/build/python` when the add-on folder is (a symlink to) <repo>/addon/freetalker_blender."""
     real = os.path.realpath(root or addon_dir())
+    if os.path.basename(os.path.dirname(real)) != "addon":  # an installed copy (zip, extension): no repository
+        return ""
     repo = os.path.dirname(os.path.dirname(real))
-    candidate = os.path.join(repo, os.environ.get("FT_BUILD_DIR", "build"), "python")
-    return candidate
+    return os.path.join(repo, os.environ.get("FT_BUILD_DIR", "build"), "python")
 
 
 def has_package(folder: str) -> bool:

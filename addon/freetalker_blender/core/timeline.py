@@ -6,6 +6,8 @@ errors name them by the same positions as the UI list.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -41,22 +43,24 @@ def transitions(frame_segment, origin_frame: int = 0) -> list:
     return [(int(origin_frame + f), int(seg[f - 1]), int(seg[f])) for f in change]
 
 
-def segments_from_timeline(timeline: dict, base_dir: str = "", origin_frame: int = 0):
-    """A timeline dict (seconds or frames) → Segment list in scene frames, for the headless CLI's JSON input."""
-    from .segments import Segment
-    import os
+def seconds_to_frame(seconds: float, fps: float) -> int:
+    """The nearest frame to a time, halves rounding up (the native planner's rule), not Python's to-even."""
+    return int(math.floor(float(seconds) * fps + 0.5))
 
-    fps = float(timeline.get("fps", 30))
+
+def segments_from_seconds(timeline: dict, fps: float, origin_frame: int = 0):
+    """A timeline as `freetalker.load_timeline` returns it → Segment list in scene frames.
+
+    The native loader is the one parser of the JSON (schema, unknown keys, frames vs seconds, audio
+    paths); what it returns is in seconds, so this is the one conversion to frames: at the scene's
+    `fps`, 0 s on scene frame `origin_frame`.
+    """
+    from .segments import Segment
+
     out = []
-    for entry in timeline.get("segments", []):
-        if "start_frame" in entry:
-            start, end = int(entry["start_frame"]), int(entry["end_frame"])
-        else:
-            start, end = int(round(float(entry["start"]) * fps)), int(round(float(entry["end"]) * fps))
-        audio = entry.get("audio", "")
-        if audio and not os.path.isabs(audio):
-            audio = os.path.normpath(os.path.join(base_dir, audio))
-        out.append(Segment(start + origin_frame, end + origin_frame, entry.get("text", ""), audio,
-                           float(entry.get("audio_offset", 0.0)), float(entry.get("gamma", 1.0)),
-                           entry.get("seed")))
+    for entry in timeline["segments"]:
+        out.append(Segment(origin_frame + seconds_to_frame(entry["start"], fps),
+                           origin_frame + seconds_to_frame(entry["end"], fps), entry.get("text", ""),
+                           entry.get("audio", ""), float(entry.get("audio_offset", 0.0)),
+                           float(entry.get("gamma", 1.0)), entry.get("seed")))
     return out

@@ -1,6 +1,8 @@
-"""Headless CLI (separate Blender processes), exports, and the zip install."""
+"""The headless CLI (separate Blender processes, `blender -b -P cli.py` or `python cli.py` under the bpy
+module), its timeline loading, and the BVH/npz/FBX exports."""
 import json
 import os
+import re
 import shutil
 
 import bpy
@@ -8,11 +10,12 @@ import numpy as np
 import pytest
 
 import freetalker as ft
-from conftest import FAST, ROOT, TINY_MODEL, add_segment, run_blender
-from freetalker_blender.blender import exports, generate
+from conftest import FAST, HAS_AUDIO, ROOT, TINY_MODEL, add_segment, needs_executable, run_blender
+from freetalker_blender.blender import cli, compat, exports, generate, timeline_sync
 
 CLI = os.path.join(ROOT, "addon", "freetalker_blender", "cli.py")
 FAST_ARGS = ["--steps", "4", "--method", "ddim", "--threads", "1", "--model", TINY_MODEL]
+NO_AUDIO_NOTE = "built without audio (Audaspace)"
 
 
 def patch_bvh_importer_open():
@@ -36,10 +39,14 @@ def talk(tmp_path, speech_wav):
     return path
 
 
+def ft_strips(scene):
+    return [s for s in compat.all_strips(scene) if s.name.startswith(timeline_sync.PREFIX)]
+
+
 def test_cli_renders_a_workbench_frame_saves_and_exports(talk, tmp_path):
     png, blend, bvh = tmp_path / "frame.png", tmp_path / "out.blend", tmp_path / "out.bvh"
-    done = run_blender(["-P", CLI, "--", str(talk), "--save", str(blend), "--render", str(png), "--engine",
-                        "WORKBENCH", "--resolution", "160x90", "--bvh", str(bvh), *FAST_ARGS])
+    done = run_blender(CLI, [talk, "--save", blend, "--render", png, "--engine", "WORKBENCH", "--resolution",
+                             "160x90", "--bvh", bvh, *FAST_ARGS])
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     assert "FreeTalker: added the rig SMPLX-neutral" in done.stdout
     image = bpy.data.images.load(str(png))
@@ -51,7 +58,10 @@ def test_cli_renders_a_workbench_frame_saves_and_exports(talk, tmp_path):
     rig = scene.freetalker.target
     assert [s.text for s in scene.freetalker.segments] == ["a person waves", ""]
     assert rig.animation_data.action.frame_range[:] == pytest.approx((1.0, 36.0))  # 3 s at 12 fps
-    assert [s.frame_final_start for s in scene.sequence_editor.sequences_all] == [19]
+    if HAS_AUDIO:
+        assert [s.frame_final_start for s in ft_strips(scene)] == [19]
+    else:  # the add-on skips the strip, says so, and still generates from the speech
+        assert ft_strips(scene) == [] and NO_AUDIO_NOTE in done.stdout
     before = {o.name for o in bpy.data.objects}
     patch_bvh_importer_open()
     assert bpy.ops.import_anim.bvh(filepath=str(bvh)) == {"FINISHED"}
@@ -60,11 +70,19 @@ def test_cli_renders_a_workbench_frame_saves_and_exports(talk, tmp_path):
     assert imported[0].animation_data.action.frame_range[1] - imported[0].animation_data.action.frame_range[0] == 35
 
 
-def test_cli_on_a_saved_scene_reuses_its_rig_and_keeps_the_earlier_take(talk, tmp_path):
+BY_POSITION = pytest.param("blender -b scene.blend", marks=needs_executable("to open a .blend given by position"))
+
+
+@pytest.mark.parametrize("how", ["--open", BY_POSITION])
+def test_cli_on_a_saved_scene_reuses_its_rig_and_keeps_the_earlier_take(talk, tmp_path, how):
     first, second = tmp_path / "first.blend", tmp_path / "second.blend"
-    done = run_blender(["-P", CLI, "--", str(talk), "--save", str(first), *FAST_ARGS])
+    done = run_blender(CLI, [talk, "--save", first, *FAST_ARGS])
     assert done.returncode == 0, done.stderr[-2000:]
-    done = run_blender([str(first), "-P", CLI, "--", str(talk), "--save", str(second), "--seed", "9", *FAST_ARGS])
+    again = [talk, "--save", second, "--seed", "9", *FAST_ARGS]
+    if how == "--open":
+        done = run_blender(CLI, ["--open", first, *again])
+    else:
+        done = run_blender(CLI, again, blend=first)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "added the rig" not in done.stdout and "seed 9" in done.stdout
     bpy.ops.wm.open_mainfile(filepath=str(second))
@@ -73,31 +91,72 @@ def test_cli_on_a_saved_scene_reuses_its_rig_and_keeps_the_earlier_take(talk, tm
     current = bpy.data.objects["SMPLX-neutral"].animation_data.action
     assert len(takes) == 2 and current in takes
     assert [a.use_fake_user for a in takes if a != current] == [True]  # the first take is kept
-    assert len([s for s in bpy.context.scene.sequence_editor.sequences_all if s.name.startswith("FT ")]) == 1
+    assert len(ft_strips(bpy.context.scene)) == (1 if HAS_AUDIO else 0)
+
+
+def test_cli_timeline_in_seconds_without_fps_lands_on_the_scene_frames(fresh_scene, tmp_path):
+    """A 24-fps scene and a timeline in seconds with no fps: 1.5 s is frame 36 after the start, not 45."""
+    fresh_scene.frame_start = 1
+    scene_file = tmp_path / "scene24.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(scene_file))
+    timeline = tmp_path / "seconds.json"
+    timeline.write_text(json.dumps({"segments": [{"start": 0.0, "end": 1.5, "text": "a person waves"},
+                                                 {"start": 1.5, "end": 4.0, "text": "bows"}]}))
+    out = tmp_path / "out.blend"
+    done = run_blender(CLI, [timeline, "--open", scene_file, "--save", out, *FAST_ARGS])
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "scene frame rate set" not in done.stdout
+    bpy.ops.wm.open_mainfile(filepath=str(out))
+    scene = bpy.context.scene
+    assert compat.scene_fps(scene) == 24.0
+    assert [(s.start_frame, s.end_frame) for s in scene.freetalker.segments] == [(1, 37), (37, 97)]
+    assert scene.freetalker.target.animation_data.action.frame_range[:] == pytest.approx((1.0, 96.0))
+    assert [m.frame for m in scene.timeline_markers if m.name.startswith("FT 2")] == [37]
+
+
+def test_the_timeline_is_read_by_the_native_loader(tmp_path):
+    """Frames without fps are scene frames; unknown keys and mixed units are errors naming the file and segment."""
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps({"seed": 3, "segments": [{"start_frame": 0, "end_frame": 48, "text": "bows"},
+                                                        {"start": 2.0, "end": 4.0, "gamma": 0.5}]}))
+    loaded = cli.read_timeline(str(path), 24.0)
+    assert loaded["fps"] == 24.0 and loaded["seed"] == 3
+    assert [(s["start"], s["end"]) for s in loaded["segments"]] == [(0.0, 2.0), (2.0, 4.0)]
+    for segment, problem in (({"start": 0, "end": 4, "txt": "typo"}, "segment 1: unknown key 'txt'"),
+                             ({"start": 0, "end_frame": 4}, "segment 1: give 'start'/'end' (seconds)")):
+        path.write_text(json.dumps({"fps": 30, "segments": [segment]}))
+        with pytest.raises(cli.CliError, match=re.escape(f"{path}: ") + ".*" + re.escape(problem)):
+            cli.read_timeline(str(path), 24.0)
 
 
 def test_cli_movie_has_the_speech_muxed_in(talk, tmp_path):
     movie = tmp_path / "preview.mp4"
-    done = run_blender(["-P", CLI, "--", str(talk), "--render", str(movie), "--resolution", "96x54", *FAST_ARGS])
+    done = run_blender(CLI, [talk, "--render", movie, "--resolution", "96x54", *FAST_ARGS])
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     data = movie.read_bytes()
-    assert len(data) > 1000 and b"avc1" in data and b"mp4a" in data  # H.264 video and an AAC audio track
+    assert len(data) > 1000 and b"avc1" in data  # H.264 video ...
+    if HAS_AUDIO:
+        assert b"mp4a" in data  # ... and an AAC audio track
+    else:
+        assert b"mp4a" not in data and "the movie has no sound" in done.stdout
 
 
 def test_cli_failures_exit_non_zero_with_one_readable_line(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"fps": 24, "segments": [{"start": 0, "end": 4, "audio": "nowhere.wav"}]}))
-    done = run_blender(["-P", CLI, "--", str(bad), *FAST_ARGS])
+    done = run_blender(CLI, [bad, *FAST_ARGS])
     assert done.returncode == 1
-    assert 'freetalker: error: segment 1: audio file "' in done.stderr and "nowhere.wav" in done.stderr
+    assert f'freetalker: error: {bad}: segment 1: audio file "nowhere.wav" not found' in done.stderr
     assert "Traceback" not in done.stderr + done.stdout
-    done = run_blender(["-P", CLI, "--", str(tmp_path / "absent.json")])
+    done = run_blender(CLI, [tmp_path / "absent.json"])
     assert done.returncode == 1 and "absent.json: cannot open the timeline file" in done.stderr
-    done = run_blender(["-P", CLI, "--", str(bad), "--engine", "POVRAY"])
+    done = run_blender(CLI, [bad, "--engine", "POVRAY"])
     assert done.returncode == 2
+    done = run_blender(CLI, [bad, "--open", tmp_path / "absent.blend"])
+    assert done.returncode == 1 and "--open " in done.stderr and "absent.blend: no such .blend file" in done.stderr
     huge = tmp_path / "huge_seed.json"
     huge.write_text(json.dumps({"fps": 24, "seed": 2 ** 40, "segments": [{"start": 0, "end": 4, "text": "bows"}]}))
-    done = run_blender(["-P", CLI, "--", str(huge)])
+    done = run_blender(CLI, [huge])
     assert done.returncode == 1 and "the timeline: seed 1099511627776 must be an integer in [0, 2147483647]" in \
         done.stderr
 
@@ -146,54 +205,13 @@ def test_export_without_motion_is_a_readable_error(fresh_scene, tmp_path):
         exports.export(fresh_scene.freetalker.target, str(tmp_path / "x.obj"))
 
 
-INSTALLED_CHECK = r'''
-import os, sys, bpy, addon_utils
-bpy.ops.preferences.addon_install(filepath=sys.argv[-1])
-addon_utils.enable("freetalker_blender", default_set=True)
-scene = bpy.context.scene
-bpy.ops.freetalker.add_rig()
-s = scene.freetalker.segments.add(); s.start_frame, s.end_frame, s.text = 1, 49, "a person waves"
-scene.freetalker.steps_preset, scene.freetalker.custom_steps, scene.freetalker.threads = "CUSTOM", 2, 1
-assert bpy.ops.freetalker.generate() == {"FINISHED"}
-import freetalker
-print("NATIVE", freetalker.__file__)
-print("ASSETS", os.environ.get("FREETALKER_ASSETS"))
-print("FRAMES", scene.freetalker.target.animation_data.action.frame_range[:])
-'''
-
-
-def test_the_zip_installs_and_generates_with_its_bundled_native_module(tmp_path):
-    import subprocess
-    import sys
-    zip_path = tmp_path / "freetalker_blender.zip"
-    built = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "build_addon_zip.py"), "--out",
-                            str(zip_path)], capture_output=True, text=True)
-    assert built.returncode == 0, built.stderr
-    script = tmp_path / "installed.py"
-    script.write_text(INSTALLED_CHECK)
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "FREETALKER_ASSETS", "FREETALKER_PYTHON")}
-    env["BLENDER_USER_SCRIPTS"] = str(tmp_path / "scripts")
-    done = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1", "-P",
-                           str(script), "--", str(zip_path)], capture_output=True, text=True, env=env, timeout=300)
-    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    installed = str(tmp_path / "scripts" / "addons" / "freetalker_blender" / "vendor")
-    assert f"NATIVE {installed}/freetalker/__init__.py" in done.stdout
-    assert f"ASSETS {installed}/assets" in done.stdout
-    assert "FRAMES (1.0, 48.0)" in done.stdout
-
-
-def test_a_symlinked_dev_install_uses_the_repository_build(tmp_path):
-    import subprocess
-    addons = tmp_path / "scripts" / "addons"
-    addons.mkdir(parents=True)
-    (addons / "freetalker_blender").symlink_to(os.path.join(ROOT, "addon", "freetalker_blender"))
-    script = tmp_path / "symlinked.py"
-    script.write_text(INSTALLED_CHECK.replace("bpy.ops.preferences.addon_install(filepath=sys.argv[-1])\n", ""))
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "FREETALKER_ASSETS", "FREETALKER_PYTHON")}
-    env["BLENDER_USER_SCRIPTS"] = str(tmp_path / "scripts")
-    done = subprocess.run([bpy.app.binary_path, "-b", "--factory-startup", "--python-exit-code", "1", "-P",
-                           str(script)], capture_output=True, text=True, env=env, timeout=300)
-    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    build = os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build"))
-    assert f"NATIVE {os.path.join(build, 'python', 'freetalker', '__init__.py')}" in done.stdout
-    assert "ASSETS None" in done.stdout and "FRAMES (1.0, 48.0)" in done.stdout
+def test_render_settings_exist_in_this_blender(fresh_scene):
+    """The engine ids (BLENDER_EEVEE_NEXT in 4.2–4.x) and output formats (5.0: media types) the CLI sets."""
+    render = fresh_scene.render
+    for name in cli.ENGINES:
+        render.engine = compat.render_engine_id(name)  # TypeError for an id this Blender does not have
+        assert render.engine == compat.render_engine_id(name)
+    image_settings = fresh_scene.render.image_settings
+    for file_format in ("FFMPEG", *cli.IMAGE_FORMATS.values()):
+        compat.set_file_format(image_settings, file_format)
+        assert image_settings.file_format == file_format

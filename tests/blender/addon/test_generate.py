@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import freetalker as ft
-from conftest import BUILD, FAST, add_segment
-from freetalker_blender.blender import generate
+from conftest import BUILD, FAST, add_segment, needs_audio
+from freetalker_blender.blender import compat, generate, timeline_sync
 from freetalker_blender.core import axes
 
 
@@ -28,7 +28,7 @@ def make_scene(scene, speech_wav=None):
 def scene_state(scene):
     """What a user could notice changed: actions, the rig's action, markers, strips and every setting."""
     settings = scene.freetalker
-    strips = sorted(s.name for s in scene.sequence_editor.sequences_all) if scene.sequence_editor else []
+    strips = sorted(s.name for s in compat.all_strips(scene))
     rig = settings.target
     return {
         "actions": sorted((a.name, a.use_fake_user) for a in bpy.data.actions),
@@ -50,12 +50,17 @@ def test_generate_operator_writes_a_new_action_with_a_key_per_frame(fresh_scene)
     assert action is not None and action.name.startswith("FreeTalker ")
     frames = 144  # [1, 145) at 24 fps
     assert tuple(action.frame_range) == (1.0, 144.0)
-    curves = list(action.fcurves)
+    curves = compat.action_fcurves(action, compat.current_slot(rig))
     assert len(curves) == 55 * 4 + 3
     assert all(len(c.keyframe_points) == frames for c in curves)
     locations = [c for c in curves if c.data_path == 'pose.bones["pelvis"].location']
     assert sorted(c.array_index for c in locations) == [0, 1, 2]
     assert len({c.group.name for c in curves}) == 55
+    if compat.has_slotted_actions():  # 4.4+: the curves live in a channelbag for the rig's own slot
+        assert [s.target_id_type for s in action.slots] == ["OBJECT"]
+        assert rig.animation_data.action_slot == action.slots[0]
+    else:
+        assert action.id_root == "OBJECT" and len(action.fcurves) == len(curves)
     info = json.loads(action["freetalker"])
     assert info["steps"] == 4 and info["frames"] == frames and info["first_frame"] == 1
     assert "144 frames (6.0 s) at 24 fps, 4 steps DDIM" in fresh_scene.freetalker.last_report
@@ -118,7 +123,7 @@ def test_an_earlier_action_survives_with_a_fake_user(fresh_scene):
     second = rig.animation_data.action
     assert len({hand_keyed.name, first.name, second.name}) == 3
     assert bpy.data.actions["Hand keyed"].use_fake_user and first.use_fake_user
-    assert len(bpy.data.actions["Hand keyed"].fcurves) == 4  # untouched
+    assert len(compat.action_fcurves(bpy.data.actions["Hand keyed"])) == 4  # untouched
 
 
 def test_cancel_leaves_the_scene_exactly_as_it_was(fresh_scene, speech_wav):
@@ -205,11 +210,12 @@ def test_failure_while_applying_restores_the_scene(fresh_scene):
     assert scene_state(fresh_scene) == before and rig.animation_data is None
 
 
+@needs_audio
 def test_audio_segments_become_sound_strips(fresh_scene, speech_wav):
     make_scene(fresh_scene, speech_wav)
     fresh_scene.freetalker.segments[1].audio_offset = 0.5
     assert bpy.ops.freetalker.generate() == {"FINISHED"}
-    strips = [s for s in fresh_scene.sequence_editor.sequences_all if s.name.startswith("FT ")]
+    strips = [s for s in compat.all_strips(fresh_scene) if s.name.startswith("FT ")]
     assert len(strips) == 1 and strips[0].type == "SOUND"
     assert strips[0].frame_final_start == 73 and strips[0].frame_final_end <= 145
     assert strips[0].frame_offset_start == 12  # 0.5 s at 24 fps: playback starts where the segment's speech does
@@ -223,7 +229,48 @@ def test_scene_fps_changed_while_generating_is_resampled(fresh_scene):
     generate.apply(fresh_scene, request, result)
     action = rig.animation_data.action
     assert tuple(action.frame_range) == (1.0, 180.0)  # 6 s at 30 fps
-    assert all(len(c.keyframe_points) == 180 for c in action.fcurves)
+    assert all(len(c.keyframe_points) == 180 for c in compat.action_fcurves(action, compat.current_slot(rig)))
+
+
+def test_without_audio_the_strip_is_skipped_with_a_message(fresh_scene, speech_wav, monkeypatch):
+    """What a Blender built without Audaspace does (PyPI's bpy 4.2 is one): motion yes, strips no, a warning."""
+    monkeypatch.setattr(compat, "has_audio", lambda: False)
+    make_scene(fresh_scene, speech_wav)
+    warnings = []
+    action = generate.generate_now(fresh_scene, warn=warnings.append, **FAST)
+    assert action.frame_range[:] == pytest.approx((1.0, 144.0))
+    assert not [s for s in compat.all_strips(fresh_scene) if s.name.startswith(timeline_sync.PREFIX)]
+    assert [w for w in warnings if "built without audio (Audaspace): no sound strip for segment 2" in w]
+
+
+def test_generate_is_one_undo_step(fresh_scene):
+    """Ctrl+Z after Generate takes the take off the rig and keeps the segment list (headless: ed.undo)."""
+    make_scene(fresh_scene)
+    bpy.ops.ed.undo_push(message="rig and segments")
+    # A script's operator call pushes no undo step unless asked to (undo=True); the button always asks.
+    assert bpy.ops.freetalker.generate("EXEC_DEFAULT", True) == {"FINISHED"}
+    assert bpy.data.objects["SMPLX-neutral"].animation_data.action.name.startswith("FreeTalker ")
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    rig = bpy.data.objects["SMPLX-neutral"]  # undo replaced every data-block: look it up again
+    assert rig.animation_data is None or rig.animation_data.action is None
+    assert len(bpy.context.scene.freetalker.segments) == 2
+    assert not [m for m in bpy.context.scene.timeline_markers if m.name == timeline_sync.TRANSITION]
+    assert bpy.ops.ed.redo() == {"FINISHED"}
+    assert bpy.data.objects["SMPLX-neutral"].animation_data.action.name.startswith("FreeTalker ")
+
+
+def test_failure_after_a_first_take_gives_the_rig_back_its_action_and_slot(fresh_scene):
+    rig = make_scene(fresh_scene)
+    first = generate.generate_now(fresh_scene, **FAST)
+    first_slot = compat.current_slot(rig)
+    request = generate.gather(fresh_scene, **FAST)
+    result = generate.run(request)
+    before = scene_state(fresh_scene)
+    with pytest.raises(generate.GenerationError):
+        generate.apply(fresh_scene, request, dict(result, report={"notes": [object()]}))
+    assert scene_state(fresh_scene) == before
+    assert compat.current_action(rig) == first and compat.current_slot(rig) == first_slot
+    assert len(compat.action_fcurves(first, first_slot)) == 55 * 4 + 3
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,8 @@
 """The modal Generate operator and undo in a real Blender window under Xvfb (ui_modal_session.py drives it).
 
-Skipped, with the reason shown, where xvfb-run is missing (./setup.sh installs the xvfb package).
+Skipped, with the reason shown, where xvfb-run is missing (./setup.sh installs the xvfb package) and
+under Blender as a Python module, which has no executable to open a window with (the headless undo and
+cancel tests in test_generate.py run everywhere).
 """
 import json
 import os
@@ -10,9 +12,12 @@ import subprocess
 import bpy
 import pytest
 
+from conftest import needs_executable
+
 SESSION = os.path.join(os.path.dirname(__file__), "ui_modal_session.py")
 
 
+@needs_executable("to open a window for the modal operator")
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="xvfb-run not installed: no window for the modal test")
 def test_generate_runs_modal_in_a_window_and_esc_cancels_cleanly(tmp_path):
     out = tmp_path / "modal.json"

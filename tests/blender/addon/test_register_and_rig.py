@@ -1,9 +1,12 @@
 """Registration cycles, the SMPL-X rig and the segment list's storage in the .blend."""
-import numpy as np
+import os
+
 import bpy
+import numpy as np
 
 import freetalker as ft
-from conftest import add_segment
+from conftest import ROOT, add_segment, needs_audio
+from freetalker_blender.blender import compat, props
 from freetalker_blender.core import axes
 
 OPERATORS = ("FREETALKER_OT_generate", "FREETALKER_OT_add_rig", "FREETALKER_OT_segment_add", "FREETALKER_OT_export_bvh")
@@ -17,7 +20,7 @@ def test_register_unregister_cycles(addon):
         addon.register()
         assert hasattr(bpy.types.Scene, "freetalker")
         assert all(hasattr(bpy.types, name) for name in OPERATORS)
-    assert bpy.context.scene.freetalker.steps == 4  # the scene's settings survive the cycles
+    assert props.steps(bpy.context.scene.freetalker) == 4  # the scene's settings survive the cycles
 
 
 def test_add_rig_builds_the_smplx_skeleton_in_blender_axes(fresh_scene):
@@ -65,7 +68,7 @@ def test_segments_are_saved_in_the_blend(fresh_scene, tmp_path, speech_wav):
     assert segs[1].audio == speech_wav and abs(segs[1].audio_offset - 0.25) < 1e-6 and segs[1].seed == 11
 
 
-def test_segment_list_operators(fresh_scene, speech_wav):
+def test_segment_list_operators(fresh_scene):
     scene = fresh_scene
     scene.frame_start, scene.frame_end = 1, 96
     assert bpy.ops.freetalker.segment_add_range() == {"FINISHED"}
@@ -83,14 +86,31 @@ def test_segment_list_operators(fresh_scene, speech_wav):
     markers = sorted((m.frame, m.name) for m in scene.timeline_markers)
     assert markers == [(1, "FT 1 (waves)"), (97, "FT 2 (idle)")]
 
-    # From a sound strip: its frames, file and trimmed start become the segment.
-    scene.sequence_editor_create()
-    strip = scene.sequence_editor.sequences.new_sound("talk", speech_wav, 3, 200)
+
+@needs_audio
+def test_a_segment_from_a_sound_strip(fresh_scene, speech_wav):
+    """Its frames, file and trimmed start become the segment."""
+    scene = fresh_scene
+    strip = compat.strips(scene, create=True).new_sound("talk", speech_wav, 3, 200)
     strip.frame_offset_start = 12
     scene.sequence_editor.active_strip = strip
     assert bpy.ops.freetalker.segment_add_strip() == {"FINISHED"}
+    segs = scene.freetalker.segments
     new = segs[len(segs) - 1]
     assert (new.start_frame, new.end_frame) == (212, strip.frame_final_end)
     assert new.audio == speech_wav and abs(new.audio_offset - 0.5) < 1e-6 and new.gamma == 0.0
     # The user's own strip already plays that speech: no duplicate "FT" strip.
-    assert [s.name for s in scene.sequence_editor.sequences_all] == ["talk"]
+    assert [s.name for s in compat.all_strips(scene)] == ["talk"]
+
+
+def test_every_icon_the_panels_name_exists_in_this_blender():
+    """Panels cannot be drawn headless; an icon a Blender renamed would only fail once a user opens the tab."""
+    import glob
+    import re
+    icons = {i.identifier for i in bpy.types.UILayout.bl_rna.functions["prop"].parameters["icon"].enum_items}
+    addon = os.path.join(ROOT, "addon", "freetalker_blender")
+    used = set()
+    for path in glob.glob(os.path.join(addon, "**", "*.py"), recursive=True):
+        with open(path, encoding="utf-8") as f:
+            used |= set(re.findall(r'icon="([A-Z0-9_]+)"', f.read()))
+    assert used and not used - icons, sorted(used - icons)

@@ -17,7 +17,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build")), "python"))
 import freetalker_blender  # noqa: E402
-from freetalker_blender.blender import generate, ops_generate  # noqa: E402
+from freetalker_blender.blender import compat, generate, ops_generate  # noqa: E402
 
 OUT = sys.argv[sys.argv.index("--") + 1]
 log = {"events": []}
@@ -88,7 +88,8 @@ def step():
         action = rig.animation_data.action if rig.animation_data else None
         log["first_action"] = action.name if action else None
         log["first_frames"] = list(action.frame_range) if action else None
-        log["first_keys"] = sorted({len(c.keyframe_points) for c in action.fcurves}) if action else []
+        curves = compat.action_fcurves(action, compat.current_slot(rig)) if action else []
+        log["first_keys"] = sorted({len(c.keyframe_points) for c in curves})
         log["actions_before_cancel"] = sorted(a.name for a in bpy.data.actions)
         log["markers_before_cancel"] = sorted((m.name, m.frame) for m in scene.timeline_markers)
         log["report_before_cancel"] = scene.freetalker.last_report
