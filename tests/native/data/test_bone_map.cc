@@ -15,6 +15,7 @@
 #include "freetalker/data/bvh_retarget.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
+#include "data/real_motion.h"
 #include "test_support.h"
 
 namespace {
@@ -76,22 +77,13 @@ TEST(BoneMap, ArmsWiredToLegsAreAnatomicalProblems) {
   EXPECT_NE(mirror.problems[0].find("points backwards"), std::string::npos) << mirror.problems[0];
 }
 
-// 90 frames of the real BEAT2 talk.
-ft::MotionClip beat2_excerpt() {
-  const ft::MotionClip full = ft::read_smplx_npz(ft_test::shared_path("data/beat2/2_scott_0_1_1.npz")).clip;
-  ft::MotionClip clip(90, 55, full.fps);
-  clip.rotations = full.rotations.topRows(90);
-  clip.translation = full.translation.topRows(90);
-  return clip;
-}
-
 // SMPL-X's own skeleton mapped without spine1 (as 100STYLE was through the cmu map): the pelvis's
 // only other targets, the two hips, lie on one line, so without the spine target the fit was free to
 // turn the pelvis about the hip axis — it flipped, trunk down, legs folded (head 0.84 m above the feet).
 TEST(BoneMap, PelvisStaysUprightWhenSpine1IsUnmapped) {
   if (!have_shared("data/beat2/2_scott_0_1_1.npz")) GTEST_SKIP() << "no ../shared/data/beat2";
   const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::MotionClip clip = beat2_excerpt();
+  const ft::MotionClip clip = ft_test::beat2_excerpt();
   std::string text;
   for (int j = 0; j < 22; ++j)
     if (skel.names[j] != "spine1") text += skel.names[j] + " " + skel.names[j] + "\n";

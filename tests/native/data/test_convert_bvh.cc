@@ -15,20 +15,12 @@
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
 #include "freetalker/motion/rotations.h"
+#include "data/real_motion.h"
 #include "test_support.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// 90 frames (3 s at 30 fps) of the real BEAT2 talk: arms, fingers and head move.
-ft::MotionClip beat2_excerpt() {
-  const ft::MotionClip full = ft::read_smplx_npz(ft_test::shared_path("data/beat2/2_scott_0_1_1.npz")).clip;
-  ft::MotionClip clip(90, 55, full.fps);
-  clip.rotations = full.rotations.topRows(90);
-  clip.translation = full.translation.topRows(90);
-  return clip;
-}
 
 double max_joint_error(const ft::Matrix& a, const ft::Matrix& b, int joints) {
   double worst = 0;
@@ -60,7 +52,7 @@ double worst_bone_direction_deg(const ft::BvhFile& bvh, const ft::BoneMap& map, 
 
 TEST(ConvertBvhRetarget, SmplxOwnSkeletonRetargetsExactly) {
   const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::MotionClip clip = beat2_excerpt();
+  const ft::MotionClip clip = ft_test::beat2_excerpt();
   const ft::BvhFile bvh = ft::smplx_bvh(skel, clip);
   const ft::BoneMap map = ft::choose_bone_map(bvh, skel);
   EXPECT_EQ(map.name, "smplx");
@@ -81,7 +73,7 @@ TEST(ConvertBvhRetarget, SmplxOwnSkeletonRetargetsExactly) {
 // out 45° off.
 TEST(ConvertBvhRetarget, APosedSourceGivesTheSameSmplxPose) {
   const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::MotionClip clip = beat2_excerpt();
+  const ft::MotionClip clip = ft_test::beat2_excerpt();
   ft::Skeleton a_pose = skel;
   ft::MotionClip a_clip = clip;
   for (const char* side : {"left", "right"}) {
@@ -118,7 +110,7 @@ TEST(ConvertBvhRetarget, APosedSourceGivesTheSameSmplxPose) {
 // turned by R = +90° about X, lengths × 100): axes and units are detected and undone.
 TEST(ConvertBvhRetarget, ZUpCentimetreSourceComesOutYUpInMetres) {
   const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
-  const ft::MotionClip clip = beat2_excerpt();
+  const ft::MotionClip clip = ft_test::beat2_excerpt();
   const ft::Quat r(Eigen::AngleAxisd(M_PI / 2, ft::Vec3::UnitX()));
   ft::Skeleton z_up = skel;
   for (int j = 0; j < 55; ++j) z_up.rest.row(j) = (r * skel.rest_position(j)).transpose();
