@@ -1,6 +1,7 @@
 """Seconds to key 55 SMPL-X bones × 1,800 frames (one minute at 30 fps): bulk foreach_set vs keyframe_insert.
 
     blender -b --factory-startup -P benchmarks/bench_keyframes.py -- [--frames 1800] [--skip-slow]
+    build/blender-venvs/bpy-5.0.1/bin/python benchmarks/bench_keyframes.py -- --frames 1800   # any bpy module
 
 Both write the same channels (4 quaternion curves per bone + 3 pelvis location curves, 223 F-curves)
 onto the add-on's SMPL-X rig. "bulk" is what Generate does (keyframe_points.add + foreach_set per
@@ -45,7 +46,7 @@ channels = keyframe_arrays.pose_channels(frames, bones, rotations, "pelvis", loc
 action, slot = keyframes.write_action(rig, "bulk", channels)
 compat.assign_action(rig, action, slot)
 bulk = time.perf_counter() - start
-assert all(len(c.keyframe_points) == args.frames for c in action.fcurves)
+assert all(len(c.keyframe_points) == args.frames for c in compat.action_fcurves(action, slot))
 print(f"bench_keyframes: {len(bones)} bones x {args.frames} frames = {keys:,} keys on {len(channels)} F-curves "
       f"(Blender {bpy.app.version_string})")
 print(f"  bulk (keyframe_points.add + foreach_set): {bulk:8.3f} s")
@@ -55,5 +56,6 @@ if not args.skip_slow:
     start = time.perf_counter()
     keyframes.insert_keys_one_by_one(rig, bones, frames, rotations, locations)
     slow = time.perf_counter() - start
-    assert all(len(c.keyframe_points) == args.frames for c in rig.animation_data.action.fcurves)
+    one_by_one = compat.current_action(rig)
+    assert all(len(c.keyframe_points) == args.frames for c in compat.action_fcurves(one_by_one, compat.current_slot(rig)))
     print(f"  keyframe_insert per bone per frame:       {slow:8.3f} s   ({slow / bulk:.0f}x slower)")
