@@ -14,6 +14,9 @@ option(FT_BUILD_PYTHON "Build the pybind11 module freetalker._native" ON)
 option(FT_BUILD_BENCHMARKS "Build benchmark programs" ON)
 option(FT_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# fuzz_model_file needs the torch engine: with this on, the FT_FUZZ build also builds freetalker_engine,
+# our sources instrumented like the core and libtorch (a prebuilt system library) linked as it is.
+option(FT_FUZZ_ENGINE "With FT_FUZZ and FT_WITH_TORCH: also build the engine and fuzz_model_file" OFF)
 option(FT_WITH_TORCH "Find libtorch (the diffusion engine needs it)" ON)
 
 if(FT_SANITIZE)
@@ -24,7 +27,8 @@ if(FT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "FT_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # UBSan findings must stop the run like ASan's do, or libFuzzer never saves the input that caused them.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

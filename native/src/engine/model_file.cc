@@ -112,21 +112,37 @@ NpzFile read_archive(const std::string& path) {
   }
 }
 
+// A manifest value in a message: a short scalar as written, anything else by its type (never a whole dump).
+std::string brief(const nlohmann::json& value) {
+  if (value.is_structured()) return std::string("a JSON ") + value.type_name();
+  const std::string text = value.dump();
+  return text.size() <= 40 ? text : "a " + std::to_string(text.size()) + "-character " + value.type_name();
+}
+
 nlohmann::json read_manifest(const std::string& path, const NpzFile& archive) {
   const auto found = archive.find("manifest");
   if (found == archive.end()) fail(path, "not a FreeTalker model file (no 'manifest' member)");
   if (!found->second.is_text()) fail(path, "manifest is not text");
+  // nlohmann parses without recursion, but copying and dumping a value recurse once per level, and the
+  // card, training and text-encoder objects are copied into the bundle and dumped again on save: a
+  // value nested 30,000 deep overflowed the stack. Real manifests nest a few levels.
+  constexpr int kMaxDepth = 64;
+  bool too_deep = false;
   nlohmann::json manifest;
   try {
-    manifest = nlohmann::json::parse(found->second.text);
+    manifest = nlohmann::json::parse(found->second.text, [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      too_deep = too_deep || depth > kMaxDepth;
+      return !too_deep;  // keep nothing once too deep, so no deep value is ever built
+    });
   } catch (const nlohmann::json::exception& e) {
     fail(path, std::string("manifest is not valid JSON (") + e.what() + ")");
   }
+  if (too_deep) fail(path, "manifest nests values deeper than " + std::to_string(kMaxDepth) + " levels");
   if (!manifest.is_object()) fail(path, "manifest is not a JSON object");
   const auto format = manifest.find("format");
   if (format == manifest.end() || !format->is_string() || format->get<std::string>() != kFormatName)
     fail(path, std::string("not a FreeTalker model file (manifest format is ") +
-                   (format == manifest.end() ? "missing" : format->dump()) + ", expected \"" + kFormatName + "\")");
+                   (format == manifest.end() ? "missing" : brief(*format)) + ", expected \"" + kFormatName + "\")");
   const auto version = manifest.find("version");
   if (version == manifest.end() || !version->is_number_integer() || version->get<int64_t>() < 1)
     fail(path, "manifest has no valid 'version' (a positive integer)");

@@ -184,11 +184,35 @@ TEST_F(ModelFile, RefusesBrokenManifests) {
   // A config far bigger than the file must fail before the constructor tries to allocate it.
   expect_load_error(with_manifest("huge.ftm", [](nlohmann::json& m) { m["config"]["latent_dim"] = 8192; }),
                     "parameters but the file holds only");
-  // diffusion_steps changes no parameter count but sizes the positions table the constructor fills:
-  // 2^20 rows once passed the check above and were allocated and computed before any shape was compared
-  // (issue 21; at latent_dim 256 that is 1 GiB of floats, twice: the table and its tensor copy).
+}
+
+// diffusion_steps changes no parameter count but sizes the positions table the constructor fills: 2^20
+// rows once passed the parameter check and were allocated and computed before any shape was compared
+// (issue 21; at latent_dim 256 that is 1 GiB of floats, twice: the table and its tensor copy).
+TEST_F(ModelFile, RefusesAPositionsTableLargerThanTheFile) {
   expect_load_error(with_manifest("steps.ftm", [](nlohmann::json& m) { m["config"]["diffusion_steps"] = 1 << 20; }),
                     "the config's positions table (1,048,576 rows from max_frames and diffusion_steps, × 16) is larger than");
+  expect_load_error(with_manifest("frames.ftm", [](nlohmann::json& m) { m["config"]["max_frames"] = 65536; }),
+                    "the config's positions table (65,537 rows");
+}
+
+// A card nested 100,000 deep (200 KB of '[') overflowed the stack: loading copies the card into the
+// bundle and saving dumps it, both one recursion per level (issue 21, found by hand next to
+// fuzz_model_file). The manifest is edited as text, since building such a value with nlohmann here
+// would recurse just the same.
+TEST_F(ModelFile, RefusesManifestsNestedDeeperThanAnyRealOne) {
+  const auto nested_card = [&](const std::string& name, int depth) {
+    return broken(name, [depth](ft::NpzFile& members) {
+      std::string text = members.at("manifest").text;
+      const std::size_t card = text.find("\"card\":");
+      ASSERT_NE(card, std::string::npos);
+      text.insert(card + 7, "{\"deep\": " + std::string(depth, '[') + std::string(depth, ']') + ", \"was\": ");
+      text.insert(text.find('}', text.find("\"was\": ", card)) + 1, "}");
+      members["manifest"] = ft::NpyArray::from_string(text);
+    });
+  };
+  expect_load_error(nested_card("deep.ftm", 100000), "manifest nests values deeper than 64 levels");
+  EXPECT_EQ(ft::load_model(nested_card("shallow.ftm", 40)).card["deep"].size(), 1u);
 }
 
 TEST_F(ModelFile, RefusesTruncatedFilesCleanly) {
