@@ -14,6 +14,7 @@
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/text_encoder.h"
 #include "freetalker/io/npy.h"
+#include "freetalker/train/caption_embeddings.h"
 #include "output_set.h"
 
 namespace ft::cli {
@@ -28,11 +29,7 @@ std::string joined(const std::vector<std::string>& items) {
 // The captions to compare with: a dataset's training split when named, else those the model lists.
 std::vector<std::string> comparison_captions(const ModelBundle& model, const std::string& dataset) {
   if (dataset.empty()) return training_captions(model);
-  std::vector<std::string> out;
-  for (const auto& clip : TrainingDataset::load(dataset, "train").clips)
-    for (const auto& caption : clip.captions)
-      if (std::find(out.begin(), out.end(), caption) == out.end()) out.push_back(caption);
-  return out;
+  return distinct_captions(TrainingDataset::load(dataset, "train"));  // the list the trainer stores
 }
 
 }  // namespace

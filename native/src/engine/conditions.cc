@@ -24,6 +24,7 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
   TalkConditions c;
   c.audio_dim_ = model.bundle.config.audio_dim;
   c.text_.resize(timeline.segments.size());
+  std::map<std::string, std::string> band_notes;  // per audio file, like the features
   for (size_t s = 0; s < timeline.segments.size(); ++s) {
     if (cancel && cancel->load()) throw Cancelled();
     const TimelineSegment& seg = timeline.segments[s];
@@ -46,6 +47,7 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
           throw Error(segment_name(timeline, seg) + ": " + e.what());
         }
         found = c.decoded_.emplace(seg.audio, std::move(feats)).first;
+        band_notes[seg.audio] = narrow_band_note(audio_file_rate(seg.audio));
       }
       const MatrixF& feats = found->second;
       const int offset = int(std::lround(seg.audio_offset * kModelFps));
@@ -58,7 +60,7 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
       const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
       if (last > first) c.spans_.push_back({first, last, offset + (first - f0), &feats});
       info["audio_frames"] = last - first;
-      if (const std::string note = narrow_band_note(audio_file_rate(seg.audio)); !note.empty()) info["audio_warning"] = note;
+      if (const std::string& note = band_notes[seg.audio]; !note.empty()) info["audio_warning"] = note;
       if (last - first < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
     }
     if (seg.has_text()) {

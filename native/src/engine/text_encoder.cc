@@ -182,28 +182,6 @@ TextEncoder TextEncoder::minilm(const std::string& name) {
   return TextEncoder(std::move(impl));
 }
 
-namespace {
-
-TextEncoder minilm_from_bundle(const nlohmann::json& j, int dim) {
-  const std::string where = "model text_encoder (minilm)";
-  if (!j.contains("name") || !j.at("name").is_string()) throw Error(where + ": 'name' is required");
-  TextEncoder e = TextEncoder::minilm(j.at("name").get<std::string>());
-  if (e.output_dim() != dim)
-    throw Error(where + ": the installed encoder gives " + std::to_string(e.output_dim()) + " values, the model's text_dim is " +
-                std::to_string(dim));
-  if (j.contains("probe") && j.at("probe").is_array()) {
-    const std::vector<float> stored = j.at("probe").get<std::vector<float>>();
-    const torch::Tensor now = e.encode({kProbeSentence}).contiguous();
-    for (std::size_t i = 0; i < stored.size() && int64_t(i) < now.size(1); ++i)
-      if (std::abs(now[0][int64_t(i)].item<float>() - stored[i]) > kProbeTolerance)
-        throw Error(where + ": the installed '" + j.at("name").get<std::string>() +
-                    "' gives other embeddings than the encoder this model was trained with (a different version?)");
-  }
-  return e;
-}
-
-}  // namespace
-
 TextEncoder TextEncoder::from_bundle(const ModelBundle& model, const std::string& model_dir) {
   const nlohmann::json& j = model.text_encoder;
   const std::string type = j.is_object() ? j.value("type", std::string("none")) : "none";
@@ -235,7 +213,23 @@ TextEncoder TextEncoder::from_bundle(const ModelBundle& model, const std::string
     impl->net->eval();
     return TextEncoder(std::move(impl));
   }
-  if (type == "minilm") return minilm_from_bundle(j, dim);
+  if (type == "minilm") {
+    const std::string where = "model text_encoder (minilm)";
+    if (!j.contains("name") || !j.at("name").is_string()) throw Error(where + ": 'name' is required");
+    TextEncoder e = minilm(j.at("name").get<std::string>());
+    if (e.output_dim() != dim)
+      throw Error(where + ": the installed encoder gives " + std::to_string(e.output_dim()) + " values, the model's text_dim is " +
+                  std::to_string(dim));
+    // minilm() has just embedded the probe sentence: compare with what the model was trained with.
+    if (j.contains("probe") && j.at("probe").is_array()) {
+      const std::vector<float> stored = j.at("probe").get<std::vector<float>>();
+      for (std::size_t i = 0; i < stored.size() && i < e.impl_->probe.size(); ++i)
+        if (std::abs(e.impl_->probe[i] - stored[i]) > kProbeTolerance)
+          throw Error(where + ": the installed '" + j.at("name").get<std::string>() +
+                      "' gives other embeddings than the encoder this model was trained with (a different version?)");
+    }
+    return e;
+  }
   if (type == "clip") {
     if (!j.contains("tower") || !j.at("tower").is_string() || !j.contains("bpe") || !j.at("bpe").is_string())
       throw Error("model text_encoder (clip): 'tower' and 'bpe' paths are required");

@@ -103,10 +103,11 @@ CaptionEmbeddingReport attach_caption_embeddings(TrainingDataset& data, TextEnco
   CaptionTable table = read_cache(npy, json, encoder, report.note);
   std::unordered_map<std::string, Eigen::Index> row_of;
   for (std::size_t i = 0; i < table.captions.size(); ++i) row_of.emplace(table.captions[i], Eigen::Index(i));
+  const std::vector<std::string> captions = distinct_captions(data);
   std::vector<std::string> missing;
-  for (const std::string& caption : distinct_captions(data))
+  for (const std::string& caption : captions)
     if (!row_of.count(caption)) missing.push_back(caption);
-  report.cached = static_cast<int>(distinct_captions(data).size() - missing.size());
+  report.cached = static_cast<int>(captions.size() - missing.size());
   report.computed = static_cast<int>(missing.size());
   if (!missing.empty()) {
     const MatrixF fresh = encode_rows(encoder, missing);
