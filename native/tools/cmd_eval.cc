@@ -1,5 +1,6 @@
 // freetalker eval MODEL --data DIR [--out DIR] [--split test] [--clips N] [--steps N] [--method ddpm|ddim]
 //   [--baselines untrained,nearest] [--prompts FILE] [--seed S] [--batch B] [--threads N] [--no-plots] [-q]
+//   [--compare OTHER.ftm] [--speech DIR [--speech-seconds S] [--speech-seeds 0,1] [--speech-only]]
 // DESIGN §15 metrics of a model and two baselines on a dataset's held-out split (evaluation.h): prints a
 // table, writes OUT/eval.json and PNG plots. Ctrl-C stops cleanly (nothing written), exit code 130.
 #ifdef FT_HAVE_ENGINE
@@ -17,6 +18,7 @@
 #include "freetalker/engine/eval_subjects.h"
 #include "freetalker/eval/evaluation.h"
 #include "freetalker/eval/evaluation_baselines.h"
+#include "freetalker/eval/speech_realism.h"
 #include "interrupt.h"
 
 namespace ft::cli {
@@ -85,6 +87,28 @@ void print_table(const nlohmann::json& report) {
   }
 }
 
+void print_speech_table(const nlohmann::json& realism) {
+  const char* keys[] = {"body_speed", "hand_speed", "body_acceleration", "body_jerk", "fast_frames", "beat_consistency",
+                        "energy_follow"};
+  std::printf("\nunseen speech (%s, first %.0f s, %zu seeds), against %s motion on its own speech:\n%-20s %12s",
+              realism["speech_dir"].get<std::string>().c_str(), realism["max_seconds"].get<double>(), realism["seeds"].size(),
+              realism["reference"]["source"].get<std::string>().c_str(), "metric", "reference");
+  for (const auto& s : realism["subjects"].items()) std::printf(" %18s %7s", s.key().c_str(), "ratio");
+  std::printf("\n");
+  for (const char* key : keys) {
+    std::printf("%-20s %12s", key, cell(realism["reference"]["mean"][key], "%.3f").c_str());
+    for (const auto& s : realism["subjects"].items())
+      std::printf(" %18s %7s", cell(s.value()["mean"][key], "%.3f").c_str(),
+                  cell(at(s.value(), std::string("/ratio_to_reference/") + key), "%.2f").c_str());
+    std::printf("\n");
+  }
+  for (const auto& s : realism["subjects"].items()) {
+    std::printf("targets, %s:", s.key().c_str());
+    for (const auto& t : s.value()["targets"].items()) std::printf(" %s %s;", t.key().c_str(), t.value().get<bool>() ? "yes" : "NO");
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app) {
@@ -92,7 +116,9 @@ void add_eval_command(CLI::App& app) {
     std::string model, out, baselines = "untrained,nearest";
     EvalConfig config;
     EvalSamplingConfig sampling;
-    bool no_plots = false, quiet = false;
+    SpeechRealismConfig speech;
+    std::string compare;
+    bool no_plots = false, quiet = false, speech_only = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a model and two baselines on a dataset's held-out split (docs/EVALUATION.md)");
@@ -112,6 +138,14 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--prompts", opt->config.prompts_file, "held-out phrasings JSON (default assets/eval/heldout_prompts.json)");
   sub->add_option("--sweep-clips", opt->config.sweep_clips, "speech clips per γ-sweep action")->capture_default_str();
   sub->add_option("--seam-segments", opt->config.seam_segments, "text segments of the seam timeline (0 = off)")->capture_default_str();
+  sub->add_option("--compare", opt->compare, "a second model measured in the same run (named by its file stem)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--speech", opt->speech.speech_dir,
+                  "folder of unseen speech (*.wav): audio-only motion measured against the dataset's beat2 clips")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--speech-seconds", opt->speech.max_seconds, "seconds of each speech file")->capture_default_str();
+  sub->add_option("--speech-seeds", opt->speech.seeds, "seeds per speech file")->delimiter(',');
+  sub->add_flag("--speech-only", opt->speech_only, "only the unseen-speech stage (needs --speech)");
   sub->add_flag("--no-plots", opt->no_plots, "write eval.json only");
   sub->add_flag("-q,--quiet", opt->quiet, "no progress line");
   sub->callback([opt] {
@@ -119,8 +153,12 @@ void add_eval_command(CLI::App& app) {
     opt->sampling.validate();
     opt->config.max_frames = std::min(opt->config.max_frames, model_max_frames(opt->model));
     const TrainingDataset train = TrainingDataset::load(opt->config.data_dir, "train");
+    if (opt->speech_only && opt->speech.speech_dir.empty()) throw Error("eval: --speech-only needs --speech DIR");
     std::vector<EvalSubject> subjects;
     subjects.push_back(model_subject("model", opt->model, opt->sampling));
+    if (!opt->compare.empty())
+      subjects.push_back(model_subject(std::filesystem::path(opt->compare).stem().string(), opt->compare, opt->sampling));
+    const std::vector<EvalSubject> models = subjects;   // the speech stage measures models, not baselines
     std::stringstream list(opt->baselines);
     for (std::string name; std::getline(list, name, ',');) {
       if (name == "untrained") subjects.push_back(untrained_subject("untrained", opt->model, opt->sampling));
@@ -131,9 +169,11 @@ void add_eval_command(CLI::App& app) {
     nlohmann::json report;
     try {
       const InterruptScope ctrl_c("stopping at the next stage");
-      report = evaluate(opt->config, train, subjects, [&](const EvalProgress& p) {
+      const auto show = [&](const EvalProgress& p) {
         if (!opt->quiet) std::fprintf(stderr, "\r%-50s %3.0f%%", p.stage.c_str(), 100 * p.fraction), std::fflush(stderr);
-      }, ctrl_c.flag());
+      };
+      if (!opt->speech_only) report = evaluate(opt->config, train, subjects, show, ctrl_c.flag());
+      if (!opt->speech.speech_dir.empty()) report["speech_realism"] = speech_realism(opt->speech, train, models, show, ctrl_c.flag());
     } catch (const Cancelled&) {
       std::fprintf(stderr, "\nfreetalker eval: cancelled, nothing written\n");
       throw CLI::RuntimeError(130);
@@ -149,12 +189,15 @@ void add_eval_command(CLI::App& app) {
       if (!(f << report.dump(2) << "\n").flush()) throw Error(json_path + ": cannot write");
     }
     std::filesystem::rename(json_path + ".tmp", json_path);
-    std::printf("freetalker eval: %s on %s (%s split, %d held-out clips, %d %s steps) in %.0f s\n", opt->model.c_str(),
-                opt->config.data_dir.c_str(), opt->config.split.c_str(), report["held_out_clips"].get<int>(), opt->sampling.steps,
-                opt->sampling.method.c_str(), report["seconds"].get<double>());
-    print_table(report);
+    if (!opt->speech_only) {
+      std::printf("freetalker eval: %s on %s (%s split, %d held-out clips, %d %s steps) in %.0f s\n", opt->model.c_str(),
+                  opt->config.data_dir.c_str(), opt->config.split.c_str(), report["held_out_clips"].get<int>(),
+                  opt->sampling.steps, opt->sampling.method.c_str(), report["seconds"].get<double>());
+      print_table(report);
+    }
+    if (report.contains("speech_realism")) print_speech_table(report["speech_realism"]);
     std::printf("\nwrote %s\n", json_path.c_str());
-    if (!opt->no_plots)
+    if (!opt->no_plots && !opt->speech_only)
       for (const std::string& png : write_eval_plots(report, out)) std::printf("wrote %s\n", png.c_str());
   });
 }

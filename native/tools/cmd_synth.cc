@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
+#include "freetalker/choreo/speech_pairing.h"
 #include "freetalker/choreo/synthetic_dataset.h"
 #include "freetalker/motion/skeleton.h"
 
@@ -44,6 +45,8 @@ void add_synth_command(CLI::App& app) {
   sub->add_option("--speech-fraction", cfg->speech_fraction, "share of speech clips (espeak-ng + beat gestures), 0..1")
       ->capture_default_str();
   sub->add_option("--actions", cfg->actions, "text-clip actions (default: all 29)")->delimiter(',');
+  sub->add_flag("--recording-chains", cfg->recording_chains,
+                "hear each speech clip through a random recording chain (gain, noise floor, band limits)");
   sub->add_option("--threads,-j", cfg->threads, "worker threads (0 = all cores)")->capture_default_str();
   sub->add_option("--sentences", cfg->sentences_file, "speech text file (default: BEAT transcripts if found, else built in)");
   sub->add_option("--voices", cfg->voices, "espeak-ng voices (default: an English mix)")->delimiter(',');
@@ -64,6 +67,35 @@ void add_synth_command(CLI::App& app) {
     std::printf("%s: %d text + %d speech clips, %.1f min of motion in %.1f s (%.1f clips/s)\n", cfg->out.c_str(),
                 r.text_clips, r.speech_clips, r.motion_seconds / 60, r.wall_seconds,
                 (r.text_clips + r.speech_clips) / std::max(1e-9, r.wall_seconds));
+  });
+}
+
+void add_pair_speech_command(CLI::App& app) {
+  auto cfg = std::make_shared<SpeechPairingConfig>();
+  auto no_chains = std::make_shared<bool>(false);
+  CLI::App* sub = app.add_subcommand(
+      "pair-speech", "Give every clip of one source synthetic speech whose stressed syllable lands on the gesture's stroke");
+  sub->add_option("dataset", cfg->dataset, "dataset folder (changed in place)")->required()->check(CLI::ExistingDirectory);
+  sub->add_option("--source", cfg->source, "clips to pair")->capture_default_str();
+  sub->add_option("--as", cfg->target_source, "source tag of the new clips (default: SOURCE_speech)");
+  sub->add_option("--takes", cfg->takes, "speech takes per clip")->capture_default_str();
+  sub->add_option("--seed,-s", cfg->seed, "seed (a take depends only on it, the clip id and the take number)")->capture_default_str();
+  sub->add_option("--stroke-lead", cfg->stroke_lead, "seconds from the stroke to the stressed syllable")->capture_default_str();
+  sub->add_flag("--no-recording-chains", *no_chains, "clean espeak-ng speech (default: a random recording chain per take)");
+  sub->add_option("--sentences", cfg->sentences_file, "speech text file (default: BEAT transcripts if found, else built in)");
+  sub->add_option("--voices", cfg->voices, "espeak-ng voices (default: synth's English mix)")->delimiter(',');
+  sub->callback([cfg, no_chains] {
+    if (cfg->sentences_file.empty()) cfg->sentences_file = default_sentences();
+    cfg->recording_chains = !*no_chains;
+    int last = -1;
+    const SpeechPairingReport r = pair_speech(*cfg, [&](int done, int total) {
+      const int percent = done * 100 / total;
+      if (percent == last) return;
+      last = percent;
+      std::fprintf(stderr, "\rpair-speech %3d%% (%d/%d clips)%s", percent, done, total, done == total ? "\n" : "");
+    });
+    std::printf("%s: %d '%s' clips paired with speech: %d new clips, %.1f min\n", cfg->dataset.c_str(), r.source_clips,
+                cfg->source.c_str(), r.pairs, r.minutes);
   });
 }
 

@@ -99,6 +99,11 @@ void add_train_command(CLI::App& app) {
                   "(the dataset's stats/)")
       ->check(CLI::IsMember({"windows", "rows"}))
       ->capture_default_str();
+  sub->add_option("--speech-normalization", c.speech_normalization,
+                  "a new model's view of speech: span (each window's or segment's spectral and prosody features "
+                  "standardised, so the voice and recording chain do not matter) or none")
+      ->check(CLI::IsMember({"span", "none"}))
+      ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
   sub->callback([opt] {

@@ -11,6 +11,7 @@ void add_audio_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_convert_command(CLI::App& app);  // torch-free: dataset converters
 void add_synth_command(CLI::App& app);    // torch-free: the procedural choreographer corpus
+void add_pair_speech_command(CLI::App& app);   // torch-free: synthetic speech on real gesture clips
 void add_train_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_bench_command(CLI::App& app);  // needs the torch engine (FT_HAVE_ENGINE)
 void add_text_command(CLI::App& app);   // needs the torch engine (FT_HAVE_ENGINE)

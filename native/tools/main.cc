@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   ft::cli::add_info_command(app);
   ft::cli::add_convert_command(app);
   ft::cli::add_synth_command(app);
+  ft::cli::add_pair_speech_command(app);
 #ifdef FT_HAVE_ENGINE
   ft::cli::add_train_command(app);
   ft::cli::add_bench_command(app);

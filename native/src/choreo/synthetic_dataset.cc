@@ -15,8 +15,10 @@
 #include <thread>
 
 #include "choreo/choreo_performance.h"
+#include "choreo/speech_text.h"
 #include "freetalker/base/error.h"
 #include "freetalker/choreo/espeak_speech.h"
+#include "freetalker/choreo/recording_chain.h"
 #include "freetalker/conditions/audio_features.h"
 #include "freetalker/data/training_dataset.h"
 #include "freetalker/io/npy.h"
@@ -29,11 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::vector<std::string> kDefaultVoices = {
-    "en-us",    "en-us+m3", "en-us+f2", "en-us+f4", "en-gb",    "en-gb+m2",  "en-gb+f3", "en-gb-x-rp",
-    "en-gb-x-rp+f1", "en-gb-scotland", "en-gb-scotland+m4", "en-029", "en-029+f2", "en+m1", "en+f3"};
-
-constexpr std::uint64_t kKindStream = 0x6b696e64ULL, kSpeechStream = 0x73706368ULL;
+constexpr std::uint64_t kKindStream = 0x6b696e64ULL, kSpeechStream = 0x73706368ULL, kChainStream = 0x63686169ULL;
 
 struct RunningStats {
   double count = 0;
@@ -78,22 +76,6 @@ std::string pad(int i) {
   return std::string(s.size() < 6 ? 6 - s.size() : 0, '0') + s;
 }
 
-// A run of consecutive sentences (cut at a word count) that a voice at this rate speaks in about `seconds`.
-std::string pick_text(const std::vector<std::string>& sentences, choreo::Rng& rng, double seconds, int rate) {
-  const int words = std::max(4, static_cast<int>(seconds * rate / 60.0 * 0.85));
-  std::string text;
-  int count = 0;
-  for (size_t k = static_cast<size_t>(rng.below(static_cast<int>(sentences.size()))); count < words; k = (k + 1) % sentences.size()) {
-    std::istringstream in(sentences[k]);
-    std::string word;
-    while (in >> word && count < words + 3) {
-      text += (text.empty() ? "" : " ") + word;
-      ++count;
-    }
-  }
-  return text;
-}
-
 Outcome make_clip(const SynthConfig& c, const Skeleton& skel, const std::vector<StageAction>& actions,
                   const std::vector<std::string>& sentences, const std::vector<std::string>& voices, int index) {
   const std::uint64_t seed = choreo_clip_seed(c.seed, static_cast<std::uint64_t>(index));
@@ -113,7 +95,7 @@ Outcome make_clip(const SynthConfig& c, const Skeleton& skel, const std::vector<
     SpeechVoice voice{voices[static_cast<size_t>(rng.below(static_cast<int>(voices.size())))],
                       static_cast<int>(rng.uniform(130, 185)), static_cast<int>(rng.uniform(25, 75))};
     const double want = rng.uniform(c.choreo.min_seconds + 0.5, std::max(c.choreo.min_seconds + 0.6, c.choreo.max_seconds));
-    const std::string text = pick_text(sentences, rng, want, voice.rate);
+    const std::string text = choreo::pick_text(sentences, rng, want, voice.rate);
     DecodedAudio audio = speak(text, voice);
     const size_t most = static_cast<size_t>(c.choreo.max_seconds * 16000);
     if (audio.samples.size() > most) audio.samples.resize(most);  // a long sentence is cut at the clip length
@@ -125,6 +107,11 @@ Outcome make_clip(const SynthConfig& c, const Skeleton& skel, const std::vector<
     clip.source = "synthetic_speech";
     speech_info = {{"voice", voice.voice}, {"rate", voice.rate}, {"pitch", voice.pitch}, {"text", text},
                    {"onsets", cue.onsets.size()}};
+    if (c.recording_chains) {
+      const RecordingChain chain = RecordingChain::draw(choreo_clip_seed(seed, kChainStream));
+      clip.audio = compute_audio_features(chain.apply(audio.samples));
+      speech_info["recording_chain"] = chain.to_json();
+    }
   }
   clip.id = "synth_" + pad(index) + "_" + (speech ? "speech" + (made.actions.size() > 1 ? "_" + made.actions[1] : std::string())
                                                   : made.action);
@@ -169,7 +156,7 @@ SynthReport synthesize_dataset(const SynthConfig& config, const SynthProgress& p
   for (const auto& a : config.actions) actions.push_back(stage_action_from_name(a));
   if (actions.empty())
     for (int i = 0; i < kStageActionCount; ++i) actions.push_back(static_cast<StageAction>(i));
-  std::vector<std::string> sentences, voices = config.voices.empty() ? kDefaultVoices : config.voices;
+  std::vector<std::string> sentences, voices = config.voices.empty() ? choreo::kDefaultVoices : config.voices;
   if (config.speech_fraction > 0) {
     sentences = load_sentences(config.sentences_file);
     if (!espeak_available()) throw Error("synth: speech clips need espeak-ng on PATH (setup.sh installs it), or use --speech-fraction 0");

@@ -184,6 +184,7 @@ void AudioFeatureConfig::validate() const {
   if (onset_hop < 16 || onset_window < onset_hop) fail("onset_window/onset_hop", "need window ≥ hop ≥ 16");
   if (!(onset_threshold > 0)) fail("onset_threshold", "must be positive");
   if (!(onset_min_interval >= 0)) fail("onset_min_interval", "must be ≥ 0");
+  if (normalization != "none" && normalization != "span") fail("normalization", "must be none or span, got '" + normalization + "'");
 }
 
 nlohmann::json AudioFeatureConfig::to_json() const {
@@ -195,7 +196,8 @@ nlohmann::json AudioFeatureConfig::to_json() const {
           {"pitch_tolerance", pitch_tolerance}, {"silence_db", silence_db},
           {"onset_method", onset_method},       {"onset_window", onset_window},
           {"onset_hop", onset_hop},             {"onset_threshold", onset_threshold},
-          {"onset_min_interval", onset_min_interval}, {"wavlm_module", wavlm_module}};
+          {"onset_min_interval", onset_min_interval}, {"wavlm_module", wavlm_module},
+          {"normalization", normalization}};
 }
 
 AudioFeatureConfig AudioFeatureConfig::from_json(const nlohmann::json& j) {
@@ -218,12 +220,30 @@ AudioFeatureConfig AudioFeatureConfig::from_json(const nlohmann::json& j) {
     get("pitch_window", c.pitch_window); get("pitch_tolerance", c.pitch_tolerance); get("silence_db", c.silence_db);
     get("onset_method", c.onset_method); get("onset_window", c.onset_window); get("onset_hop", c.onset_hop);
     get("onset_threshold", c.onset_threshold); get("onset_min_interval", c.onset_min_interval);
-    get("wavlm_module", c.wavlm_module);
+    get("wavlm_module", c.wavlm_module); get("normalization", c.normalization);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("audio feature config: ") + e.what());
   }
   c.validate();
   return c;
+}
+
+void standardise_speech(float* rows, int count, int dim) {
+  if (count <= 0 || dim <= 0) return;
+  Eigen::Map<MatrixF> all(rows, count, dim);
+  auto spectral = all.leftCols(std::min(dim, kAudioWavlm));
+  const Eigen::RowVectorXd mean = spectral.cast<double>().colwise().mean();
+  const Eigen::RowVectorXd var = (spectral.cast<double>().rowwise() - mean).array().square().colwise().mean();
+  const Eigen::RowVectorXf scale = var.array().sqrt().max(double(kSpeechStdFloor)).inverse().matrix().cast<float>();
+  spectral = ((spectral.rowwise() - mean.cast<float>()).array().rowwise() * scale.array()).matrix();
+}
+
+MatrixF speech_as_model_sees(const MatrixF& rows, const AudioFeatureConfig& config) {
+  MatrixF out = rows;
+  if (config.normalization == "span" && out.rows() > 0) {
+    standardise_speech(out.data(), int(out.rows()), int(out.cols()));
+  }
+  return out;
 }
 
 int audio_frame_count(size_t samples, int hop) {

@@ -58,7 +58,8 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
       // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
       const int first = std::min(f1, std::max(f0, f0 - offset));
       const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
-      if (last > first) c.spans_.push_back({first, last, offset + (first - f0), &feats});
+      if (last > first)
+        c.spans_.push_back({first, last, speech_as_model_sees(feats.middleRows(offset + (first - f0), last - first), model.bundle.audio)});
       info["audio_frames"] = last - first;
       if (const std::string& note = band_notes[seg.audio]; !note.empty()) info["audio_warning"] = note;
       if (last - first < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
@@ -79,7 +80,7 @@ torch::Tensor TalkConditions::speech_rows(int from, int count) const {
   for (const SpeechSpan& span : spans_) {
     const int a = std::max(from, span.first_frame), z = std::min(from + count, span.end_frame);
     if (z <= a) continue;
-    const float* src = span.features->row(span.first_row + (a - span.first_frame)).data();
+    const float* src = span.rows.row(a - span.first_frame).data();
     std::copy(src, src + std::size_t(z - a) * std::size_t(audio_dim_), rows[a - from].data_ptr<float>());
   }
   return rows;
@@ -125,7 +126,8 @@ GuidedConditions batch_conditions(InferenceModel& model, const std::vector<ClipC
         throw Error("conditions: clip " + std::to_string(k) + " has speech of shape " + std::to_string(c.speech->rows()) +
                     " × " + std::to_string(c.speech->cols()) + "; the model takes at most " + std::to_string(frames) +
                     " × " + std::to_string(audio_dim));
-      std::copy(c.speech->data(), c.speech->data() + c.speech->size(), cond.audio[int64_t(k)].data_ptr<float>());
+      const MatrixF seen = speech_as_model_sees(*c.speech, model.bundle.audio);
+      std::copy(seen.data(), seen.data() + seen.size(), cond.audio[int64_t(k)].data_ptr<float>());
     }
   }
   cond.text = encode_prompts(model, prompts).to(model.device);

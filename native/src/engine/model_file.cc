@@ -348,7 +348,10 @@ std::string describe_model(const std::string& path) {
 
   out << "  audio features: " << model.config.audio_dim << " per frame, hop " << model.audio.hop << " at "
       << model.audio.sample_rate << " Hz, WavLM "
-      << (model.audio.wavlm_module.empty() ? std::string("none (slots zero)") : model.audio.wavlm_module) << "\n";
+      << (model.audio.wavlm_module.empty() ? std::string("none (slots zero)") : model.audio.wavlm_module) << ", "
+      << (model.audio.normalization == "span" ? "standardised per span (the voice's level and colour removed)"
+                                              : "as computed (not standardised)")
+      << "\n";
 
   out << "  training: ";
   if (model.training.contains("step")) out << "step " << model.training["step"].dump() << "\n";

@@ -12,6 +12,7 @@
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/conditions/audio_features.h"
 #include "freetalker/data/training_dataset.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/schedule.h"
@@ -40,7 +41,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
           {"checkpoint_every", c.checkpoint_every}, {"log_every", c.log_every},
           {"seed", c.seed},               {"device", c.device},
           {"threads", c.threads},         {"text_encoder", c.text_encoder},
-          {"stats", c.stats}};
+          {"stats", c.stats},             {"speech_normalization", c.speech_normalization}};
 }
 
 std::vector<float> to_floats(const torch::Tensor& tensor) {
@@ -69,7 +70,8 @@ enum class TextMode { builtin, precomputed, none };
 
 // Windows padded with zeros (after normalisation) to the longest one; the mask marks the real rows.
 // Missing audio and ∅ text stay zeros.
-Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const TrainerConfig& config, TextMode mode) {
+Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const TrainerConfig& config, TextMode mode,
+                 const AudioFeatureConfig& speech) {
   std::vector<TrainingWindow> windows;
   int frames = 1;
   for (int i = 0; i < config.batch; ++i) {
@@ -89,9 +91,11 @@ Batch make_batch(const TrainingDataset& data, std::mt19937_64& rng, const Traine
     // Rows are contiguous in the row-major matrices, so a window is one block copy.
     std::memcpy(motion + i * n * data.motion_dim, clip.motion.row(w.start).data(),
                 sizeof(float) * static_cast<std::size_t>(w.length) * data.motion_dim);
-    if (clip.audio.rows() > 0)
+    if (clip.audio.rows() > 0) {
       std::memcpy(audio + i * n * data.audio_dim, clip.audio.row(w.start).data(),
                   sizeof(float) * static_cast<std::size_t>(w.length) * data.audio_dim);
+      if (speech.normalization == "span") standardise_speech(audio + i * n * data.audio_dim, w.length, data.audio_dim);
+    }
     if (w.caption >= 0 && mode == TextMode::precomputed && w.caption < clip.text.rows())
       std::memcpy(text + i * data.text_dim, clip.text.row(w.caption).data(), sizeof(float) * data.text_dim);
     if (w.caption >= 0 && mode == TextMode::builtin && w.caption < static_cast<int>(clip.captions.size()))
@@ -206,6 +210,7 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
     model.card["stats"] = config.stats;
     model.card["data"] = config.dataset;
     model.audio = data.audio_features;
+    model.audio.normalization = config.speech_normalization;
   }
   return start;
 }
@@ -410,6 +415,8 @@ void TrainerConfig::validate() const {
     bad("text_encoder", "must be auto, builtin, minilm, clip, precomputed or none, got '" + text_encoder + "'");
   if (clip_tower.empty() != clip_bpe.empty()) bad("clip_tower/clip_bpe", "must be given together");
   if (stats != "windows" && stats != "rows") bad("stats", "must be windows or rows, got '" + stats + "'");
+  if (speech_normalization != "span" && speech_normalization != "none")
+    bad("speech_normalization", "must be span or none, got '" + speech_normalization + "'");
   builtin_text.validate();
   denoiser.validate();
 }
@@ -476,7 +483,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
       report.cancelled = true;
       break;
     }
-    const Batch batch = make_batch(data, rng, run, text_mode);
+    const Batch batch = make_batch(data, rng, run, text_mode, model.audio);
     const torch::Tensor loss = denoising_loss(net, text_encoder, batch, text_mode, scales, config, device, data.motion_dim);
     optimizer.zero_grad();
     loss.backward();

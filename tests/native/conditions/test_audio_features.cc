@@ -185,3 +185,30 @@ TEST(AudioFeatures, ProgressAndCancel) {
   std::atomic<bool> cancel{true};
   EXPECT_THROW(ft::compute_audio_features(x, {}, {}, &cancel), ft::Cancelled);
 }
+
+// The model's view of speech (AudioFeatureConfig::normalization "span"): the same words recorded 20 dB
+// quieter look the same to the model, though the features as computed differ by ln(100) per mel band.
+TEST(SpeechStandardisation, TheSameSpeechTwentyDecibelsQuieterLooksTheSame) {
+  const ft::DecodedAudio speech = ft::decode_audio(shared_path("data/beat2/2_scott_0_1_1.wav"));
+  std::vector<float> loud(speech.samples.begin(), speech.samples.begin() + 10 * 16000), quiet = loud;
+  for (float& s : quiet) s *= 0.1f;
+  const ft::MatrixF a = ft::compute_audio_features(loud), b = ft::compute_audio_features(quiet);
+  ft::AudioFeatureConfig model;
+  model.normalization = "span";
+  const ft::MatrixF sa = ft::speech_as_model_sees(a, model), sb = ft::speech_as_model_sees(b, model);
+  const auto spectral = [](const ft::MatrixF& m) { return m.leftCols(ft::kAudioMfccCount + ft::kAudioMelCount); };
+  EXPECT_GT((spectral(a) - spectral(b)).cwiseAbs().mean(), 1.0);
+  EXPECT_LT((spectral(sa) - spectral(sb)).cwiseAbs().mean(), 0.02);
+  // Each standardised column has mean 0 and std 1 over the span; WavLM slots and onsets are untouched.
+  for (int c : {0, 7, ft::kAudioLogMel + 20, ft::kAudioEnergy, ft::kAudioPitch}) {
+    EXPECT_NEAR(sa.col(c).mean(), 0.0, 1e-4) << c;
+    EXPECT_NEAR(std::sqrt((sa.col(c).array() - sa.col(c).mean()).square().mean()), 1.0, 1e-3) << c;
+  }
+  EXPECT_EQ(sa.col(ft::kAudioOnset), a.col(ft::kAudioOnset));
+  // "none" (older models) and silence stay as they are.
+  EXPECT_EQ(ft::speech_as_model_sees(a, ft::AudioFeatureConfig{}), a);
+  const ft::MatrixF silence = ft::MatrixF::Zero(40, ft::kAudioFeatureDim);
+  EXPECT_EQ(ft::speech_as_model_sees(silence, model), silence);
+  model.normalization = "cmvn";
+  expect_error([&] { model.validate(); }, "normalization");
+}

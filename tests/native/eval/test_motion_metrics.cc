@@ -10,7 +10,9 @@
 #include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_decode.h"
 #include "freetalker/conditions/audio_features.h"
+#include "freetalker/eval/evaluation.h"
 #include "freetalker/eval/motion_metrics.h"
+#include "freetalker/eval/speech_realism.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
 #include "test_support.h"
@@ -406,3 +408,26 @@ TEST(MotionMetrics, Beat2RecordingLooksLikeMocap) {
 }
 
 }  // namespace
+
+// eval --speech's measures on real BEAT2 motion with its own speech: the issue's reference figures
+// (body 0.13 m/s, hands 0.60 m/s, jerk 18 m/s³, no frame faster than 5 m/s); a copy with one-frame
+// jumps of the right wrist's chain, as a flickering model makes, moves the jerk and the fast frames.
+TEST(SpeechMotionMetrics, RealTalkReadsAsTheIssuesReferenceAndFlickerShows) {
+  const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
+  ft::MotionClip clip = ft::resample(ft::read_smplx_npz(ft_test::shared_path("data/beat2/2_scott_0_1_1.npz")).clip, 20.0);
+  const ft::DecodedAudio audio = ft::decode_audio(ft_test::shared_path("data/beat2/2_scott_0_1_1.wav"));
+  const ft::MatrixF speech = ft::compute_audio_features(audio.samples);
+  const std::vector<double> onsets = ft::onsets_from_audio_features(speech);
+  const ft::SpeechMotionMetrics real = ft::measure_speech_motion(ft::forward_kinematics(skel, clip), speech, onsets);
+  EXPECT_NEAR(real.body_speed, 0.13, 0.01);
+  EXPECT_NEAR(real.hand_speed, 0.60, 0.03);
+  EXPECT_NEAR(real.body_jerk, 18, 3);
+  EXPECT_EQ(real.fast_frames, 0.0);
+  EXPECT_GT(real.beat_consistency, 0.5);
+  for (int f = 1; f < clip.frames(); f += 4)   // the right elbow (SMPL-X 19) snaps 70° for one frame in four
+    clip.set_rotation(f, 19, clip.rotation(f, 19) * ft::Quat(Eigen::AngleAxisd(1.2, ft::Vec3::UnitY())));
+  const ft::SpeechMotionMetrics flicker = ft::measure_speech_motion(ft::forward_kinematics(skel, clip), speech, onsets);
+  EXPECT_GT(flicker.body_jerk, 3 * real.body_jerk);
+  EXPECT_GT(flicker.fast_frames, 0.2);
+  ft_test::expect_error([&] { ft::measure_speech_motion(ft::Matrix::Zero(3, 165), speech, onsets); }, "positions");
+}

@@ -91,6 +91,9 @@ ft::TrainerConfig tiny_config(const fs::path& dir) {
   config.device = "cpu";
   config.threads = 1;  // on a busy machine more threads only spin against each other
   config.seed = 3;
+  // The sine clips' "audio" is a constant indicator per clip, not speech: standardising it over a
+  // window (the default for speech, SpeechModelView below) would leave nothing to tell clips apart.
+  config.speech_normalization = "none";
   return config;
 }
 
@@ -183,6 +186,23 @@ TEST(Trainer, LearnsTinySineDataset) {
     std::printf("[ trainer ] sample %d (clip %d's audio): distances %.3f %.3f %.3f\n", k, k, d[0], d[1], d[2]);
     EXPECT_EQ(std::min_element(d.begin(), d.end()) - d.begin(), k);
   }
+}
+
+// A new model records how it saw speech, and generation reads it from there (conditions.cc).
+TEST(Trainer, SpeechModelViewIsStoredInTheModel) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 2;
+  config.speech_normalization = ft::TrainerConfig{}.speech_normalization;  // the default
+  ft::train(config);
+  EXPECT_EQ(ft::load_model(config.model).audio.normalization, "span");
+  fs::remove(config.model);
+  config.speech_normalization = "none";
+  ft::train(config);
+  EXPECT_EQ(ft::load_model(config.model).audio.normalization, "none");
+  config.speech_normalization = "per-file";
+  ft_test::expect_error([&] { config.validate(); }, "speech_normalization");
 }
 
 TEST(Trainer, SameSeedGivesIdenticalWeights) {

@@ -39,6 +39,9 @@ struct SynthConfig {
   bool write_positions = false;
   std::string sentences_file;        // speech text; empty = the built-in sentences
   std::vector<std::string> voices;   // espeak-ng voices; empty = a built-in English mix
+  // Speech clips heard through a random RecordingChain (gain, noise floor, band limits); the gestures
+  // still follow the clean speech's onsets and energy.
+  bool recording_chains = false;
   double val_fraction = 0.1, test_fraction = 0.1;
   ChoreoOptions choreo;
   SpeechGestureOptions speech;

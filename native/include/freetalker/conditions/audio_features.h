@@ -62,11 +62,25 @@ struct AudioFeatureConfig {
   // A WavLM-Large TorchScript module (DESIGN §6) for slots [108, 1132); empty = zeros. Only the engine reads
   // it (core features never load torch); relative paths resolve against the model file's folder.
   std::string wavlm_module;
+  // How the model sees the features (set by the trainer, stored in the model; a dataset keeps "none"):
+  // "none" = as computed; "span" = standardise_speech() over the rows the model is conditioned on
+  // together (a training window, a segment's audio span), which removes the recording chain's gain and
+  // spectral tilt and the speaker's pitch range, so the model cannot tell voices apart by them.
+  std::string normalization = "none";
 
   void validate() const;  // throws ft::Error naming the bad field
   nlohmann::json to_json() const;
   static AudioFeatureConfig from_json(const nlohmann::json& j);  // missing keys = defaults; unknown = error
 };
+
+// Per-span standardisation of the spectral and prosody columns [0, kAudioWavlm): each to mean 0 and
+// std 1 over `rows` (std floored at kSpeechStdFloor, so a silent span stays exactly 0). WavLM slots and
+// the onset flag are left as they are. `rows` points at `count` row-major rows of `dim` values (a
+// narrower layout standardises its first min(dim, kAudioWavlm) columns).
+constexpr float kSpeechStdFloor = 1e-4f;
+void standardise_speech(float* rows, int count, int dim = kAudioFeatureDim);
+// standardise_speech on a copy when `config.normalization` is "span", else the rows unchanged.
+MatrixF speech_as_model_sees(const MatrixF& rows, const AudioFeatureConfig& config);
 
 // T = ceil(samples / hop): the number of feature rows for a signal.
 int audio_frame_count(size_t samples, int hop);

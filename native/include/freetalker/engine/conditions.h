@@ -44,8 +44,8 @@ class TalkConditions {
 
  private:
   struct SpeechSpan {
-    int first_frame, end_frame, first_row;   // model frames [first_frame, end_frame) play rows from first_row
-    const MatrixF* features;
+    int first_frame, end_frame;   // model frames [first_frame, end_frame) play the rows in order
+    MatrixF rows;                 // the span's features as the model sees them (speech_as_model_sees)
   };
   int audio_dim_ = 0;
   std::map<std::string, MatrixF> decoded_;   // per audio file

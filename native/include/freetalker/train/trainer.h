@@ -55,6 +55,9 @@ struct TrainerConfig {
   // A new model's normalisation: "windows" weights each row by how often training windows see it
   // (TrainingDataset::compute_window_stats; the default), "rows" takes the dataset's stats/ as stored.
   std::string stats = "windows";
+  // A new model's view of the speech features (AudioFeatureConfig::normalization): "span" standardises
+  // each training window's spectral and prosody columns (the default), "none" feeds them as computed.
+  std::string speech_normalization = "span";
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   void validate() const;
