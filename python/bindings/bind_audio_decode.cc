@@ -2,21 +2,21 @@
 #include <pybind11/pybind11.h>
 
 #include "freetalker/conditions/audio_decode.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
 
 void bind_audio_decode(py::module_& m) {
   m.def(
       "decode_audio",
-      [](const py::object& path_like, int target_rate, double max_seconds) {
-        const std::string path = py::str(py::module_::import("os").attr("fspath")(path_like));
+      [](const ft::py_convert::InputFile& file, int target_rate, double max_seconds) {
         ft::AudioDecodeOptions options;
         options.target_rate = target_rate;
         options.max_seconds = max_seconds;
         ft::DecodedAudio audio;
         {
           py::gil_scoped_release release;
-          audio = ft::decode_audio(path, options);
+          audio = ft::decode_audio(file.path, options);
         }
         py::array_t<float> samples(static_cast<py::ssize_t>(audio.samples.size()));
         std::copy(audio.samples.begin(), audio.samples.end(), samples.mutable_data());
@@ -30,8 +30,8 @@ void bind_audio_decode(py::module_& m) {
       },
       py::arg("path"), py::arg("target_rate") = 16000, py::arg("max_seconds") = 3600.0,
       "Decode an audio file (WAV/FLAC/OGG/AIFF…) to mono float32 at target_rate (0 = the file's rate).\n"
-      "Returns (samples, info). Raises ValueError naming the file for missing, empty, damaged, non-finite\n"
-      "or over-long audio.");
+      "Returns (samples, info). Raises FileNotFoundError / PermissionError for a missing or unreadable file,\n"
+      "ValueError naming the file for empty, damaged, non-finite or over-long audio.");
   m.def(
       "resample_audio",
       [](py::array_t<float, py::array::c_style | py::array::forcecast> samples, int from_rate, int to_rate) {

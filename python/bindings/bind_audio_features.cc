@@ -7,6 +7,8 @@
 
 #include "freetalker/base/error.h"
 #include "freetalker/conditions/audio_features.h"
+#include "path_convert.h"
+#include "value_convert.h"
 
 namespace py = pybind11;
 
@@ -17,8 +19,7 @@ using Samples = py::array_t<float, py::array::c_style | py::array::forcecast>;
 // A dict of AudioFeatureConfig fields (None = defaults) through the same validation as JSON files.
 ft::AudioFeatureConfig config_from(const py::object& config) {
   if (config.is_none()) return {};
-  const std::string text = py::module_::import("json").attr("dumps")(config).cast<std::string>();
-  return ft::AudioFeatureConfig::from_json(nlohmann::json::parse(text));
+  return ft::AudioFeatureConfig::from_json(ft::py_convert::json_from_python(config, "audio feature config"));
 }
 
 py::dict config_to_dict(const ft::AudioFeatureConfig& c) {
@@ -26,6 +27,9 @@ py::dict config_to_dict(const ft::AudioFeatureConfig& c) {
 }
 
 std::vector<float> samples_at(const py::object& samples, int sample_rate, const ft::AudioFeatureConfig& config) {
+  // Text is never samples: a path here (or bytes, which numpy would read as numbers) is a mistake.
+  if (ft::py_convert::looks_like_path(samples))
+    throw ft::Error("samples: expected a 1-D array of mono samples, got " + py::repr(samples).cast<std::string>());
   Samples a = Samples::ensure(samples);
   if (!a || a.ndim() != 1) throw ft::Error("samples: expected a 1-D array of mono samples");
   std::vector<float> x(a.data(), a.data() + a.size());
@@ -79,8 +83,8 @@ void bind_audio_features(py::module_& m) {
                           "WavLM slots zero (use `freetalker audio --wavlm`)");
         const ft::AudioProgress report = python_progress(progress);
         ft::MatrixF f;
-        if (py::isinstance<py::str>(source) || py::hasattr(source, "__fspath__")) {
-          const std::string path = py::str(py::module_::import("os").attr("fspath")(source));
+        if (ft::py_convert::looks_like_path(source)) {  // bytes too, to be refused there, never read as samples
+          const std::string path = ft::py_convert::input_file(source, "audio file");
           py::gil_scoped_release release;
           f = ft::audio_features_from_file(path, c, {}, report);
         } else {

@@ -5,6 +5,7 @@
 
 #include "freetalker/io/bvh.h"
 #include "numpy_convert.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
 using namespace ft::py_convert;
@@ -53,8 +54,10 @@ void bind_bvh(py::module_& m) {
         return n;
       })
       .def("index_of", &ft::BvhFile::index_of, py::arg("name"));
-  m.def("read_bvh", &ft::read_bvh, py::arg("path"), py::call_guard<py::gil_scoped_release>());
-  m.def("write_bvh", &ft::write_bvh, py::arg("path"), py::arg("bvh"), py::call_guard<py::gil_scoped_release>());
+  m.def("read_bvh", [](const InputFile& file) { return ft::read_bvh(file.path); }, py::arg("path"),
+        py::call_guard<py::gil_scoped_release>());
+  m.def("write_bvh", [](const OutputFile& file, const ft::BvhFile& bvh) { ft::write_bvh(file.path, bvh); },
+        py::arg("path"), py::arg("bvh"), py::call_guard<py::gil_scoped_release>());
   m.def(
       "bvh_world_positions",
       [](const ft::BvhFile& b) {
@@ -64,8 +67,8 @@ void bind_bvh(py::module_& m) {
       py::arg("bvh"), "(frames, joints, 3) in the file's units");
   m.def(
       "write_smplx_bvh",
-      [](const std::string& path, const ft::Skeleton& s, const ft::MotionClip& c, const std::string& order) {
-        ft::write_smplx_bvh(path, s, c, parse_order(order));
+      [](const OutputFile& file, const ft::Skeleton& s, const ft::MotionClip& c, const std::string& order) {
+        ft::write_smplx_bvh(file.path, s, c, parse_order(order));
       },
       py::arg("path"), py::arg("skeleton"), py::arg("clip"), py::arg("order") = "ZXY",
       "Write a SMPL-X clip as BVH (metres, Y up, SMPL-X joint names)");

@@ -2,13 +2,16 @@
 #include <pybind11/stl.h>
 
 #include "freetalker/conditions/clip_tokenizer.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
 
 void bind_clip_tokenizer(py::module_& m) {
   m.def("clip_clean_text", &ft::clip_clean_text, py::arg("text"), "CLIP's text cleaning (ftfy subset, html, lower)");
   py::class_<ft::ClipTokenizer>(m, "ClipTokenizer", "CLIP's byte-level BPE tokenizer (for the clip text encoder)")
-      .def_static("load", &ft::ClipTokenizer::load, py::arg("path"), "From bpe_simple_vocab_16e6.txt(.gz)")
+      .def_static(
+          "load", [](const ft::py_convert::InputFile& file) { return ft::ClipTokenizer::load(file.path); }, py::arg("path"),
+          "From bpe_simple_vocab_16e6.txt(.gz)")
       .def_property_readonly("vocab_size", &ft::ClipTokenizer::vocab_size)
       .def_property_readonly("sot", &ft::ClipTokenizer::sot)
       .def_property_readonly("eot", &ft::ClipTokenizer::eot)

@@ -4,8 +4,11 @@
 
 #include "freetalker/io/npy.h"
 #include "numpy_convert.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
+using ft::py_convert::InputFile;
+using ft::py_convert::OutputFile;
 
 namespace {
 
@@ -40,28 +43,29 @@ ft::NpyArray from_python(const py::handle& obj, const std::string& what) {
 
 void bind_npy(py::module_& m) {
   m.def(
-      "read_npy", [](const std::string& path) { return to_python(ft::read_npy(path)); }, py::arg("path"),
+      "read_npy", [](const InputFile& file) { return to_python(ft::read_npy(file.path)); }, py::arg("path"),
       "Read a .npy file (the native reader; numpy dtypes kept)");
   m.def(
-      "write_npy", [](const std::string& path, const py::object& array) { ft::write_npy(path, from_python(array, path)); },
+      "write_npy",
+      [](const OutputFile& file, const py::object& array) { ft::write_npy(file.path, from_python(array, file.path)); },
       py::arg("path"), py::arg("array"));
   m.def(
       "read_npz",
-      [](const std::string& path) {
+      [](const InputFile& file) {
         py::dict out;
-        for (const auto& [key, a] : ft::read_npz(path)) out[py::str(key)] = to_python(a);
+        for (const auto& [key, a] : ft::read_npz(file.path)) out[py::str(key)] = to_python(a);
         return out;
       },
       py::arg("path"), "Read every member of a .npz into a dict of numpy arrays (unicode scalars become str)");
   m.def(
       "write_npz",
-      [](const std::string& path, const py::dict& members, bool compress) {
-        ft::NpzFile file;
+      [](const OutputFile& file, const py::dict& members, bool compress) {
+        ft::NpzFile npz;
         for (const auto& [key, value] : members) {
           const std::string k = py::str(key);
-          file[k] = from_python(value, path + ": member '" + k + "'");
+          npz[k] = from_python(value, file.path + ": member '" + k + "'");
         }
-        ft::write_npz(path, file, compress);
+        ft::write_npz(file.path, npz, compress);
       },
       py::arg("path"), py::arg("members"), py::arg("compress") = true);
 }

@@ -10,10 +10,10 @@ namespace py = pybind11;
 void bind_timeline_plan(py::module_& m) {
   m.def(
       "plan_timeline",
-      [](const py::object& timeline, const std::string& base_dir, int max_frames) {
+      [](const py::object& timeline, const ft::py_convert::PathText& base_dir, int max_frames) {
         ft::PlanConfig config;
         config.max_frames = max_frames;
-        const ft::TimelinePlan plan = ft::plan_timeline(ft::py_convert::timeline_from_python(timeline, base_dir), config);
+        const ft::TimelinePlan plan = ft::plan_timeline(ft::py_convert::timeline_from_python(timeline, base_dir.path), config);
         py::list clips;
         for (const auto& c : plan.clips) {
           py::dict d;
@@ -30,7 +30,7 @@ void bind_timeline_plan(py::module_& m) {
         out["frame_segment"] = plan.frame_segment;
         return out;
       },
-      py::arg("timeline"), py::arg("base_dir") = "", py::arg("max_frames") = 180,
+      py::arg("timeline"), py::arg("base_dir") = ft::py_convert::PathText{}, py::arg("max_frames") = 180,
       "How a timeline becomes model clips (20 fps): clips (start, length, segment, padded), notes on what\n"
       "was merged or padded, and the active segment per frame. The add-on shows the notes before generating.");
 }

@@ -7,15 +7,31 @@
 #include <string>
 
 #include "freetalker/timeline/timeline.h"
+#include "path_convert.h"
+#include "value_convert.h"
 
 namespace ft::py_convert {
 
-inline Timeline timeline_from_python(const pybind11::object& timeline, const std::string& base_dir) {
+// The dict as JSON with its values named as parse_timeline names them — "timeline: 'fps'", "timeline:
+// segment 2: 'gamma'" (a segment by its position in the list, from 0) — so a NaN refused on the way
+// reads like the validator's own messages.
+inline nlohmann::json timeline_json(const pybind11::handle& timeline, const std::string& source) {
   namespace py = pybind11;
-  if (py::isinstance<py::str>(timeline) || py::hasattr(timeline, "__fspath__"))
-    return load_timeline(py::str(py::module_::import("os").attr("fspath")(timeline)));
-  const std::string text = py::module_::import("json").attr("dumps")(timeline).cast<std::string>();
-  return parse_timeline(nlohmann::json::parse(text), base_dir, "timeline");
+  const py::handle segments = PyDict_Check(timeline.ptr()) ? PyDict_GetItemString(timeline.ptr(), "segments") : nullptr;
+  if (!segments || !(PyList_Check(segments.ptr()) || PyTuple_Check(segments.ptr()))) return json_from_python(timeline, source);
+  py::dict others = py::reinterpret_borrow<py::dict>(timeline).attr("copy")();
+  others.attr("pop")("segments");
+  nlohmann::json j = json_from_python(others, source);
+  nlohmann::json named = nlohmann::json::array();
+  std::size_t index = 0;
+  for (const py::handle segment : segments) named.push_back(json_from_python(segment, source + ": segment " + std::to_string(index++)));
+  j["segments"] = std::move(named);
+  return j;
+}
+
+inline Timeline timeline_from_python(const pybind11::handle& timeline, const std::string& base_dir) {
+  if (looks_like_path(timeline)) return load_timeline(path_text(timeline));  // load_timeline checks the file
+  return parse_timeline(timeline_json(timeline, "timeline"), base_dir, "timeline");
 }
 
 }  // namespace ft::py_convert

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "freetalker/engine/caption_neighbours.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
 
@@ -27,7 +28,8 @@ struct TextModel {
 void bind_caption_neighbours(py::module_& m) {
   py::class_<TextModel, std::shared_ptr<TextModel>>(m, "TextModel",
                                                     "A model's text encoder and its training captions, loaded once")
-      .def(py::init<const std::string&>(), py::arg("model_path"), py::call_guard<py::gil_scoped_release>())
+      .def(py::init([](const ft::py_convert::InputFile& file) { return std::make_shared<TextModel>(file.path); }),
+           py::arg("model_path"), py::call_guard<py::gil_scoped_release>())
       .def_property_readonly("encoder_type", [](const TextModel& t) { return t.encoder.type(); })
       .def_property_readonly("captions", [](const TextModel& t) { return t.neighbours.captions(); })
       .def(

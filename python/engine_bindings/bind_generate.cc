@@ -9,7 +9,9 @@
 #include "freetalker/engine/generate.h"
 #include "freetalker/motion/rotations.h"
 #include "freetalker/timeline/timeline.h"
+#include "path_convert.h"
 #include "timeline_convert.h"
+#include "value_convert.h"
 
 namespace py = pybind11;
 
@@ -36,15 +38,15 @@ void bind_generate(py::module_& m) {
       .def("is_set", [](const CancelFlag& f) { return f.value.load(); });
   m.def(
       "generate",
-      [](const py::object& timeline, const std::string& model, int steps, const std::string& method,
+      [](const py::object& timeline, const ft::py_convert::PathText& model, int steps, const std::string& method,
          const py::object& seed, int max_batch, int threads, const std::string& device, bool second_take,
-         const py::object& progress, std::shared_ptr<CancelFlag> cancel, const std::string& base_dir) {
-        const ft::Timeline t = ft::py_convert::timeline_from_python(timeline, base_dir);
+         const py::object& progress, std::shared_ptr<CancelFlag> cancel, const ft::py_convert::PathText& base_dir) {
+        const ft::Timeline t = ft::py_convert::timeline_from_python(timeline, base_dir.path);
         ft::GenerateConfig config;
-        config.model = model;
+        config.model = model.path;
         config.steps = steps;
         config.method = method;
-        if (!seed.is_none()) config.seed = seed.cast<std::uint64_t>();
+        if (!seed.is_none()) config.seed = ft::py_convert::seed_from_python(seed);
         config.max_batch = max_batch;
         config.threads = threads;
         config.device = device;
@@ -72,10 +74,10 @@ void bind_generate(py::module_& m) {
         out["report"] = py::module_::import("json").attr("loads")(motion.report.dump());
         return out;
       },
-      py::arg("timeline"), py::arg("model") = "", py::arg("steps") = 50, py::arg("method") = "ddpm",
+      py::arg("timeline"), py::arg("model") = ft::py_convert::PathText{}, py::arg("steps") = 50, py::arg("method") = "ddpm",
       py::arg("seed") = py::none(), py::arg("max_batch") = 8, py::arg("threads") = 0, py::arg("device") = "cpu",
       py::arg("second_take") = true, py::arg("progress") = py::none(), py::arg("cancel") = nullptr,
-      py::arg("base_dir") = "",
+      py::arg("base_dir") = ft::py_convert::PathText{},
       "Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,\n"
       "translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), transitions (seconds\n"
       "where clips hand over), report).\n"

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "freetalker/engine/text_encoder.h"
+#include "path_convert.h"
 
 namespace py = pybind11;
 
@@ -23,9 +24,9 @@ py::array_t<float> as_array(const torch::Tensor& e) {
 void bind_text_encoder(py::module_& m) {
   m.def(
       "text_embeddings",
-      [](const std::string& model_path, const std::vector<std::string>& prompts) {
-        const ft::ModelBundle model = ft::load_model(model_path);
-        ft::TextEncoder text = ft::TextEncoder::from_bundle(model, std::filesystem::path(model_path).parent_path().string());
+      [](const ft::py_convert::InputFile& model_file, const std::vector<std::string>& prompts) {
+        const ft::ModelBundle model = ft::load_model(model_file.path);
+        ft::TextEncoder text = ft::TextEncoder::from_bundle(model, std::filesystem::path(model_file.path).parent_path().string());
         torch::NoGradGuard no_grad;
         py::gil_scoped_release release;
         torch::Tensor e = text.encode(prompts);

@@ -12,9 +12,13 @@ adds a few conveniences that default the skeleton to the bundled SMPL-X neutral 
     speech = ft.audio_features("talk.wav")                      # (ceil(s × 20), 1133) float32
     ft.TextVocabulary.build(["a person waves"]).unknown_words("a man waves")   # ["man"]
 
-Bad input raises ``ValueError`` with a message naming the file, field or shape at fault.
+Bad input raises ``ValueError`` with a message naming the file, field or shape at fault; a file that is
+missing raises ``FileNotFoundError`` and one that may not be read ``PermissionError``. Paths are ``str`` or
+``os.PathLike`` (``pathlib.Path``), never bytes; seeds are integers in [0, 2^63).
 """
 from __future__ import annotations
+
+import os
 
 from . import _native
 from ._native import (  # noqa: F401  (re-exported API)
@@ -104,7 +108,7 @@ def decode(features, fps: float = MODEL_FPS, skeleton: Skeleton | None = None) -
     return decode_features(skeleton or smplx_skeleton(), features, fps)
 
 
-def generate(timeline, model: str = "", steps: int = 50, **options):
+def generate(timeline, model: str | os.PathLike = "", steps: int = 50, **options):
     """Generate one motion for a timeline (a path to its JSON, or the dict; docs/TIMELINE.md).
 
     Returns a dict: fps, rotations (T, 55, 4) wxyz, translation (T, 3), poses (T, 165) axis-angle,
@@ -126,7 +130,7 @@ def CancelFlag():
 
 
 
-def text_embeddings(model_path: str, prompts) -> "numpy.ndarray":
+def text_embeddings(model_path: str | os.PathLike, prompts) -> "numpy.ndarray":
     """The model's own text encoder (builtin, minilm or clip) applied to prompts: (N, text_dim) float32.
 
     "" (the null text ∅) gives a zero row. A model trained with a pretrained encoder that is not
@@ -134,7 +138,7 @@ def text_embeddings(model_path: str, prompts) -> "numpy.ndarray":
     """
     from . import _engine
 
-    return _engine.text_embeddings(str(model_path), list(prompts))
+    return _engine.text_embeddings(model_path, list(prompts))
 
 
 def pretrained_text_embeddings(prompts, name: str = "all-MiniLM-L6-v2") -> "numpy.ndarray":
@@ -144,9 +148,9 @@ def pretrained_text_embeddings(prompts, name: str = "all-MiniLM-L6-v2") -> "nump
     return _engine.pretrained_text_embeddings(list(prompts), name)
 
 
-def TextModel(model_path: str):
+def TextModel(model_path: str | os.PathLike):
     """A model's text encoder with its training captions, loaded once: ``.nearest(prompt, k)`` gives
     [(caption, cosine)] best first, ``.unknown_words(prompt)`` the words the encoder cannot read."""
     from . import _engine
 
-    return _engine.TextModel(str(model_path))
+    return _engine.TextModel(model_path)

@@ -3,6 +3,7 @@ FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline; 
 """
 from __future__ import annotations
 import numpy
+import os
 import typing
 __all__: list[str] = ['CancelFlag', 'TextModel', 'generate', 'pretrained_text_embeddings', 'text_embeddings']
 class CancelFlag:
@@ -21,7 +22,7 @@ class TextModel:
     """
     A model's text encoder and its training captions, loaded once
     """
-    def __init__(self, model_path: str) -> None:
+    def __init__(self, model_path: str | os.PathLike) -> None:
         ...
     def nearest(self, prompt: str, k: int = 3) -> list[tuple[str, float]]:
         """
@@ -35,7 +36,7 @@ class TextModel:
     @property
     def encoder_type(self) -> str:
         ...
-def generate(timeline: typing.Any, model: str = '', steps: int = 50, method: str = 'ddpm', seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str = '') -> dict:
+def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
     """
     Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,
     translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), transitions (seconds
@@ -47,7 +48,7 @@ def pretrained_text_embeddings(prompts: list[str], name: str = 'all-MiniLM-L6-v2
     """
     The installed pretrained sentence encoder (./setup.sh) applied to prompts: (N, 384) float32, unit rows.
     """
-def text_embeddings(model_path: str, prompts: list[str]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
+def text_embeddings(model_path: str | os.PathLike, prompts: list[str]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
     """
     The model's text encoder applied to prompts: (N, text_dim) float32; "" (∅) gives a zero row.
     """

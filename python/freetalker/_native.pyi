@@ -13,7 +13,7 @@ class Skeleton:
     names: list[str]
     parents: list[int]
     @staticmethod
-    def from_json_file(path: str) -> Skeleton:
+    def from_json_file(path: str | os.PathLike) -> Skeleton:
         ...
     @staticmethod
     def smplx_neutral() -> Skeleton:
@@ -48,7 +48,7 @@ class SmplxModel:
     A user's own SMPL-X model file (.npz), for body shapes
     """
     @staticmethod
-    def load(npz_path: str) -> SmplxModel:
+    def load(npz_path: str | os.PathLike) -> SmplxModel:
         ...
     def rest_joints(self, betas: list[float] = []) -> numpy.ndarray[tuple[M, N], numpy.dtype[numpy.float64]]:
         ...
@@ -193,7 +193,7 @@ class ClipTokenizer:
     CLIP's byte-level BPE tokenizer (for the clip text encoder)
     """
     @staticmethod
-    def load(path: str) -> ClipTokenizer:
+    def load(path: str | os.PathLike) -> ClipTokenizer:
         """
         From bpe_simple_vocab_16e6.txt(.gz)
         """
@@ -241,11 +241,11 @@ def clip_clean_text(text: str) -> str:
     """
     CLIP's text cleaning (ftfy subset, html, lower)
     """
-def decode_audio(path: typing.Any, target_rate: int = 16000, max_seconds: float = 3600.0) -> tuple:
+def decode_audio(path: str | os.PathLike, target_rate: int = 16000, max_seconds: float = 3600.0) -> tuple:
     """
     Decode an audio file (WAV/FLAC/OGG/AIFF…) to mono float32 at target_rate (0 = the file's rate).
-    Returns (samples, info). Raises ValueError naming the file for missing, empty, damaged, non-finite
-    or over-long audio.
+    Returns (samples, info). Raises FileNotFoundError / PermissionError for a missing or unreadable file,
+    ValueError naming the file for empty, damaged, non-finite or over-long audio.
     """
 def decode_features(skeleton: Skeleton, features: numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]], fps: float = 20.0) -> DecodedMotion:
     """
@@ -275,16 +275,17 @@ def forward_kinematics(skeleton: Skeleton, clip: MotionClip, return_global_rotat
     """
     World joint positions (frames, joints, 3); with return_global_rotations also (frames, joints, 4)
     """
-def load_motion(path: os.PathLike, up: str = 'auto', skeleton: Skeleton = None) -> MotionClip:
+def load_motion(path: str | os.PathLike, up: str = 'auto', skeleton: Skeleton = None) -> MotionClip:
     """
     A SMPL-X motion from .npz (AMASS/BEAT2) or a SMPL-X .bvh, moved into Y up. `up` is the file's up axis:
-    'auto' detects it by forward kinematics, or pass 'y'/'z'. Raises ValueError naming the file.
+    'auto' detects it by forward kinematics, or pass 'y'/'z'. Raises ValueError naming the file
+    (FileNotFoundError / PermissionError when it is missing or may not be read).
     """
-def load_timeline(timeline: typing.Any, base_dir: str = '') -> typing.Any:
+def load_timeline(timeline: typing.Any, base_dir: str | os.PathLike = '') -> typing.Any:
     """
     Validate a timeline (a path to its JSON, or the dict itself; relative audio paths resolve against the
     JSON's folder or base_dir) and return it normalised: seconds, absolute audio paths, every key.
-    Raises ValueError naming the segment at fault.
+    Raises ValueError naming the segment and field at fault (FileNotFoundError for a missing file).
     """
 def matrix_from_quat(quat: numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
     """
@@ -294,7 +295,7 @@ def normalize_text(text: str) -> str:
     """
     The builtin encoder's text normaliser
     """
-def plan_timeline(timeline: typing.Any, base_dir: str = '', max_frames: int = 180) -> dict:
+def plan_timeline(timeline: typing.Any, base_dir: str | os.PathLike = '', max_frames: int = 180) -> dict:
     """
     How a timeline becomes model clips (20 fps): clips (start, length, segment, padded), notes on what
     was merged or padded, and the active segment per frame. The add-on shows the notes before generating.
@@ -307,17 +308,17 @@ def quat_from_rot6d(rot6d: numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]
     """
     (..., 6) 6D rotations → (..., 4) quaternions, by Gram–Schmidt
     """
-def read_bvh(path: str) -> BvhFile:
+def read_bvh(path: str | os.PathLike) -> BvhFile:
     ...
-def read_npy(path: str) -> typing.Any:
+def read_npy(path: str | os.PathLike) -> typing.Any:
     """
     Read a .npy file (the native reader; numpy dtypes kept)
     """
-def read_npz(path: str) -> dict:
+def read_npz(path: str | os.PathLike) -> dict:
     """
     Read every member of a .npz into a dict of numpy arrays (unicode scalars become str)
     """
-def read_smplx_npz(path: str) -> SmplxMotion:
+def read_smplx_npz(path: str | os.PathLike) -> SmplxMotion:
     """
     poses T×165 axis-angle, trans, betas, mocap_frame_rate, gender → SmplxMotion (file's own up axis)
     """
@@ -365,17 +366,17 @@ def transform_world(skeleton: Skeleton, clip: MotionClip, rotation: numpy.ndarra
     """
     p' = rotation · (p − shift) for the whole body (rotation as (w, x, y, z))
     """
-def write_bvh(path: str, bvh: BvhFile) -> None:
+def write_bvh(path: str | os.PathLike, bvh: BvhFile) -> None:
     ...
-def write_npy(path: str, array: typing.Any) -> None:
+def write_npy(path: str | os.PathLike, array: typing.Any) -> None:
     ...
-def write_npz(path: str, members: dict, compress: bool = True) -> None:
+def write_npz(path: str | os.PathLike, members: dict, compress: bool = True) -> None:
     ...
-def write_smplx_bvh(path: str, skeleton: Skeleton, clip: MotionClip, order: str = 'ZXY') -> None:
+def write_smplx_bvh(path: str | os.PathLike, skeleton: Skeleton, clip: MotionClip, order: str = 'ZXY') -> None:
     """
     Write a SMPL-X clip as BVH (metres, Y up, SMPL-X joint names)
     """
-def write_smplx_npz(path: str, motion: SmplxMotion) -> None:
+def write_smplx_npz(path: str | os.PathLike, motion: SmplxMotion) -> None:
     ...
 AUDIO_FEATURE_DIM: int = 1133
 AUDIO_FEATURE_LAYOUT: dict = {'mfcc': (0, 40), 'log_mel': (40, 104), 'energy': 104, 'delta_energy': 105, 'pitch': 106, 'delta_pitch': 107, 'wavlm': (108, 1132), 'onset': 1132}

@@ -23,7 +23,7 @@ err = float(np.abs(ft.fk(back.clip) - expected).max())
 assert err < 1e-6, err
 try:
     ft.read_bvh(f"{build_dir}/does-not-exist.bvh")
-    raise AssertionError("expected ValueError")
-except ValueError as e:
+    raise AssertionError("expected FileNotFoundError")
+except FileNotFoundError as e:
     assert "does-not-exist.bvh" in str(e), e
 print(f"freetalker {ft.__version__} inside Blender {bpy.app.version_string}: 659-d round trip error {err:.2e} m")

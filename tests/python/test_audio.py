@@ -61,7 +61,7 @@ def test_progress_callback_and_config_overrides(shared):
 
 
 def test_bad_audio_raises_value_error_naming_the_file(tmp_path):
-    with pytest.raises(ValueError, match="missing.wav: audio file not found"):
+    with pytest.raises(FileNotFoundError, match="missing.wav: cannot open the audio file: not found"):
         ft.audio_features(tmp_path / "missing.wav")
     notes = tmp_path / "notes.wav"
     notes.write_text("not audio at all")

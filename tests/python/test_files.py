@@ -82,7 +82,7 @@ def test_hostile_files_raise_value_error(tmp_path, content, match):
 
 
 def test_missing_file_names_it(tmp_path):
-    with pytest.raises(ValueError, match="nope.npz"):
+    with pytest.raises(FileNotFoundError, match="nope.npz"):
         ft.read_smplx_npz(str(tmp_path / "nope.npz"))
 
 
@@ -101,7 +101,7 @@ def test_load_motion_reads_npz_and_bvh_into_y_up(tmp_path, skeleton, shared):
     assert upright[head, 1] > upright[pelvis, 1] + 0.4 and turned[head, 1] < turned[pelvis, 1] + 0.2
 
 
-@pytest.mark.parametrize("name, up, match", [("take.txt", "auto", "unsupported motion file"),
+@pytest.mark.parametrize("name, up, match", [("2_scott_0_1_1.TextGrid", "auto", "unsupported motion file"),
                                              ("2_scott_0_1_1.npz", "x", "up axis must be auto, y or z")])
 def test_load_motion_names_the_problem(shared, name, up, match):
     path = shared / "data/beat2" / name

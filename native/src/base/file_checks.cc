@@ -17,10 +17,15 @@ void require_readable_file(const std::string& path, const std::string& what) {
   if (path.empty()) throw Error("(empty path): cannot open the " + what + ": no file was named");
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (status.type() == std::filesystem::file_type::not_found) throw Error(head + "not found");
+  if (status.type() == std::filesystem::file_type::not_found) throw FileError(head + "not found", FileError::Kind::not_found);
+  if (ec == std::errc::permission_denied) throw FileError(head + ec.message(), FileError::Kind::permission_denied);
   if (ec) throw Error(head + ec.message());
   if (std::filesystem::is_directory(status)) throw Error(head + "it is a folder, not a file");
-  if (::access(path.c_str(), R_OK) != 0) throw Error(head + os_error_text(errno));
+  if (::access(path.c_str(), R_OK) != 0) {
+    const int why = errno;
+    if (why == EACCES || why == EPERM) throw FileError(head + os_error_text(why), FileError::Kind::permission_denied);
+    throw Error(head + os_error_text(why));
+  }
 }
 
 }  // namespace ft

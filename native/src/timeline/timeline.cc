@@ -130,7 +130,8 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
       std::error_code ignored;
       path = fs::absolute(path, ignored).lexically_normal();
       if (!fs::is_regular_file(path, ignored))
-        fail(where, "audio file \"" + given + "\" not found (looked for " + path.string() + ")");
+        throw FileError(where + ": audio file \"" + given + "\" not found (looked for " + path.string() + ")",
+                        FileError::Kind::not_found);
       segment.audio = path.string();
     }
   }

@@ -7,10 +7,22 @@
 
 #include <string>
 
+#include "freetalker/base/error.h"
+
 namespace ft {
 
+// An ft::Error for a file that is missing or that this process may not open. The kind lets front ends
+// that have their own words for these say them (Python: FileNotFoundError, PermissionError); everything
+// else about a file (a folder, damaged contents) stays a plain ft::Error.
+class FileError : public Error {
+ public:
+  enum class Kind { not_found, permission_denied };
+  FileError(const std::string& message, Kind kind) : Error(message), kind(kind) {}
+  Kind kind;
+};
+
 // Throws ft::Error naming `path` and `what` unless `path` is a regular file (or a link to one) that this
-// process can open for reading.
+// process can open for reading: a FileError when it is missing or may not be read.
 void require_readable_file(const std::string& path, const std::string& what);
 
 // strerror's text for an errno value ("No such file or directory"), thread-safe.
