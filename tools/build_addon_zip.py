@@ -8,7 +8,7 @@
 Legacy zip (docs/ADDON.md, "Packaging"; Blender 3.x "Install…", 4.2+ "Install legacy add-on"):
     freetalker_blender/                     the add-on exactly as in addon/ (no __pycache__)
     freetalker_blender/vendor/freetalker/   build/python/freetalker: __init__.py + _native/_engine .so
-    freetalker_blender/vendor/assets/       assets/skeletons and assets/models (*.ftm + README.md)
+    freetalker_blender/vendor/assets/       assets/skeletons, assets/models (*.ftm + README.md), assets/bone_maps
 Extension (flat, the manifest at the top; 4.2+ "Install from Disk"): the add-on, vendor/assets/, and
 wheels/freetalker-<version>-cp311-cp311-linux_x86_64.whl, the native package as a platform wheel that
 Blender installs into its extensions' site-packages; the manifest gains the `wheels` entry.
@@ -32,7 +32,8 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 ADDON = os.path.join(ROOT, "addon", "freetalker_blender")
 MANIFEST = "blender_manifest.toml"
 PACKAGE = "freetalker"
-ASSETS = (("skeletons", lambda n: True), ("models", lambda n: n.endswith((".ftm", ".md"))))
+ASSETS = (("skeletons", lambda n: True), ("models", lambda n: n.endswith((".ftm", ".md"))),
+          ("bone_maps", lambda n: n.endswith((".txt", ".md"))))  # retargeting onto users' rigs
 # Blender's extension checker, inside a Python with bpy (the module has no `--command` line).
 BPY_VALIDATE = ("import sys, bpy\nfrom bl_pkg.bl_extension_cli import cli_extension_handler\n"
                 "sys.exit(cli_extension_handler(['validate', sys.argv[1]]))\n")

@@ -52,6 +52,9 @@ def parser():
     p.add_argument("--bvh", metavar="OUT.bvh", help="also export the motion as SMPL-X BVH")
     p.add_argument("--npz", metavar="OUT.npz", help="also export the motion as AMASS-style npz")
     p.add_argument("--fbx", metavar="OUT.fbx", help="also export rig + motion as FBX")
+    p.add_argument("--target", metavar="ARMATURE", help="key this armature of the scene (your character: Mixamo, "
+                                                         "Rigify, Unreal, BVH or any rig with a bone map) instead "
+                                                         "of the SMPL-X rig; no SMPL-X rig is needed then")
     return p
 
 
@@ -74,7 +77,8 @@ def read_timeline(path: str, scene_fps: float) -> dict:
         loaded = native.load().load_timeline(data, os.path.dirname(os.path.abspath(path)))
     except native.NativeModuleMissing as e:
         raise CliError(str(e)) from None
-    except ValueError as e:  # "timeline: segment 0: …" → "talk.json: segment 1: …", as the UI numbers them
+    except (ValueError, OSError) as e:  # OSError: FileNotFoundError for a segment's missing audio file
+        # "timeline: segment 0: …" → "talk.json: segment 1: …", as the UI numbers them
         message = segment_rules.renumber_native_message(str(e))
         raise CliError(f"{path}: {message.removeprefix('timeline: ')}") from None
     for where, seed in [("the timeline", loaded["seed"])] + [(f"segment {i + 1}", s.get("seed"))
@@ -190,9 +194,23 @@ def open_scene(path):
     return bpy.context.scene
 
 
-def prepare_rig(context):
-    """The scene's SMPL-X rig, or a new one (staged with camera, light and floor in an empty scene)."""
+def named_target(scene, name: str):
+    """The armature `--target` names; CliError listing the scene's armatures when there is no such one."""
+    found = scene.objects.get(name)
+    if found is None or found.type != "ARMATURE":
+        armatures = sorted(o.name for o in scene.objects if o.type == "ARMATURE")
+        what = "is not an armature" if found is not None else "is not in the scene"
+        raise CliError(f'--target {name}: "{name}" {what} (armatures here: {", ".join(armatures) or "none"})')
+    scene.freetalker.target = found
+    return found
+
+
+def prepare_rig(context, target_name=None):
+    """The --target armature, else the scene's SMPL-X rig, or a new one (staged with camera, light and floor
+    in an empty scene)."""
     scene = context.scene
+    if target_name:
+        return named_target(scene, target_name)
     try:
         names = list(native.load().smplx_skeleton().names)
     except native.NativeModuleMissing as e:
@@ -214,7 +232,7 @@ def run(args) -> None:
         print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
         set_scene_fps(scene, timeline["fps"])
     load_segments(scene, timeline)
-    rig = prepare_rig(bpy.context)
+    rig = prepare_rig(bpy.context, args.target)
 
     def progress(stage, fraction):
         print(f"FreeTalker: {stage} {100 * fraction:3.0f}%", flush=True)

@@ -46,7 +46,7 @@ def export_bvh(rig, path: str):
     ft = native.load()
     try:
         ft.write_smplx_bvh(path, ft.smplx_skeleton(), motion_clip(rig))
-    except ValueError as e:
+    except (ValueError, OSError) as e:  # OSError: PermissionError for a folder that may not be written
         raise ExportError(str(e)) from None
 
 
@@ -60,7 +60,7 @@ def export_npz(rig, path: str):
     motion.betas = [0.0] * 10  # the SMPL-X add-ons refuse files without betas (anchors.md B6); zero = neutral shape
     try:
         ft.write_smplx_npz(path, motion)
-    except ValueError as e:
+    except (ValueError, OSError) as e:  # OSError: PermissionError for a folder that may not be written
         raise ExportError(str(e)) from None
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import bpy
 
 from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
-from . import compat, keyframes, native, prefs, props, rig as rig_module, timeline_sync
+from . import compat, keyframes, native, prefs, props, retarget, rig as rig_module, timeline_sync
 
 
 class GenerationError(Exception):
@@ -98,6 +98,14 @@ def problems(scene, model: str = "") -> list:
                                   gamma_range)
 
 
+def bind_rig(rig, joint_names, ft) -> "retarget.Binding":
+    """How `rig` is driven (blender/retarget.py); its problems as a GenerationError."""
+    try:
+        return retarget.bind(rig, joint_names, ft)
+    except retarget.TargetError as e:
+        raise GenerationError(str(e)) from None
+
+
 def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) -> Request:
     """Reads and checks everything a generation needs; GenerationError with a readable message if anything is off."""
     settings = scene.freetalker
@@ -108,12 +116,10 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
     joint_names = list(ft.smplx_skeleton().names)
     rig = rig_module.find_rig(scene, joint_names)
     if rig is None:
-        raise GenerationError("no SMPL-X rig in the scene: use Add SMPL-X Rig, or choose an armature with SMPL-X "
-                              "bone names as the Rig")
-    mapping = bone_map.map_joints_to_bones(joint_names, [b.name for b in rig.data.bones])
-    if mapping[0] is None:
-        raise GenerationError(f'the rig "{rig.name}" has no "{bone_map.PELVIS}" bone: it needs SMPL-X bone names')
-    unmapped = bone_map.missing_joints(joint_names, mapping)
+        raise GenerationError("no SMPL-X rig in the scene: use Add SMPL-X Rig, or choose your character's "
+                              "armature as the Rig")
+    binding = bind_rig(rig, joint_names, ft)  # SMPL-X names, else a bone map to retarget through
+    unmapped = bone_map.missing_joints(joint_names, binding.bones)
     model_path = resolved_model_path(model or "")
     if not os.path.isfile(model_path):
         raise GenerationError(f'model file "{model_path}" not found (add-on preferences → Model file)')
@@ -128,7 +134,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
                                                settings.seed if seed is None else seed)
     try:
         ft.load_timeline(request_timeline)  # the native checks too, so nothing reaches generate() unchecked
-    except ValueError as e:
+    except (ValueError, OSError) as e:  # OSError: a missing or unreadable file (FileNotFoundError, PermissionError)
         raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
     warnings = [str(p) for p in found if p.severity == "warning"]
     if unmapped:
@@ -150,7 +156,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
                            seed=request.seed, threads=request.threads, progress=progress, cancel=cancel)
-    except (ValueError, RuntimeError) as e:
+    except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
         raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
 
 
@@ -167,9 +173,8 @@ def apply(scene, request: Request, result: dict, warn=None):
         raise GenerationError(f'the rig "{request.rig_name}" is no longer in the scene')
     ft = native.load()
     joint_names = list(ft.smplx_skeleton().names)
-    mapping = bone_map.map_joints_to_bones(joint_names, [b.name for b in rig.data.bones])
-    if mapping[0] is None:
-        raise GenerationError(f'the rig "{rig.name}" has no "{bone_map.PELVIS}" bone')
+    binding = bind_rig(rig, joint_names, ft)
+    mapping = binding.bones
 
     rotations, translation = result["rotations"], result["translation"]
     frame_segment = result["segment"]
@@ -177,12 +182,15 @@ def apply(scene, request: Request, result: dict, warn=None):
     if abs(float(result["fps"]) - fps) > 1e-6:  # the scene's fps changed while it ran: resample, never decimate
         rotations, translation = resample.resample(rotations, translation, float(result["fps"]), fps)
         frame_segment = resample.resample_indices(frame_segment, float(result["fps"]), fps, len(rotations))
-    rest = rig_module.bone_rest_quaternions(rig, mapping)
-    skeleton_rest = rig_module.skeleton_layout(ft)[2]
-    pose = rig_pose.pose_rotations(rotations, rest)
-    locations = rig_pose.pelvis_locations(translation, rest[0], rig_module.rig_scale(rig, mapping, skeleton_rest))
-    frames = keyframe_arrays.key_frames(request.origin_frame, len(pose))
-    channels = keyframe_arrays.pose_channels(frames, mapping, pose, mapping[0], locations)
+    frames = keyframe_arrays.key_frames(request.origin_frame, len(rotations))
+    if binding.retargets:
+        channels = retarget.channels(rig, binding, ft, rotations, translation, frames)
+    else:
+        rest = rig_module.bone_rest_quaternions(rig, mapping)
+        skeleton_rest = rig_module.skeleton_layout(ft)[2]
+        pose = rig_pose.pose_rotations(rotations, rest)
+        locations = rig_pose.pelvis_locations(translation, rest[0], rig_module.rig_scale(rig, mapping, skeleton_rest))
+        channels = keyframe_arrays.pose_channels(frames, mapping, pose, mapping[0], locations)
     transitions = timeline.transitions(frame_segment, request.origin_frame)
 
     saved_timeline = timeline_sync.snapshot(scene)
@@ -193,7 +201,8 @@ def apply(scene, request: Request, result: dict, warn=None):
     action = None
     try:
         action, slot = keyframes.write_action(rig, action_name(), channels)
-        action["freetalker"] = json.dumps(_take_info(request, result, transitions, len(pose)))
+        action["freetalker"] = json.dumps(dict(_take_info(request, result, transitions, len(frames)),
+                                               bone_map=binding.map_name))
         if previous is not None:
             previous.use_fake_user = True  # earlier takes survive with a fake user, as the issue asks
         compat.assign_action(rig, action, slot)
@@ -202,7 +211,9 @@ def apply(scene, request: Request, result: dict, warn=None):
                 rig.pose.bones[name].rotation_mode = "QUATERNION"
         timeline_sync.sync(scene, request.segments, warn)
         timeline_sync.mark_transitions(scene, transitions)
-        settings.last_report = summary(request, result, len(pose), len(transitions))
+        settings.last_report = summary(request, result, len(frames), len(transitions))
+        if binding.retargets:
+            settings.last_report += f"; retargeted with the {binding.map_name} bone map"
     except Exception as e:
         timeline_sync.restore(scene, saved_timeline)
         if rig.animation_data is not None:

@@ -85,7 +85,7 @@ def _draw_nearest_captions(layout, prompt):
     """What the model will understand: the training captions nearest to the prompt."""
     try:
         near = generate.nearest_captions(prompt)
-    except (ValueError, native.NativeModuleMissing) as e:
+    except (ValueError, OSError, native.NativeModuleMissing) as e:  # OSError: a missing or unreadable model file
         layout.label(text=str(e).splitlines()[0], icon="ERROR")
         return
     if not near:

@@ -36,7 +36,8 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     segments: CollectionProperty(type=FREETALKER_PG_segment)
     active_segment: IntProperty(name="Active segment", default=0)
     target: PointerProperty(type=bpy.types.Object, name="Rig", **_TARGET_FILTER,
-                            description="Armature with SMPL-X bone names that receives the motion")
+                            description="Armature that receives the motion: SMPL-X bone names, or any humanoid rig "
+                                        "retargeted through a bone map (Mixamo, Rigify, Unreal, BVH, your own)")
     steps_preset: EnumProperty(
         name="Steps", default="DRAFT",
         items=(("DRAFT", "Draft (50)", "50 denoising steps: quick previews"),

@@ -75,3 +75,50 @@ def slerp(a, b, t) -> np.ndarray:
     wa = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / safe)
     wb = np.where(near, t, np.sin(t * theta) / safe)
     return normalize(wa * a + wb * b)
+
+
+def between(u, v) -> np.ndarray:
+    """The shortest-arc unit quaternion turning direction u onto direction v ((..., 3) each, any length).
+
+    Opposite directions have no unique shortest arc: any half turn about an axis perpendicular to u will do.
+    """
+    u = np.asarray(u, dtype=float)
+    v = np.asarray(v, dtype=float)
+    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    dot = np.sum(u * v, axis=-1, keepdims=True)
+    q = np.concatenate([1.0 + dot, np.cross(u, v)], axis=-1)
+    opposite = (1.0 + dot[..., 0]) < 1e-9
+    if np.any(opposite):
+        helper = np.where(np.abs(u[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+        q[opposite] = np.concatenate([np.zeros_like(dot), np.cross(u, helper)], axis=-1)[opposite]
+    return normalize(q)
+
+
+def from_matrix(m) -> np.ndarray:
+    """(..., 3, 3) rotation matrices → (..., 4) unit quaternions (w ≥ 0)."""
+    m = np.asarray(m, dtype=float)
+    # Shepperd's method: build the quaternion from the largest of its four squared components.
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    candidates = np.stack([
+        np.stack([1.0 + trace, m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                  m[..., 1, 0] - m[..., 0, 1]], -1),
+        np.stack([m[..., 2, 1] - m[..., 1, 2], 1.0 + m[..., 0, 0] - m[..., 1, 1] - m[..., 2, 2],
+                  m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]], -1),
+        np.stack([m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0],
+                  1.0 - m[..., 0, 0] + m[..., 1, 1] - m[..., 2, 2], m[..., 1, 2] + m[..., 2, 1]], -1),
+        np.stack([m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1],
+                  1.0 - m[..., 0, 0] - m[..., 1, 1] + m[..., 2, 2]], -1),
+    ], axis=-2)
+    diagonal = np.stack([trace, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]], -1)
+    best = np.take_along_axis(candidates, np.argmax(diagonal, axis=-1)[..., None, None], axis=-2)[..., 0, :]
+    best = normalize(best)
+    return np.where(best[..., :1] < 0.0, -best, best)
+
+
+def to_matrix(q) -> np.ndarray:
+    """(..., 4) unit quaternions → (..., 3, 3) rotation matrices."""
+    basis = np.eye(3)
+    q = np.asarray(q, dtype=float)
+    columns = [rotate(q, np.broadcast_to(basis[i], q.shape[:-1] + (3,))) for i in range(3)]
+    return np.stack(columns, axis=-1)

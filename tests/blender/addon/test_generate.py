@@ -194,7 +194,8 @@ def test_a_target_without_smplx_bones_is_refused_before_generating(fresh_scene):
     bpy.ops.object.mode_set(mode="OBJECT")
     fresh_scene.freetalker.target = plain
     add_segment(fresh_scene, 1, 97, text="waves")
-    with pytest.raises(RuntimeError, match='the rig "Plain" has no "pelvis" bone: it needs SMPL-X bone names'):
+    with pytest.raises(RuntimeError, match=r'the rig "Plain" has no bones that a bone map knows \(Bone\): it needs '
+                                           "SMPL-X bone names"):
         bpy.ops.freetalker.generate()
     assert not bpy.data.actions
 
