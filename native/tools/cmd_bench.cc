@@ -141,22 +141,26 @@ void run_sampler_bench(const BenchOptions& opt) {
   if (opt.json) std::printf("%s\n", out.dump(1).c_str());
 }
 
-// Median wall time of load_model + the text encoder (what generate() does before sampling), per file.
+// Wall time of load_model + the text encoder (what generate() does before sampling), per file: the
+// first load in this process, and the median of the repeats after it — what a second Generate press in
+// the add-on or a Python session pays (a pretrained text encoder's weights are read once per process).
 void run_load_bench(const std::vector<std::string>& models, int repeats) {
-  std::printf("%-44s %10s %10s %12s\n", "model", "MiB", "params", "load (s)");
+  std::printf("%-44s %10s %10s %12s %12s\n", "model", "MiB", "params", "first (s)", "again (s)");
   for (const std::string& path : models) {
     std::vector<double> seconds;
     std::int64_t params = 0;
-    for (int r = 0; r < repeats; ++r) {
+    for (int r = 0; r <= repeats; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       ModelBundle m = load_model(path);
       TextEncoder text = TextEncoder::from_bundle(m, std::filesystem::path(path).parent_path().string());
       seconds.push_back(seconds_since(t0));
       params = m.denoiser->parameter_count();
     }
+    const double first = seconds.front();
+    seconds.erase(seconds.begin());
     std::sort(seconds.begin(), seconds.end());
-    std::printf("%-44s %10.1f %10lld %12.3f\n", path.c_str(), std::filesystem::file_size(path) / 1048576.0,
-                static_cast<long long>(params), seconds[seconds.size() / 2]);
+    std::printf("%-44s %10.1f %10lld %12.3f %12.3f\n", path.c_str(), std::filesystem::file_size(path) / 1048576.0,
+                static_cast<long long>(params), first, seconds[seconds.size() / 2]);
   }
 }
 
@@ -176,9 +180,9 @@ void add_bench_command(CLI::App& app) {
   sampler->callback([opt] { run_sampler_bench(*opt); });
   auto load_models = std::make_shared<std::vector<std::string>>();
   auto load_repeats = std::make_shared<int>(5);
-  CLI::App* load = bench->add_subcommand("load", "Median time to load a model file and its text encoder");
+  CLI::App* load = bench->add_subcommand("load", "Time to load a model file and its text encoder: the first load and the median of the repeats after it");
   load->add_option("models", *load_models, ".ftm files (default: the bundled default and tiny-random)");
-  load->add_option("--repeats", *load_repeats, "loads per file")->capture_default_str();
+  load->add_option("--repeats", *load_repeats, "loads per file after the first")->capture_default_str();
   load->callback([load_models, load_repeats] {
     std::vector<std::string> models = *load_models;
     if (models.empty()) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <optional>
 
 #include "freetalker/base/assets.h"
@@ -27,6 +29,36 @@ constexpr double kProbeTolerance = 1e-3;
 std::vector<float> probe_values(const SentenceEncoder& encoder) {
   const torch::Tensor e = encoder.encode({kProbeSentence}).contiguous();
   return std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + std::min<int64_t>(kProbeValues, e.size(1)));
+}
+
+// MiniLM is 91 MB of weights and ~0.4 s to read and probe; every Generate press in one process (the
+// add-on, a Python session) after the first reuses that load. A copy of a SentenceEncoder shares its
+// tensors, and to(device) on a copy rebinds only the copy's own, so handing out copies is safe. An
+// entry is used only while the weights file keeps its size and modification time.
+struct LoadedSentenceEncoder {
+  std::uintmax_t bytes = 0;
+  std::filesystem::file_time_type modified;
+  std::optional<SentenceEncoder> encoder;
+  std::vector<float> probe;
+};
+
+LoadedSentenceEncoder load_sentence_encoder_cached(const std::string& dir) {
+  static std::mutex lock;
+  static std::map<std::string, LoadedSentenceEncoder> loaded;
+  const std::filesystem::path weights = std::filesystem::path(dir) / "model.safetensors";
+  std::error_code error;
+  const std::uintmax_t bytes = std::filesystem::file_size(weights, error);
+  const auto modified = std::filesystem::last_write_time(weights, error);
+  std::lock_guard<std::mutex> guard(lock);
+  const auto found = loaded.find(dir);
+  if (!error && found != loaded.end() && found->second.bytes == bytes && found->second.modified == modified) return found->second;
+  LoadedSentenceEncoder entry;
+  entry.encoder = SentenceEncoder::load(dir);
+  entry.probe = probe_values(*entry.encoder);
+  entry.bytes = bytes;
+  entry.modified = modified;
+  if (!error) loaded[dir] = entry;
+  return entry;
 }
 
 std::string missing_encoder_message(const std::string& name) {
@@ -176,9 +208,10 @@ TextEncoder TextEncoder::minilm(const std::string& name) {
   auto impl = std::make_unique<Impl>();
   impl->type = "minilm";
   impl->sentence_name = name;
-  impl->sentence = SentenceEncoder::load(dir);
+  LoadedSentenceEncoder loaded = load_sentence_encoder_cached(dir);
+  impl->sentence = std::move(loaded.encoder);
   impl->output_dim = impl->sentence->dim();
-  impl->probe = probe_values(*impl->sentence);
+  impl->probe = std::move(loaded.probe);
   return TextEncoder(std::move(impl));
 }
 
