@@ -54,7 +54,10 @@ Labels load_labels(const std::string& dir) {
   }
   if (!j.contains("clips") || !j["clips"].is_array()) throw Error(path.string() + ": needs a 'clips' array");
   for (const json& c : j["clips"]) {
-    if (!c.contains("id") || !c.contains("actions")) throw Error(path.string() + ": every clip needs 'id' and 'actions'");
+    if (!c.contains("id")) throw Error(path.string() + ": every clip needs an 'id'");
+    // Converters add their own entries (source_labels.h: the source's raw label and caption, no
+    // choreographer actions): they are not classifier classes.
+    if (!c.contains("actions")) continue;
     std::vector<std::string> actions = c["actions"].get<std::vector<std::string>>();
     std::string label;
     for (const auto& a : actions) label += (label.empty() ? "" : "+") + a;
