@@ -1,6 +1,7 @@
 """Headless batch, in a Blender executable or in Blender as a Python module (PyPI's `bpy`):
 
     blender -b [scene.blend] -P <add-on>/cli.py -- TIMELINE.json [options]
+    blender -b scene.blend -P <add-on>/cli.py -- --scene [options]            # the .blend's own segments
     python <add-on>/cli.py -- TIMELINE.json [--open scene.blend] [options]     # a Python with bpy
 
 Runs the same synchronous generate function as the Generate button (timers never fire in
@@ -20,7 +21,7 @@ import sys
 import bpy
 
 from ..core import bone_map, segments as segment_rules, timeline as timeline_rules
-from . import compat, exports, generate, native, rig as rig_module
+from . import compat, exports, generate, native, rig as rig_module, sequencer_strips
 
 ENGINES = ("WORKBENCH", "EEVEE", "CYCLES")
 MOVIE_CONTAINERS = {".mp4": "MPEG4", ".mkv": "MKV", ".mov": "QUICKTIME", ".avi": "AVI"}
@@ -35,8 +36,10 @@ class CliError(Exception):
 def parser():
     p = argparse.ArgumentParser(prog="blender -b [scene.blend] -P cli.py --  |  python cli.py --",
                                 description="Generate FreeTalker motion for a timeline inside Blender.")
-    p.add_argument("timeline", help="timeline JSON (docs/TIMELINE.md); relative audio paths are next to it; "
-                                    "without 'fps' it is at the scene's frame rate")
+    p.add_argument("timeline", nargs="?", help="timeline JSON (docs/TIMELINE.md); relative audio paths are next to "
+                                               "it; without 'fps' it is at the scene's frame rate")
+    p.add_argument("--scene", action="store_true", help="no JSON: generate from the segments of the opened .blend, "
+                                                        "as its Sequencer strips show them")
     p.add_argument("--open", metavar="SCENE.blend", help="start from this .blend (the same as giving it to "
                                                          "`blender -b` before -P; the only way under the bpy module)")
     p.add_argument("--save", metavar="OUT.blend", help="save the scene")
@@ -104,6 +107,17 @@ def load_segments(scene, timeline: dict):
         item.use_seed = s.seed is not None
         item.seed = int(s.seed or 0)
     settings.seed = int(timeline["seed"])
+
+
+def segments_from_strips(scene):
+    """--scene: the .blend's own segment list, after reading its Sequencer strips back (the user's moves)."""
+    if not bpy.data.filepath:
+        raise CliError("--scene needs a .blend: `blender -b scene.blend -P cli.py -- --scene` or --open scene.blend")
+    sequencer_strips.sync(scene)
+    count = len(scene.freetalker.segments)
+    if not count:
+        raise CliError(f"--scene: {os.path.basename(bpy.data.filepath)} has no FreeTalker segments")
+    print(f"FreeTalker: {count} segment(s) from the scene's Sequencer strips")
 
 
 def stage_empty_scene(context, rig):
@@ -227,11 +241,14 @@ def prepare_rig(context, target_name=None):
 
 def run(args) -> None:
     scene = open_scene(args.open)
-    timeline = read_timeline(args.timeline, compat.scene_fps(scene))
-    if abs(timeline["fps"] - compat.scene_fps(scene)) > 1e-9:
-        print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
-        set_scene_fps(scene, timeline["fps"])
-    load_segments(scene, timeline)
+    if args.scene:
+        segments_from_strips(scene)
+    else:
+        timeline = read_timeline(args.timeline, compat.scene_fps(scene))
+        if abs(timeline["fps"] - compat.scene_fps(scene)) > 1e-9:
+            print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
+            set_scene_fps(scene, timeline["fps"])
+        load_segments(scene, timeline)
     rig = prepare_rig(bpy.context, args.target)
 
     def progress(stage, fraction):
@@ -262,6 +279,8 @@ def run(args) -> None:
 def main(argv) -> int:
     try:
         args = parser().parse_args(argv)
+        if bool(args.scene) == bool(args.timeline):
+            parser().error("give a TIMELINE.json or --scene (the opened .blend's segments), not both or neither")
     except SystemExit as e:  # argparse already printed the usage and the problem
         return int(e.code or 0) and 2
     try:

@@ -3,7 +3,9 @@
 - Actions: before 4.4 an action owns its F-curves (`action.fcurves`, `action.groups`). 4.4 added
   slotted (layered) actions, where F-curves live in a channelbag for a slot of a keyframe strip;
   the legacy `Action.fcurves` only reaches the first slot and is gone in 5.0.
-- Sequencer: `sequence_editor.sequences` became `strips` in 4.4 (the old name is gone in 5.0).
+- Sequencer: `sequence_editor.sequences` became `strips` in 4.4 (the old name is gone in 5.0), and
+  `new_effect()` takes a `length` instead of a `frame_end` in 5.0.
+- NLA: from 4.4 an NLA strip plays one slot of its (slotted) action, `NlaStrip.action_slot`.
 - Eevee's engine id was BLENDER_EEVEE_NEXT from 4.2 to 4.x and is BLENDER_EEVEE before and after.
 - Render output: 5.0 added `image_settings.media_type`; FFMPEG is only offered once it is VIDEO.
 - Audio: a Blender built without Audaspace (PyPI's bpy 4.2 wheel) cannot make sound strips or mix
@@ -103,6 +105,21 @@ def all_strips(scene) -> list:
         return []
     editor = scene.sequence_editor
     return list(editor.strips_all if hasattr(editor, "strips_all") else editor.sequences_all)
+
+
+def new_effect_strip(collection, name: str, kind: str, channel: int, start: int, end: int):
+    """A new effect strip without inputs (TEXT, COLOR) covering the frames [start, end)."""
+    parameters = {p.identifier for p in collection.bl_rna.functions["new_effect"].parameters}
+    span = {"frame_end": end} if "frame_end" in parameters else {"length": end - start}  # 5.0: length
+    return collection.new_effect(name=name, type=kind, channel=channel, frame_start=start, **span)
+
+
+def new_nla_strip(track, name: str, start: int, action, slot=None):
+    """An NLA strip playing `action` (its `slot` on 4.4+) from frame `start`."""
+    strip = track.strips.new(name, start, action)
+    if slot is not None and hasattr(strip, "action_slot"):
+        strip.action_slot = slot
+    return strip
 
 
 def active_strip(scene):

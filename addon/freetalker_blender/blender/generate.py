@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 import bpy
 
 from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
-from . import compat, keyframes, native, prefs, props, retarget, rig as rig_module, timeline_sync
+from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips,
+               timeline_sync)
 
 
 class GenerationError(Exception):
@@ -109,6 +110,7 @@ def bind_rig(rig, joint_names, ft) -> "retarget.Binding":
 def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) -> Request:
     """Reads and checks everything a generation needs; GenerationError with a readable message if anything is off."""
     settings = scene.freetalker
+    sequencer_strips.sync(scene)  # the user's moves in the Sequencer first: generate what they see
     try:
         ft = native.load_engine()
     except native.NativeModuleMissing as e:
@@ -137,6 +139,9 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
     except (ValueError, OSError) as e:  # OSError: a missing or unreadable file (FileNotFoundError, PermissionError)
         raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
     warnings = [str(p) for p in found if p.severity == "warning"]
+    no_sound = sequencer_strips.audio_warning(segments)
+    if no_sound:
+        warnings.append(no_sound)
     if unmapped:
         listed = ", ".join(unmapped[:4]) + (", …" if len(unmapped) > 4 else "")
         warnings.append(f'the rig "{rig.name}" has no bones for {len(unmapped)} SMPL-X joints ({listed}): '
@@ -165,9 +170,9 @@ def action_name() -> str:
 
 
 def apply(scene, request: Request, result: dict, warn=None):
-    """Writes `result` as a new action on the request's rig, marks transitions, places sound strips.
+    """Writes `result` as a new action on the request's rig (also as its own NLA track), marks transitions.
 
-    `warn(text)` hears what could not be shown (sound strips in a Blender without audio)."""
+    The segments' strips are already in place (gather() synced them); `warn` is kept for callers."""
     rig = scene.objects.get(request.rig_name)
     if rig is None or rig.type != "ARMATURE":
         raise GenerationError(f'the rig "{request.rig_name}" is no longer in the scene')
@@ -198,7 +203,7 @@ def apply(scene, request: Request, result: dict, warn=None):
     previous_fake_user = previous.use_fake_user if previous is not None else None
     modes = {b.name: b.rotation_mode for b in rig.pose.bones}
     settings, previous_report = scene.freetalker, scene.freetalker.last_report
-    action = None
+    action = track = None
     try:
         action, slot = keyframes.write_action(rig, action_name(), channels)
         action["freetalker"] = json.dumps(dict(_take_info(request, result, transitions, len(frames)),
@@ -206,16 +211,18 @@ def apply(scene, request: Request, result: dict, warn=None):
         if previous is not None:
             previous.use_fake_user = True  # earlier takes survive with a fake user, as the issue asks
         compat.assign_action(rig, action, slot)
+        track = add_take_track(rig, action, slot, request.origin_frame)
         for name in mapping:
             if name is not None:
                 rig.pose.bones[name].rotation_mode = "QUATERNION"
-        timeline_sync.sync(scene, request.segments, warn)
         timeline_sync.mark_transitions(scene, transitions)
         settings.last_report = summary(request, result, len(frames), len(transitions))
         if binding.retargets:
             settings.last_report += f"; retargeted with the {binding.map_name} bone map"
     except Exception as e:
         timeline_sync.restore(scene, saved_timeline)
+        if track is not None:
+            rig.animation_data.nla_tracks.remove(track)
         if rig.animation_data is not None:
             compat.assign_action(rig, previous, previous_slot)
             if previous is None:
@@ -229,6 +236,16 @@ def apply(scene, request: Request, result: dict, warn=None):
             bpy.data.actions.remove(action)
         raise GenerationError(f'could not write the motion onto "{rig.name}": {e}') from None
     return action
+
+
+def add_take_track(rig, action, slot, first_frame):
+    """One NLA track per take, muted: the active action plays as before; unmute or solo tracks to
+    compare takes, or blend them by hand."""
+    track = rig.animation_data.nla_tracks.new()
+    track.name = action.name
+    compat.new_nla_strip(track, action.name, int(first_frame), action, slot)
+    track.mute = True
+    return track
 
 
 def _take_info(request, result, transitions, frames) -> dict:

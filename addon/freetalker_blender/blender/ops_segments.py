@@ -2,7 +2,7 @@
 import bpy
 from bpy.props import EnumProperty
 
-from . import compat, props, timeline_sync
+from . import compat, props, sequencer_strips
 
 DEFAULT_SECONDS = 4.0  # a hand-added segment's length: above the 3.5 s a clip needs (docs/TIMELINE.md)
 
@@ -12,8 +12,12 @@ def _settings(context):
 
 
 def _after_edit(context, warn=None):
-    settings = _settings(context)
-    timeline_sync.sync(context.scene, props.core_segments(settings), warn)
+    """The strips follow the list at once (the depsgraph handler would too, a moment later)."""
+    sequencer_strips.sync(context.scene)
+    if warn is not None:
+        text = sequencer_strips.audio_warning(props.core_segments(_settings(context)))
+        if text:
+            warn(text)
 
 
 def _new_segment(context, start, end):
@@ -143,9 +147,9 @@ class FREETALKER_OT_segment_move(_ActiveSegmentOperator, bpy.types.Operator):
 
 
 class FREETALKER_OT_timeline_sync(bpy.types.Operator):
-    """Show the segments on the timeline again: a marker per segment, a sound strip per audio segment"""
+    """Sync the segment list and its Sequencer strips now (strip edits → list, then list → strips)"""
     bl_idname = "freetalker.timeline_sync"
-    bl_label = "Update Timeline"
+    bl_label = "Sync Strips"
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):

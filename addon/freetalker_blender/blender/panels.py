@@ -9,7 +9,7 @@ import os
 import bpy
 
 from ..core import segments as segment_rules
-from . import generate, native, ops_generate
+from . import generate, native, ops_generate, sequencer_strips
 
 
 class FREETALKER_UL_segments(bpy.types.UIList):
@@ -60,25 +60,55 @@ class FREETALKER_PT_segments(_Panel, bpy.types.Panel):
         row = layout.row(align=True)
         row.operator("freetalker.segment_add_range", text="From Frame Range", icon="PREVIEW_RANGE")
         row.operator("freetalker.segment_add_strip", text="From Sound Strip", icon="SOUND")
-        if 0 <= settings.active_segment < len(settings.segments):
-            segment = settings.segments[settings.active_segment]
+        active = settings.segments[settings.active_segment] \
+            if 0 <= settings.active_segment < len(settings.segments) else None
+        if active is not None:
+            _draw_segment(layout.box(), active)
+        selected = sequencer_strips.active_strip_segment(context.scene)
+        if selected is not None and selected != active:
             box = layout.box()
-            row = box.row(align=True)
-            row.prop(segment, "start_frame")
-            row.prop(segment, "end_frame")
-            box.prop(segment, "text")
-            _draw_nearest_captions(box, segment.text)
-            box.prop(segment, "audio")
-            if segment.audio:
-                box.prop(segment, "audio_offset")
-            box.prop(segment, "gamma", slider=True)
-            row = box.row(align=True)
-            row.prop(segment, "use_seed")
-            sub = row.row()
-            sub.enabled = segment.use_seed
-            sub.prop(segment, "seed")
-        layout.operator("freetalker.timeline_sync", icon="MARKER_HLT")
+            box.label(text="Selected strip's segment", icon="SEQUENCE")
+            _draw_gamma_and_seed(box, selected)
+        layout.operator("freetalker.timeline_sync", icon="SEQUENCE")
         _draw_problems(layout, generate.problems(context.scene))
+
+
+def _draw_segment(box, segment):
+    row = box.row(align=True)
+    row.prop(segment, "start_frame")
+    row.prop(segment, "end_frame")
+    box.prop(segment, "text")
+    _draw_nearest_captions(box, segment.text)
+    box.prop(segment, "audio")
+    if segment.audio:
+        box.prop(segment, "audio_offset")
+    _draw_gamma_and_seed(box, segment)
+
+
+def _draw_gamma_and_seed(box, segment):
+    box.prop(segment, "gamma", slider=True)
+    row = box.row(align=True)
+    row.prop(segment, "use_seed")
+    sub = row.row()
+    sub.enabled = segment.use_seed
+    sub.prop(segment, "seed")
+
+
+class FREETALKER_PT_strip(bpy.types.Panel):
+    """In the Sequencer's sidebar: the segment the active strip shows."""
+    bl_space_type = "SEQUENCE_EDITOR"
+    bl_region_type = "UI"
+    bl_category = "FreeTalker"
+    bl_label = "FreeTalker Segment"
+
+    @classmethod
+    def poll(cls, context):
+        return sequencer_strips.active_strip_segment(context.scene) is not None
+
+    def draw(self, context):
+        segment = sequencer_strips.active_strip_segment(context.scene)
+        _draw_segment(self.layout, segment)
+        _draw_problems(self.layout, generate.problems(context.scene))
 
 
 def _draw_nearest_captions(layout, prompt):
@@ -164,6 +194,6 @@ class FREETALKER_PT_export(_Panel, bpy.types.Panel):
 
 
 classes = (FREETALKER_UL_segments, FREETALKER_PT_main, FREETALKER_PT_segments, FREETALKER_PT_settings,
-           FREETALKER_PT_generate, FREETALKER_PT_export)
+           FREETALKER_PT_generate, FREETALKER_PT_export, FREETALKER_PT_strip)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -21,6 +21,8 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
                          description="How strongly the text steers the motion: 0 = speech only, 1 = text fully")
     use_seed: BoolProperty(name="Own seed", description="Give this segment its own random seed")
     seed: IntProperty(name="Seed", min=0)
+    # Stable identity, also on the segment's Sequencer strips (sequencer_strips.py); "" until first shown.
+    uid: StringProperty(name="Id", options={"HIDDEN"})
 
 
 def _is_armature(_self, obj):

@@ -11,7 +11,7 @@ import pytest
 
 import freetalker as ft
 from conftest import FAST, HAS_AUDIO, ROOT, TINY_MODEL, add_segment, needs_executable, run_blender
-from freetalker_blender.blender import cli, compat, exports, generate, timeline_sync
+from freetalker_blender.blender import cli, compat, exports, generate, sequencer_strips
 
 CLI = os.path.join(ROOT, "addon", "freetalker_blender", "cli.py")
 FAST_ARGS = ["--steps", "4", "--method", "ddim", "--threads", "1", "--model", TINY_MODEL]
@@ -40,7 +40,8 @@ def talk(tmp_path, speech_wav):
 
 
 def ft_strips(scene):
-    return [s for s in compat.all_strips(scene) if s.name.startswith(timeline_sync.PREFIX)]
+    """The add-on's sound strips (the speech)."""
+    return [s for s in sequencer_strips.our_strips(scene) if s.type == "SOUND"]
 
 
 def test_cli_renders_a_workbench_frame_saves_and_exports(talk, tmp_path):
@@ -111,7 +112,7 @@ def test_cli_timeline_in_seconds_without_fps_lands_on_the_scene_frames(fresh_sce
     assert compat.scene_fps(scene) == 24.0
     assert [(s.start_frame, s.end_frame) for s in scene.freetalker.segments] == [(1, 37), (37, 97)]
     assert scene.freetalker.target.animation_data.action.frame_range[:] == pytest.approx((1.0, 96.0))
-    assert [m.frame for m in scene.timeline_markers if m.name.startswith("FT 2")] == [37]
+    assert [s.frame_final_start for s in sequencer_strips.our_strips(scene) if s.name.startswith("FT 2")] == [37]
 
 
 def test_the_timeline_is_read_by_the_native_loader(tmp_path):

@@ -10,7 +10,7 @@ import pytest
 
 import freetalker as ft
 from conftest import BUILD, FAST, add_segment, needs_audio
-from freetalker_blender.blender import compat, generate, timeline_sync
+from freetalker_blender.blender import compat, generate, sequencer_strips, timeline_sync
 from freetalker_blender.core import axes
 
 
@@ -22,6 +22,7 @@ def make_scene(scene, speech_wav=None):
         add_segment(scene, 73, 145, audio=speech_wav, text="talks with both hands", gamma=0.5)
     else:
         add_segment(scene, 73, 145, text="walks forward")
+    sequencer_strips.sync(scene)  # as the list operators leave it: the segments' strips in place
     return scene.freetalker.target
 
 
@@ -65,7 +66,8 @@ def test_generate_operator_writes_a_new_action_with_a_key_per_frame(fresh_scene)
     assert info["steps"] == 4 and info["frames"] == frames and info["first_frame"] == 1
     assert "144 frames (6.0 s) at 24 fps, 4 steps DDIM" in fresh_scene.freetalker.last_report
     # The transition between the two segments is marked on the timeline.
-    assert any(m.name == "FT transition" for m in fresh_scene.timeline_markers)
+    assert [m.name for m in fresh_scene.timeline_markers if m.name.startswith(timeline_sync.TRANSITION)] \
+        == ["FT transition 1→2"]
 
 
 def test_posed_rig_matches_the_generated_joints(fresh_scene):
@@ -159,6 +161,7 @@ def test_invalid_segments_are_reported_not_raised_as_tracebacks(fresh_scene, tmp
     make_scene(fresh_scene)
     add_segment(fresh_scene, 100, 180, text="bows")                               # overlaps segment 2
     add_segment(fresh_scene, 200, 260, audio=str(tmp_path / "gone.wav"))          # missing file
+    sequencer_strips.sync(fresh_scene)  # the strips show the list, as the list operators leave them
     before = scene_state(fresh_scene)
     with pytest.raises(RuntimeError) as raised:  # how bpy.ops surfaces an operator's ERROR report
         bpy.ops.freetalker.generate()
@@ -216,8 +219,8 @@ def test_audio_segments_become_sound_strips(fresh_scene, speech_wav):
     make_scene(fresh_scene, speech_wav)
     fresh_scene.freetalker.segments[1].audio_offset = 0.5
     assert bpy.ops.freetalker.generate() == {"FINISHED"}
-    strips = [s for s in compat.all_strips(fresh_scene) if s.name.startswith("FT ")]
-    assert len(strips) == 1 and strips[0].type == "SOUND"
+    strips = [s for s in sequencer_strips.our_strips(fresh_scene) if s.type == "SOUND"]
+    assert len(strips) == 1
     assert strips[0].frame_final_start == 73 and strips[0].frame_final_end <= 145
     assert strips[0].frame_offset_start == 12  # 0.5 s at 24 fps: playback starts where the segment's speech does
 
@@ -240,7 +243,7 @@ def test_without_audio_the_strip_is_skipped_with_a_message(fresh_scene, speech_w
     warnings = []
     action = generate.generate_now(fresh_scene, warn=warnings.append, **FAST)
     assert action.frame_range[:] == pytest.approx((1.0, 144.0))
-    assert not [s for s in compat.all_strips(fresh_scene) if s.name.startswith(timeline_sync.PREFIX)]
+    assert not [s for s in compat.all_strips(fresh_scene) if s.type == "SOUND"]
     assert [w for w in warnings if "built without audio (Audaspace): no sound strip for segment 2" in w]
 
 
@@ -255,7 +258,7 @@ def test_generate_is_one_undo_step(fresh_scene):
     rig = bpy.data.objects["SMPLX-neutral"]  # undo replaced every data-block: look it up again
     assert rig.animation_data is None or rig.animation_data.action is None
     assert len(bpy.context.scene.freetalker.segments) == 2
-    assert not [m for m in bpy.context.scene.timeline_markers if m.name == timeline_sync.TRANSITION]
+    assert not [m for m in bpy.context.scene.timeline_markers if m.name.startswith(timeline_sync.TRANSITION)]
     assert bpy.ops.ed.redo() == {"FINISHED"}
     assert bpy.data.objects["SMPLX-neutral"].animation_data.action.name.startswith("FreeTalker ")
 

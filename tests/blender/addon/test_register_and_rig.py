@@ -6,7 +6,7 @@ import numpy as np
 
 import freetalker as ft
 from conftest import ROOT, add_segment, needs_audio
-from freetalker_blender.blender import compat, props
+from freetalker_blender.blender import compat, props, sequencer_strips
 from freetalker_blender.core import axes
 
 OPERATORS = ("FREETALKER_OT_generate", "FREETALKER_OT_add_rig", "FREETALKER_OT_segment_add", "FREETALKER_OT_export_bvh")
@@ -83,8 +83,8 @@ def test_segment_list_operators(fresh_scene):
     assert [s.start_frame for s in segs] == [1, 193, 97] and scene.freetalker.active_segment == 1
     assert bpy.ops.freetalker.segment_remove() == {"FINISHED"}
     assert [s.start_frame for s in segs] == [1, 97]
-    markers = sorted((m.frame, m.name) for m in scene.timeline_markers)
-    assert markers == [(1, "FT 1 (waves)"), (97, "FT 2 (idle)")]
+    strips = sorted((s.frame_final_start, s.frame_final_end, s.name, s.type) for s in sequencer_strips.our_strips(scene))
+    assert strips == [(1, 97, "FT 1 (waves)", "TEXT"), (97, 193, "FT 2 (idle)", "COLOR")]
 
 
 @needs_audio
@@ -99,8 +99,9 @@ def test_a_segment_from_a_sound_strip(fresh_scene, speech_wav):
     new = segs[len(segs) - 1]
     assert (new.start_frame, new.end_frame) == (212, strip.frame_final_end)
     assert new.audio == speech_wav and abs(new.audio_offset - 0.5) < 1e-6 and new.gamma == 0.0
-    # The user's own strip already plays that speech: no duplicate "FT" strip.
-    assert [s.name for s in compat.all_strips(scene)] == ["talk"]
+    # The user's own strip already plays that speech: no second sound strip, a colour placeholder shows the segment.
+    assert [s.name for s in compat.all_strips(scene) if s.type == "SOUND"] == ["talk"]
+    assert [s.type for s in sequencer_strips.our_strips(scene)] == ["COLOR"]
 
 
 def test_every_icon_the_panels_name_exists_in_this_blender():
