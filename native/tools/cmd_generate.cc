@@ -1,7 +1,9 @@
 // freetalker generate TIMELINE.json --out OUT.(npz|bvh|json) [--out …] [--model M] [--steps N] [--seed S]
 //   [--method ddpm|ddim] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
+//   [--base EARLIER.npz --regenerate 1[,2…]]
 // A timeline of text/speech segments → one motion (DESIGN §9). Progress on stderr; Ctrl-C stops cleanly
-// (nothing is written) with exit code 130.
+// (nothing is written) with exit code 130. With --base, only the listed segments are sampled again
+// (engine/regenerate.h) and the npz keeps the base's rows verbatim everywhere else.
 #ifdef FT_HAVE_ENGINE
 
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "commands.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/generate.h"
+#include "freetalker/engine/regenerate.h"
 #include "freetalker/io/bvh.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/io/smplx_npz.h"
@@ -27,8 +30,48 @@
 namespace ft::cli {
 namespace {
 
-// One output: AMASS-layout npz (+ joints, per-frame segment), SMPL-X BVH, or the JSON report.
-void write_output(const std::string& target, const std::string& temporary, const GeneratedMotion& m) {
+// An earlier generate's npz as a regeneration's base: the archive itself (its rows are copied back
+// verbatim) and the motion it holds.
+struct BaseFile {
+  NpzFile file;
+  GeneratedMotion motion;
+};
+
+BaseFile read_base(const std::string& path) {
+  BaseFile b;
+  b.file = read_npz(path);
+  if (!b.file.count("features"))
+    throw Error(path + ": no 'features' member (the model-rate rows a regeneration starts from); write the base with "
+                       "this version's generate");
+  b.motion.clip = smplx_motion_from_npz(b.file, path).clip;
+  b.motion.fps = b.motion.clip.fps;
+  const NpyArray& joints = npz_member(b.file, "joints", path);
+  if (joints.values.size() != size_t(b.motion.clip.frames()) * 165)
+    throw Error(path + ": 'joints' is " + describe_shape(joints.shape) + ", expected frames × 55 × 3");
+  b.motion.positions = Eigen::Map<const Matrix>(joints.values.data(), b.motion.clip.frames(), 165);
+  const NpyArray& features = b.file.at("features");
+  if (features.shape.size() != 2 || features.shape[1] != 659)
+    throw Error(path + ": 'features' is " + describe_shape(features.shape) + ", expected rows × 659");
+  b.motion.features = features.matrix().cast<float>();
+  const NpyArray& segment = npz_member(b.file, "segment", path);
+  b.motion.frame_segment.assign(segment.values.begin(), segment.values.end());
+  return b;
+}
+
+// The base archive's values of `key` for every frame outside the regenerated spans, so those rows of the
+// new npz are the base's bytes and not a round trip through rotations.
+void keep_base_rows(NpyArray& member, const NpyArray& base, const nlohmann::json& spans) {
+  const size_t frames = member.shape.at(0), stride = frames ? member.values.size() / frames : 0;
+  std::vector<bool> changed(frames, false);
+  for (const auto& s : spans)
+    for (size_t f = s["frames"][0].get<size_t>(); f < s["frames"][1].get<size_t>() && f < frames; ++f) changed[f] = true;
+  for (size_t f = 0; f < frames; ++f)
+    if (!changed[f]) std::copy_n(base.values.begin() + long(f * stride), stride, member.values.begin() + long(f * stride));
+}
+
+// One output: AMASS-layout npz (+ joints, per-frame segment, model-rate features), SMPL-X BVH, or the JSON
+// report.
+void write_output(const std::string& target, const std::string& temporary, const GeneratedMotion& m, const BaseFile* base) {
   const std::string ext = lower_extension(target);
   if (ext == ".npz") {
     SmplxMotion motion;
@@ -39,6 +82,10 @@ void write_output(const std::string& target, const std::string& temporary, const
                                            NpyDType::f32);
     file["segment"] = NpyArray::from_values({frames}, std::vector<double>(m.frame_segment.begin(), m.frame_segment.end()),
                                             NpyDType::i32);
+    file["features"] = NpyArray::from_matrix(m.features.cast<double>(), NpyDType::f32);
+    if (base)
+      for (const char* key : {"poses", "trans", "joints"})
+        keep_base_rows(file[key], base->file.at(key), m.report["regenerated"]["spans"]);
     write_npz(temporary, file, /*compress=*/true);
   } else if (ext == ".bvh") {
     write_smplx_bvh(temporary, Skeleton::smplx_neutral(), m.clip);
@@ -66,6 +113,8 @@ void add_generate_command(CLI::App& app) {
     GenerateConfig config;
     std::optional<std::uint64_t> seed;
     bool first_take_only = false, quiet = false;
+    std::string base;
+    std::vector<int> regenerate;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("generate", "Generate one motion for a timeline of text/speech segments (docs/TIMELINE.md)");
@@ -83,12 +132,19 @@ void add_generate_command(CLI::App& app) {
   sub->add_option("--device", opt->config.device, "cpu, cuda or auto")->capture_default_str();
   sub->add_flag("--first-take-only", opt->first_take_only, "skip DoubleTake's second take (faster, rougher seams)");
   sub->add_flag("--quiet,-q", opt->quiet, "no progress on stderr");
+  sub->add_option("--base", opt->base, "an earlier generate's .npz: keep it, sampling only the --regenerate segments again")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--regenerate", opt->regenerate, "segment indices (positions in the timeline's list) to sample again")
+      ->delimiter(',');
   sub->callback([opt] {
     if (opt->seed) opt->config.seed = *opt->seed;
     opt->config.second_take = !opt->first_take_only;
+    if (opt->base.empty() != opt->regenerate.empty()) throw CLI::ValidationError("--base and --regenerate go together");
     const Timeline timeline = load_timeline(opt->timeline);
     // Checked before any work: a typo in a folder must not cost the whole run.
-    OutputSet outputs(generate_inputs(opt->timeline, timeline, opt->config));
+    std::vector<std::string> inputs = generate_inputs(opt->timeline, timeline, opt->config);
+    if (!opt->base.empty()) inputs.push_back(opt->base);
+    OutputSet outputs(inputs);
     for (const std::string& out : opt->outputs) outputs.add(out, {".npz", ".bvh", ".json"}, "--out");
     int last_percent = -1;
     const auto progress = [&](const GenerateProgress& p) {
@@ -102,15 +158,18 @@ void add_generate_command(CLI::App& app) {
         std::fprintf(stderr, "\r%-12s %38d%%", p.stage.c_str(), percent);
       if (p.stage == "done") std::fprintf(stderr, "\n");
     };
+    std::optional<BaseFile> base;
+    if (!opt->base.empty()) base = read_base(opt->base);
     GeneratedMotion motion;
     try {
       const InterruptScope ctrl_c("stopping after this step");
-      motion = generate(timeline, opt->config, progress, ctrl_c.flag());
+      if (base) motion = regenerate(timeline, opt->config, base->motion, opt->regenerate, progress, ctrl_c.flag());
+      else motion = generate(timeline, opt->config, progress, ctrl_c.flag());
     } catch (const Cancelled&) {
       std::fprintf(stderr, "freetalker: generation cancelled; nothing written\n");
       throw CLI::RuntimeError(130);
     }
-    outputs.write_all([&](const std::string& target, const std::string& temporary) { write_output(target, temporary, motion); });
+    outputs.write_all([&](const std::string& target, const std::string& temporary) { write_output(target, temporary, motion, base ? &*base : nullptr); });
     std::printf("%s: %d frames at %g fps (%.2f s) from %zu segments, %zu clips, %d steps in %.1f s -> %s\n",
                 opt->timeline.c_str(), motion.clip.frames(), motion.fps, motion.clip.frames() / motion.fps,
                 timeline.segments.size(), motion.report["clips"].size(), int(motion.report["steps"]),
@@ -119,6 +178,11 @@ void add_generate_command(CLI::App& app) {
                   for (const auto& o : opt->outputs) all += (all.empty() ? "" : ", ") + o;
                   return all;
                 }().c_str());
+    if (base)
+      for (const auto& span : motion.report["regenerated"]["spans"])
+        std::printf("  regenerated segments %s: frames %d-%d changed, the rest is %s's\n",
+                    motion.report["regenerated"]["segments"].dump().c_str(), int(span["frames"][0]), int(span["frames"][1]),
+                    opt->base.c_str());
     for (const auto& note : motion.report["notes"]) std::printf("  note: %s\n", note.get<std::string>().c_str());
     for (const auto& seg : motion.report["segments"])
       if (seg.contains("unknown_words") && !seg["unknown_words"].empty())

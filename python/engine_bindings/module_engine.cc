@@ -7,6 +7,7 @@
 namespace py = pybind11;
 
 void bind_generate(py::module_& m);
+void bind_regenerate(py::module_& m);
 void bind_text_encoder(py::module_& m);
 void bind_caption_neighbours(py::module_& m);
 
@@ -14,6 +15,7 @@ PYBIND11_MODULE(_engine, m) {
   m.doc() = "FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline; text encoders";
   register_error_translation();
   bind_generate(m);
+  bind_regenerate(m);
   bind_text_encoder(m);
   bind_caption_neighbours(m);
 }

@@ -108,18 +108,30 @@ def decode(features, fps: float = MODEL_FPS, skeleton: Skeleton | None = None) -
     return decode_features(skeleton or smplx_skeleton(), features, fps)
 
 
-def generate(timeline, model: str | os.PathLike = "", steps: int = 50, **options):
+def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None, regenerate=None, **options):
     """Generate one motion for a timeline (a path to its JSON, or the dict; docs/TIMELINE.md).
 
     Returns a dict: fps, rotations (T, 55, 4) wxyz, translation (T, 3), poses (T, 165) axis-angle,
-    joints (T, 55, 3), segment (T,), transitions (seconds where consecutive clips hand over) and
-    report (per-segment frames, gamma, unknown words; clips; timings).
+    joints (T, 55, 3), segment (T,), transitions (seconds where consecutive clips hand over), features
+    (the model's frames at 20 fps × 659, float32) and report (per-segment frames, gamma, unknown words;
+    clips; timings).
     Options: method ("ddpm"/"ddim"), seed, max_batch, threads, device, second_take, progress(stage,
     fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on first use.
+
+    Regenerating segments: ``base`` = the dict an earlier generate returned and ``regenerate`` = the
+    segment indices (positions in the timeline's "segments" list) to sample again (with the timeline's
+    current seed, gamma and text for them). Every frame outside those segments and their 1-s transitions
+    is bit-identical to the base; report["regenerated"] names the segments and the frame spans that
+    changed. A base of another timeline layout raises ValueError naming the mismatch.
     """
     from . import _engine
 
-    return _engine.generate(timeline, model=model, steps=steps, **options)
+    if base is None and regenerate is None:
+        return _engine.generate(timeline, model=model, steps=steps, **options)
+    if base is None or not regenerate:
+        raise ValueError("regenerating needs both base= (an earlier generate's dict) and regenerate= (segment indices)")
+    segments = [regenerate] if isinstance(regenerate, int) else list(regenerate)
+    return _engine.regenerate(timeline, base, segments, model=model, steps=steps, **options)
 
 
 def CancelFlag():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import os
 import typing
-__all__: list[str] = ['CancelFlag', 'TextModel', 'generate', 'pretrained_text_embeddings', 'text_embeddings']
+__all__: list[str] = ['CancelFlag', 'TextModel', 'generate', 'pretrained_text_embeddings', 'regenerate', 'text_embeddings']
 class CancelFlag:
     """
     Set it to stop a running generate()
@@ -40,13 +40,20 @@ def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 5
     """
     Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,
     translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), transitions (seconds
-    where clips hand over), report).
+    where clips hand over), features (model frames at 20 fps, 659) float32, report).
     progress(stage, fraction) is called from the worker; set a CancelFlag to stop (KeyboardInterrupt).
     The GIL is released while it runs.
     """
 def pretrained_text_embeddings(prompts: list[str], name: str = 'all-MiniLM-L6-v2') -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
     """
     The installed pretrained sentence encoder (./setup.sh) applied to prompts: (N, 384) float32, unit rows.
+    """
+def regenerate(timeline: typing.Any, base: dict, segments: list[int], model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
+    """
+    Sample the timeline's segments (JSON positions) again and keep the rest of `base` (the dict an earlier
+    generate returned): every frame outside the segments and their 1-s transitions is bit-identical to
+    the base. Returns generate's dict; report['regenerated'] names the segments and the frame spans that
+    changed. A base of another layout (fps, duration, segments) is an error naming the mismatch.
     """
 def text_embeddings(model_path: str | os.PathLike, prompts: list[str]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
     """

@@ -36,6 +36,12 @@ void check_clips(const std::vector<TakeClip>& clips, const DoubleTakeIo& io, con
     if (c.has_text && (!c.text.defined() || c.text.numel() != model.text_dim))
       throw Error(name + ": text must hold " + std::to_string(model.text_dim) + " values");
   }
+  if (io.keep_mask.defined() != io.keep_target.defined())
+    throw Error("DoubleTake: io.keep_target and io.keep_mask go together");
+  if (io.keep_mask.defined() &&
+      (io.keep_target.dim() != 2 || io.keep_target.size(0) != io.total || io.keep_target.size(1) != model.motion_dim ||
+       io.keep_mask.dim() != 2 || io.keep_mask.size(0) != io.total || io.keep_mask.size(1) != 1))
+    throw Error("DoubleTake: the constraint must be [total, " + std::to_string(model.motion_dim) + "] and [total, 1]");
   if (clips.back().start + clips.back().length != io.total)
     throw Error("DoubleTake: the clips end at frame " + std::to_string(clips.back().start + clips.back().length) +
                 " but the audio has " + std::to_string(io.total) + " frames");
@@ -97,6 +103,8 @@ class TakeRun {
   torch::Tensor audio_rows(int from, int count) const;
   SampleHooks step_hooks(int take, int batch, int batches, int steps);
   void blend_handshakes(torch::Tensor& x0, int k, int lo, int n, std::vector<torch::Tensor>& tails) const;
+  void constrain_clips(SampleHooks& s, int lo, int n) const;
+  void constrain_sandwiches(torch::Tensor& target, torch::Tensor& mask, int p0, int count) const;
 
   Denoiser net_;
   const NoiseSchedule& schedule_;
@@ -161,6 +169,35 @@ void TakeRun::blend_handshakes(torch::Tensor& x0, int k, int lo, int n, std::vec
   tails[size_t(k)] = x0[n - 1].narrow(0, clips_[size_t(lo + n - 1)].length - h_, h_).clone();
 }
 
+// The io's constraint as the first take's inpainting of clips lo .. lo + n − 1 (padding rows are free).
+void TakeRun::constrain_clips(SampleHooks& s, int lo, int n) const {
+  if (!io_.keep_mask.defined()) return;
+  torch::Tensor target = torch::zeros({n, plan_.frames, D_}, options_), mask = torch::zeros({n, plan_.frames, 1}, options_);
+  for (int j = 0; j < n; ++j) {
+    const TakeClip& c = clips_[size_t(lo + j)];
+    target[j].narrow(0, 0, c.length).copy_(io_.keep_target.narrow(0, c.start, c.length));
+    mask[j].narrow(0, 0, c.length).copy_(io_.keep_mask.narrow(0, c.start, c.length));
+  }
+  s.inpaint_mask = mask;
+  s.inpaint_target = target;
+}
+
+// The io's constraint applied after a sandwich's own masks, folded into one mask and target:
+// (1 − m_c)·((1 − m_s)·x + m_s·t_s) + m_c·t_c = (1 − M)·x + M·T with M = 1 − (1 − m_c)(1 − m_s).
+void TakeRun::constrain_sandwiches(torch::Tensor& target, torch::Tensor& mask, int p0, int count) const {
+  if (!io_.keep_mask.defined()) return;
+  for (int j = 0; j < count; ++j) {
+    const int i = p0 + j, w = plan_.width[size_t(i)], len = clips_[size_t(i)].length;
+    const int from = clips_[size_t(i)].start + len - h_ - w, rows = 2 * w + h_;
+    const torch::Tensor mc = io_.keep_mask.narrow(0, from, rows).to(options_), tc = io_.keep_target.narrow(0, from, rows).to(options_);
+    torch::Tensor ms = mask[j].narrow(0, 0, rows), ts = target[j].narrow(0, 0, rows);
+    const torch::Tensor combined = 1 - (1 - mc) * (1 - ms);
+    const torch::Tensor folded = ((1 - mc) * ms * ts + mc * tc) / combined.clamp_min(1e-12);
+    ts.copy_(folded);
+    ms.copy_(combined);
+  }
+}
+
 // The first take of clips lo .. lo + n − 1, in one batch.
 void TakeRun::first_take(int window, int lo, int n) {
   torch::Tensor text = torch::zeros({n, model_.text_dim}, options_), batch_audio = torch::zeros({n, plan_.frames, model_.audio_dim}, options_);
@@ -177,6 +214,7 @@ void TakeRun::first_take(int window, int lo, int n) {
   }
   SampleHooks s = step_hooks(1, window + 1, plan_.windows, plan_.steps1);
   s.noise = per_item_noise(seeds);
+  constrain_clips(s, lo, n);
   std::vector<torch::Tensor> tails(static_cast<size_t>(plan_.steps1));
   if (config_.handshakes)
     s.edit_x0 = [this, lo, n, &tails](torch::Tensor& x0, int k) { blend_handshakes(x0, k, lo, n, tails); };
@@ -208,11 +246,14 @@ void TakeRun::second_take(int lo, int n) {
     pair_audio[j].narrow(0, 0, 2 * w + h).copy_(audio_rows(clips_[size_t(i)].start + len - h - w, 2 * w + h));
     pair_seeds.push_back(mix_seed(clips_[size_t(i)].seed, kSecondTakeStream));
   }
+  // The re-noising starts from the first take as it is, before the constraint is folded into the target.
+  const torch::Tensor first_take_rows = io_.keep_mask.defined() ? target.clone() : target;
+  constrain_sandwiches(target, mask, p0, count);
   SampleHooks s2 = step_hooks(2, ++batch2_, plan_.batches2, plan_.steps2);
   s2.noise = per_item_noise(pair_seeds);
   s2.inpaint_mask = mask;
   s2.inpaint_target = target;
-  s2.x_start = target;
+  s2.x_start = first_take_rows;
   SamplerConfig sampler2 = config_.sampler;
   sampler2.start_fraction = config_.second_take_fraction;
   // Speech-only guidance, as the official second take (text zeroed, scale 0).

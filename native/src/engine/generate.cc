@@ -13,17 +13,32 @@
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/timeline_plan.h"
+#include "generate_stages.h"
 
 namespace ft {
+
+void GenerateConfig::validate() const {
+  auto bad = [](const std::string& field, const std::string& why) { throw Error("generate: '" + field + "' " + why); };
+  if (steps < 1 || steps > 1000) bad("steps", "must be in [1, 1000], got " + std::to_string(steps));
+  if (method != "ddpm" && method != "ddim") bad("method", "must be ddpm or ddim, got '" + method + "'");
+  if (max_batch < 1) bad("max_batch", "must be ≥ 1");
+  if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
+  if (device != "cpu" && device != "cuda" && device != "auto") bad("device", "must be cpu, cuda or auto");
+}
+
+namespace generate_stages {
+
+Eigen::RowVectorXd model_mean(const InferenceModel& model) {
+  const torch::Tensor mean = model.bundle.mean.to(torch::kDouble).contiguous();
+  return Eigen::Map<const Eigen::RowVectorXd>(mean.data_ptr<double>(), mean.numel());
+}
+
+Eigen::RowVectorXd model_std(const InferenceModel& model) {
+  const torch::Tensor std = model.bundle.std.to(torch::kDouble).contiguous();
+  return Eigen::Map<const Eigen::RowVectorXd>(std.data_ptr<double>(), std.numel());
+}
+
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-struct StageSeconds {
-  double conditions = 0, sampling = 0, decoding = 0;
-};
 
 TimelinePlan plan_for(const Timeline& timeline, const InferenceModel& model) {
   PlanConfig config;
@@ -44,30 +59,30 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
 }
 
 // Samples the talk with DoubleTake, decoding each window's finished rows to the timeline's fps as they
-// come (no whole-talk feature array), and returns the posed motion.
-GeneratedMotion sample_and_decode(const Timeline& timeline, const TimelinePlan& plan, InferenceModel& model,
-                                  const TalkConditions& conditions, const std::vector<TakeClip>& clips,
-                                  const DoubleTakeConfig& take, const DoubleTakeHooks& hooks, StageSeconds& seconds) {
-  const torch::Tensor mean = model.bundle.mean.to(torch::kDouble).contiguous();
-  const torch::Tensor std = model.bundle.std.to(torch::kDouble).contiguous();
-  const int frames = timeline.output_frames();
-  StreamingDecoder decoder(Skeleton::smplx_neutral(), Eigen::Map<const Eigen::RowVectorXd>(mean.data_ptr<double>(), mean.numel()),
-                           Eigen::Map<const Eigen::RowVectorXd>(std.data_ptr<double>(), std.numel()), kModelFps, timeline.fps,
-                           frames, plan.total_frames);
+// come, and returns the posed motion with its model-rate feature rows (GeneratedMotion::features).
+GeneratedMotion sample_and_decode(const SampleInputs& in) {
+  const Eigen::RowVectorXd mean = model_mean(in.model), std = model_std(in.model);
+  StreamingDecoder decoder(Skeleton::smplx_neutral(), mean, std, kModelFps, in.timeline.fps, in.timeline.output_frames(),
+                           in.plan.total_frames);
+  GeneratedMotion out;
+  out.features.resize(in.plan.total_frames, FeatureLayout::kDim);
   DoubleTakeIo io;
-  io.total = plan.total_frames;
-  io.audio = [&](int from, int count) { return conditions.speech_rows(from, count); };
-  io.emit = [&](int, const torch::Tensor& rows) {
+  io.total = in.plan.total_frames;
+  io.audio = [&](int from, int count) { return in.conditions.speech_rows(from, count); };
+  io.emit = [&](int from, const torch::Tensor& rows) {
     const auto started = Clock::now();
     const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
-    decoder.push(Eigen::Map<const MatrixF>(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1)));
-    seconds.decoding += seconds_since(started);
+    const Eigen::Map<const MatrixF> normalised(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1));
+    decoder.push(normalised);
+    out.features.middleRows(from, normalised.rows()) =
+        ((normalised.cast<double>().array().rowwise() * std.array()).rowwise() + mean.array()).cast<float>();
+    in.seconds.decoding += seconds_since(started);
   };
   const auto started = Clock::now();
-  double_take(model.bundle.denoiser, NoiseSchedule::cosine(model.bundle.config.diffusion_steps), clips, io, take, hooks);
-  seconds.sampling = seconds_since(started) - seconds.decoding;
-  GeneratedMotion out;
-  out.fps = timeline.fps;
+  double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io, in.take,
+              in.hooks);
+  in.seconds.sampling = seconds_since(started) - in.seconds.decoding;
+  out.fps = in.timeline.fps;
   decoder.finish(out.clip, out.positions);
   return out;
 }
@@ -106,17 +121,9 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
 
 }  // namespace
 
-void GenerateConfig::validate() const {
-  auto bad = [](const std::string& field, const std::string& why) { throw Error("generate: '" + field + "' " + why); };
-  if (steps < 1 || steps > 1000) bad("steps", "must be in [1, 1000], got " + std::to_string(steps));
-  if (method != "ddpm" && method != "ddim") bad("method", "must be ddpm or ddim, got '" + method + "'");
-  if (max_batch < 1) bad("max_batch", "must be ≥ 1");
-  if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
-  if (device != "cpu" && device != "cuda" && device != "auto") bad("device", "must be cpu, cuda or auto");
-}
-
-GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
-                         const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel) {
+GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& config, const Stages& stages,
+                              const std::function<void(const GenerateProgress&)>& progress,
+                              const std::atomic<bool>* cancel) {
   config.validate();
   const auto started = Clock::now();
   const ThreadCountScope threads(config.threads);
@@ -132,6 +139,7 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
 
   InferenceModel model = InferenceModel::load(config.model.empty() ? default_model_path() : config.model, config.device);
   const TimelinePlan plan = plan_for(timeline, model);
+  if (stages.planned) stages.planned(plan);
 
   report("conditions", 0.0);
   const auto conditions_started = Clock::now();
@@ -146,7 +154,8 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
   hooks.progress = [&](const DoubleTakeProgress& p) {
     report(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  GeneratedMotion out = sample_and_decode(timeline, plan, model, conditions, clips, take, hooks, seconds);
+  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds};
+  GeneratedMotion out = stages.sample ? stages.sample(inputs) : sample_and_decode(inputs);
   report("decoding", 0.96);
   conditions.release_speech();
 
@@ -155,6 +164,13 @@ GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                                  seconds_since(started));
   report("done", 1.0);
   return out;
+}
+
+}  // namespace generate_stages
+
+GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
+                         const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel) {
+  return generate_stages::generate_with(timeline, config, {}, progress, cancel);
 }
 
 }  // namespace ft

@@ -78,6 +78,11 @@ struct DoubleTakeIo {
   // Finished rows in order, each call continuing the last: rows [from, from + n) of the [total, motion_dim]
   // normalised motion.
   std::function<void(int from, const torch::Tensor& rows)> emit;
+  // Optional constraint (regenerating part of an earlier motion, regenerate.h): after every denoising
+  // step of both takes, row f's x̂0 ← (1 − keep_mask[f])·x̂0 + keep_mask[f]·keep_target[f]. keep_target is
+  // [total, motion_dim] normalised, keep_mask [total, 1] in [0, 1]; undefined = unconstrained. Rows at
+  // mask 1 come out as the target (up to the handshake blend's rounding).
+  torch::Tensor keep_target, keep_mask;
 };
 
 // The streaming form: rows go to io.emit as their clips finish.
