@@ -20,6 +20,11 @@ LICENCES = {
                         "from BEAT's English transcripts (CC BY-NC 4.0)",
     "beat2": "BEAT2 2_scott_0_1_1, CC BY-NC 4.0 (non-commercial)",
     "bvh": "CMU Graphics Lab Motion Capture Database 01_01 and 131_01: free for all uses, attribution requested",
+    "smartbody": "SmartBody's ChrBrad/ChrGarza gesture library (USC ICT, LGPL-2.1 project data; ../shared/data/smartbody/SOURCES.md)",
+    "smartbody_speech": "the SmartBody gestures again, with speech synthesised by espeak-ng from BEAT's transcripts "
+                        "(CC BY-NC 4.0) placed on their strokes (freetalker pair-speech)",
+    "100style": "100STYLE (I. Mason et al. 2022), CC BY 4.0: attribution required",
+    "animated_drawings": "Meta AnimatedDrawings example motions (fair1), MIT, copyright Meta Platforms, Inc.",
 }
 
 
