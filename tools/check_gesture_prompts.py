@@ -2,7 +2,7 @@
 """Do prompts for the real gestures produce that gesture? A kinematic check per prompt (docs/MODEL.md).
 
     PYTHONPATH=build/python /usr/bin/python3 tools/check_gesture_prompts.py [MODEL.ftm ...] [--gamma 2.5]
-        [--seeds 0,1,2] [--seconds 4] [--json out.json]
+        [--seeds 0,1,2] [--seconds 4] [--threads 0] [--json out.json]
 
 Each prompt below is a phrasing of a SmartBody or AnimatedDrawings gesture that is not one of the
 training captions. It is generated as a text-only segment (--seconds long, γ --gamma, each seed) and
@@ -81,9 +81,12 @@ PROMPTS = [
 CONTROL = "stands still"
 
 
+THREADS = 0
+
+
 def joints_for(model, prompt, gamma, seed, seconds):
     timeline = {"fps": FPS, "seed": seed, "segments": [{"start": 0, "end": seconds, "text": prompt, "gamma": gamma}]}
-    return ft.generate(timeline, model=model, steps=50)["joints"]
+    return ft.generate(timeline, model=model, steps=50, threads=THREADS)["joints"]
 
 
 def check_model(model, gamma, seeds, seconds):
@@ -106,8 +109,11 @@ def main():
     parser.add_argument("--gamma", type=float, default=2.5)
     parser.add_argument("--seeds", default="0,1,2")
     parser.add_argument("--seconds", type=float, default=4.0)
+    parser.add_argument("--threads", type=int, default=0, help="CPU threads (0 = all cores)")
     parser.add_argument("--json")
     args = parser.parse_args()
+    global THREADS
+    THREADS = args.threads
     seeds = [int(s) for s in args.seeds.split(",")]
     report = {"gamma": args.gamma, "seeds": seeds, "seconds": args.seconds, "models": {}}
     for model in args.models:
