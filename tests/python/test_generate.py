@@ -63,6 +63,14 @@ def test_generate_returns_the_motion_as_numpy(timeline):
     assert np.array_equal(again["rotations"], m["rotations"])
 
 
+def test_more_threads_than_cores_are_capped_and_said(timeline):
+    asked = (os.cpu_count() or 1) + 1000
+    m = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=asked)
+    assert any(f"{asked} asked for, capped at this machine's {os.cpu_count()}" in n for n in m["report"]["notes"])
+    quiet = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=1)
+    assert not any("capped" in n for n in quiet["report"]["notes"])
+
+
 def test_generate_can_be_cancelled_from_another_thread(timeline):
     flag = ft.CancelFlag()
     threading.Timer(0.3, flag.set).start()

@@ -96,6 +96,14 @@ void label_frames(const Timeline& timeline, const TimelinePlan& plan, GeneratedM
   for (int f = 0; f < frames; ++f) out.frame_segment[size_t(f)] = timeline.segment_at((f + 0.5) / timeline.fps);
 }
 
+// The plan's notes, and one when more threads were asked for than the machine has.
+std::vector<std::string> notes_with_threads(std::vector<std::string> notes, int asked) {
+  if (asked > hardware_threads())
+    notes.push_back("threads: " + std::to_string(asked) + " asked for, capped at this machine's " +
+                    std::to_string(hardware_threads()));
+  return notes;
+}
+
 nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig& config, const InferenceModel& model,
                                  const TimelinePlan& plan, const TalkConditions& conditions, std::uint64_t seed,
                                  int steps, const StageSeconds& seconds, double total_seconds) {
@@ -114,7 +122,7 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"second_take", config.second_take},
           {"segments", conditions.segment_report},
           {"clips", clips},
-          {"notes", plan.notes},
+          {"notes", notes_with_threads(plan.notes, config.threads)},
           {"seconds", {{"conditions", seconds.conditions}, {"sampling", seconds.sampling},
                        {"decoding", seconds.decoding}, {"total", total_seconds}}}};
 }

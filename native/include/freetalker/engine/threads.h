@@ -14,7 +14,12 @@
 
 namespace ft {
 
-// threads ≤ 0 means all hardware threads. Returns the number of torch threads set.
+// The machine's hardware threads (at least 1).
+int hardware_threads();
+
+// threads ≤ 0 means all hardware threads; more than the machine has are capped at hardware_threads()
+// (extra threads only spin against each other: --threads 10000 took 104 s for a 1.3-s generation).
+// Returns the number of torch threads set.
 int configure_threads(int threads);
 
 // configure_threads for a scope: the intra-op thread count is process-wide, so long calls (training,
@@ -23,11 +28,13 @@ class ThreadCountScope {
  public:
   explicit ThreadCountScope(int threads);
   ~ThreadCountScope();
+  int used() const { return used_; }   // what configure_threads set
   ThreadCountScope(const ThreadCountScope&) = delete;
   ThreadCountScope& operator=(const ThreadCountScope&) = delete;
 
  private:
   int previous_;
+  int used_;
 };
 
 }  // namespace ft
