@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# The recipe of assets/models/default.ftm (docs/MODEL.md): corpus, training, evaluation, card.
+# The recipe of the next default model (docs/MODEL.md, "The next model"; the shipped default.ftm was
+# made by this script as of commit f69eb78): corpus, training, evaluation, card.
 #
-#   tools/train_default_model.sh [WORK_DIR] [STEPS]
+#   tools/train_default_model.sh [WORK_DIR] [STEPS]        # FINE_STEPS=1000 by default
 #
 # WORK_DIR (default build-model/) gets the dataset (data/, ~1.8 GB), the model (default.ftm, the
-# checkpoint: run the script again to resume it) and the evaluation (eval/). STEPS (default 20000) is
-# where training stops; Ctrl-C saves a checkpoint at any time. Needs the build (./setup.sh) and
+# checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
+# (default 4522) at lr 3e-4, then FINE_STEPS more at lr 1e-4; Ctrl-C saves a checkpoint at any time. Needs the build (./setup.sh) and
 # ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${1:-$repo/build-model}"
-steps="${2:-20000}"
+steps="${2:-4522}"
 ft="$repo/${FT_BUILD_DIR:-build}/bin/freetalker"
 shared="$repo/../shared/data"
 mkdir -p "$work"
@@ -53,6 +54,11 @@ fi
 "$ft" train "$data" --model "$work/default.ftm" --latent 256 --layers 4 --heads 4 --ff 512 --frames 120 \
   --batch 16 --lr 3e-4 --steps "$steps" --log-every 100 --checkpoint-every 500 --seed 7 --loss mse \
   --text-encoder minilm --stats windows --speech-normalization span \
+  --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+# Then FINE_STEPS more at lr 1e-4 (a resumed run takes the new rate): without this second phase the
+# motion flickers (docs/MODEL.md, "The next model": 14.9 % → 1.1 % fast frames on text after 1000 steps).
+"$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr 1e-4 --steps "$((steps + ${FINE_STEPS:-1000}))" \
+  --log-every 100 --checkpoint-every 500 --seed 8 --loss mse \
   --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 60 --steps 50 --threads "${FT_THREADS:-0}"
