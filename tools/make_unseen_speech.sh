@@ -8,7 +8,7 @@
 #   −50 dBFS white-noise floor (another recording chain: the words are the same, the motion should be too),
 # - two espeak-ng talks in voices and words the corpus does not use (en-us+m7, en-gb+f4; the corpus
 #   speaks BEAT's transcripts in 15 other voice variants).
-# Never ../shared/eval/: that folder is held out for the project's own measurement.
+# Never the shared held-out evaluation folder: it is kept for the project's own measurement.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${1:-$repo/build-model/unseen-speech}"

@@ -120,6 +120,29 @@ std::vector<fs::path> wav_files(const std::string& dir) {
   return files;
 }
 
+// A speech file's first max_seconds as the measures read it: its features and onsets.
+struct SpeechFile {
+  fs::path path;
+  double seconds = 0;
+  MatrixF features;
+  std::vector<double> onsets;
+};
+
+std::vector<SpeechFile> read_speech(const std::vector<fs::path>& files, double max_seconds) {
+  std::vector<SpeechFile> out;
+  for (const auto& file : files) {
+    const DecodedAudio audio = decode_audio(file.string());
+    SpeechFile heard;
+    heard.path = file;
+    heard.seconds = std::min(max_seconds, double(audio.samples.size()) / audio.sample_rate);
+    const std::vector<float> used(audio.samples.begin(), audio.samples.begin() + long(heard.seconds * audio.sample_rate));
+    heard.features = compute_audio_features(used);
+    heard.onsets = onsets_from_audio_features(heard.features, kFps);   // as the reference's
+    out.push_back(std::move(heard));
+  }
+  return out;
+}
+
 // Real motion on its own speech: the reference source's clips, decoded.
 json reference_metrics(const SpeechRealismConfig& config, const TrainingDataset& data, std::vector<SpeechMotionMetrics>& out) {
   const Skeleton skeleton = Skeleton::smplx_neutral();
@@ -189,16 +212,14 @@ json speech_realism(const SpeechRealismConfig& config, const TrainingDataset& re
   report["subjects"] = json::object();
   const double total = double(subjects.size() * files.size() * config.seeds.size());
   double done = 0;
+  const std::vector<SpeechFile> speech = read_speech(files, config.max_seconds);   // once, for every subject
   for (const auto& subject : subjects) {
     if (!subject.generate_timeline) continue;
     std::vector<SpeechMotionMetrics> all;
     json per_file = json::array();
-    for (const auto& file : files) {
-      const DecodedAudio audio = decode_audio(file.string());
-      const double seconds = std::min(config.max_seconds, double(audio.samples.size()) / audio.sample_rate);
-      const std::vector<float> used(audio.samples.begin(), audio.samples.begin() + long(seconds * audio.sample_rate));
-      const MatrixF speech = compute_audio_features(used);
-      const std::vector<double> onsets = onsets_from_audio_features(speech, kFps);   // as the reference's
+    for (const SpeechFile& heard : speech) {
+      const fs::path& file = heard.path;
+      const double seconds = heard.seconds;
       for (std::uint64_t seed : config.seeds) {
         if (cancel && cancel->load()) throw Cancelled();
         if (progress) progress({subject.name + ": speech " + file.filename().string(), done / total});
@@ -212,7 +233,7 @@ json speech_realism(const SpeechRealismConfig& config, const TrainingDataset& re
         segment.gamma = 0.0;
         timeline.segments.push_back(segment);
         const GeneratedMotion motion = subject.generate_timeline(timeline, true);
-        all.push_back(measure_speech_motion(motion.positions, speech, onsets));
+        all.push_back(measure_speech_motion(motion.positions, heard.features, heard.onsets));
         per_file.push_back({{"file", file.filename().string()}, {"seed", seed}, {"seconds", seconds},
                             {"metrics", all.back().to_json()}});
         done += 1;
