@@ -31,7 +31,8 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build")), "python"))
 import freetalker_blender  # noqa: E402
-from freetalker_blender.blender import bone_map_editor, cli, compat, generate, native, rig, sequencer_strips  # noqa: E402
+from freetalker_blender.blender import (bone_map_editor, cli, compat, generate, native, rig, sequencer_strips,  # noqa: E402
+                                        timeline_sync)
 from freetalker_blender.core import axes, strip_sync  # noqa: E402
 
 ARGS = sys.argv[sys.argv.index("--") + 1:]
@@ -127,12 +128,12 @@ def select_text_strip(scene, index):
 def frame_strips(window, area, scene):
     """Frames all of the add-on's strips (view_selected: view_all leaves channel 31 under the time ruler)."""
     active = scene.sequence_editor.active_strip
-    for strip in sequencer_strips.our_strips(scene):
+    for strip in sequencer_strips.our_strips(scene) + timeline_sync.transition_strips(scene):
         strip.select = True
     region = next(r for r in area.regions if r.type == "WINDOW")
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.sequencer.view_selected()
-    for strip in sequencer_strips.our_strips(scene):
+    for strip in sequencer_strips.our_strips(scene) + timeline_sync.transition_strips(scene):
         strip.select = strip == active
 
 

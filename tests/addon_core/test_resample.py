@@ -26,6 +26,3 @@ def test_resample_matches_the_native_slerp(ft):
     assert np.allclose(np.abs(np.sum(r[:n] * native.rotations, axis=-1)), 1.0, atol=1e-6)
     assert np.allclose(t[:n], native.translation, atol=1e-9)
 
-
-def test_segment_labels_resample_to_the_nearest_frame():
-    assert list(resample.resample_indices([0, 0, 1, 1], 20.0, 40.0, 8)) == [0, 0, 0, 1, 1, 1, 1, 1]

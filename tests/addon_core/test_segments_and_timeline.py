@@ -72,9 +72,12 @@ def test_built_timeline_passes_the_native_validation(ft, tmp_path):
         ft.load_timeline(timeline.build_timeline([Segment(1, 61), Segment(31, 91)], 24.0, origin_frame=1))
 
 
-def test_transitions_where_the_active_segment_changes():
-    assert timeline.transitions([0, 0, 0, -1, -1, 1, 1], origin_frame=5) == [(8, 0, -1), (10, -1, 1)]
-    assert timeline.transitions([2, 2]) == []
+def test_transition_regions_are_the_blended_frames_between_different_segments():
+    report = [{"seconds": 4.0, "begin": 2.5, "end": 4.5, "before": 0, "after": 0},  # inside segment 1: a seam
+              {"seconds": 8.0, "begin": 6.5, "end": 8.5, "before": 0, "after": -1},
+              {"seconds": 12.0, "begin": 10.5, "end": 12.5, "before": -1, "after": 1}]
+    assert timeline.transition_regions(report, 24.0, origin_frame=5) == [(161, 209, 0, -1), (257, 305, -1, 1)]
+    assert timeline.transition_regions([], 24.0) == []
 
 
 def test_segments_from_the_native_loader_land_on_the_scene_frames(ft, tmp_path):

@@ -57,6 +57,11 @@ def test_generate_returns_the_motion_as_numpy(timeline):
     assert list(np.unique(m["segment"])) == [-1, 0, 1, 2]
     clips = m["report"]["clips"]  # a transition 20 handshake frames into every clip after the first
     assert m["transitions"] == pytest.approx([(c["start_frame"] + 20) / 20 for c in clips[1:]])
+    regions = m["report"]["transitions"]  # the blended frames: 0.5 s before the handshake, 1 s of it, 0.5 s after
+    assert [t["seconds"] for t in regions] == pytest.approx(m["transitions"])
+    assert [(t["begin"], t["end"]) for t in regions] == pytest.approx(
+        [((c["start_frame"] - 10) / 20, (c["start_frame"] + 30) / 20) for c in clips[1:]])
+    assert [(t["before"], t["after"]) for t in regions] == [(a["segment"], b["segment"]) for a, b in zip(clips, clips[1:])]
     assert m["report"]["segments"][0]["unknown_words"] == ["and"]
     assert stages[0][0] == "conditions" and stages[-1] == ("done", 1.0)
     again = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", threads=1)

@@ -182,11 +182,9 @@ def apply(scene, request: Request, result: dict, warn=None):
     mapping = binding.bones
 
     rotations, translation = result["rotations"], result["translation"]
-    frame_segment = result["segment"]
     fps = compat.scene_fps(scene)
     if abs(float(result["fps"]) - fps) > 1e-6:  # the scene's fps changed while it ran: resample, never decimate
         rotations, translation = resample.resample(rotations, translation, float(result["fps"]), fps)
-        frame_segment = resample.resample_indices(frame_segment, float(result["fps"]), fps, len(rotations))
     frames = keyframe_arrays.key_frames(request.origin_frame, len(rotations))
     if binding.retargets:
         channels = retarget.channels(rig, binding, ft, rotations, translation, frames)
@@ -196,7 +194,7 @@ def apply(scene, request: Request, result: dict, warn=None):
         pose = rig_pose.pose_rotations(rotations, rest)
         locations = rig_pose.pelvis_locations(translation, rest[0], rig_module.rig_scale(rig, mapping, skeleton_rest))
         channels = keyframe_arrays.pose_channels(frames, mapping, pose, mapping[0], locations)
-    transitions = timeline.transitions(frame_segment, request.origin_frame)
+    transitions = timeline.transition_regions(result["report"].get("transitions", []), fps, request.origin_frame)
 
     saved_timeline = timeline_sync.snapshot(scene)
     previous, previous_slot = compat.current_action(rig), compat.current_slot(rig)
@@ -252,7 +250,7 @@ def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
     return {"steps": request.steps, "method": request.method, "seed": request.seed, "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
-            "transitions": [t[0] for t in transitions], "notes": report.get("notes", []),
+            "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
             "model_card": report.get("model_card", {})}
 
 

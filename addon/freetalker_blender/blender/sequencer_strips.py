@@ -257,7 +257,8 @@ def _keep_renders_on_the_camera(scene):
     picture strips of the user's, the setting is theirs.
     """
     pictures = [s for s in compat.all_strips(scene) if s.type != "SOUND"]
-    if pictures and all(ours(s) for s in pictures) and scene.render.use_sequencer:
+    if pictures and all(ours(s) or timeline_sync.is_transition_strip(s) for s in pictures) \
+            and scene.render.use_sequencer:
         scene.render.use_sequencer = False
 
 

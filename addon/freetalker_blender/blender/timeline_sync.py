@@ -1,9 +1,12 @@
-"""What a generation leaves on Blender's timeline besides its action: a marker per transition, named by
-the segments it passes between ("FT transition 1→2"), and the snapshot that puts markers and strips
-back after a failed or cancelled generation.
+"""What a generation leaves on Blender's timeline besides its action: each transition as a marked
+region — a muted orange colour strip on the Sequencer's channel 32 covering the frames DoubleTake
+blended there, and a marker on its first frame — named by the segments it passes between
+("FT transition 1→2"), and the snapshot that puts markers and strips back after a failed or
+cancelled generation.
 
 The segments themselves are Sequencer strips (sequencer_strips.py). Markers the add-on writes start
-with "FT "; re-marking replaces exactly those and never touches the user's own markers.
+with "FT "; transition strips carry the TRANSITION_KEY property. Re-marking replaces exactly those and
+never touches the user's own markers or strips.
 """
 from __future__ import annotations
 
@@ -11,6 +14,9 @@ from . import compat
 
 PREFIX = "FT "
 TRANSITION = PREFIX + "transition"
+TRANSITION_KEY = "freetalker_transition"  # on a transition strip: [before, after] segment indices
+TRANSITION_CHANNEL = 32                   # above the segments' channels 30 and 31
+TRANSITION_COLOR = (0.85, 0.45, 0.1)
 
 
 def _ours(name: str) -> bool:
@@ -31,12 +37,29 @@ def remove_segment_markers(scene):
         scene.timeline_markers.remove(marker)
 
 
-def mark_transitions(scene, transitions):
-    """Replace the transition markers with those of the latest generation: [(frame, before, after)]."""
+def is_transition_strip(strip) -> bool:
+    return strip.get(TRANSITION_KEY) is not None
+
+
+def transition_strips(scene) -> list:
+    return [s for s in compat.all_strips(scene) if is_transition_strip(s)]
+
+
+def mark_transitions(scene, regions):
+    """Replace the transition regions with those of the latest generation:
+    [(first frame, end frame (exclusive), before, after)], as core.timeline.transition_regions gives."""
     for marker in [m for m in scene.timeline_markers if m.name.startswith(TRANSITION)]:
         scene.timeline_markers.remove(marker)
-    for frame, before, after in transitions:
-        scene.timeline_markers.new(transition_name(before, after), frame=frame)
+    collection = compat.strips(scene, create=bool(regions))
+    for strip in transition_strips(scene):
+        collection.remove(strip)
+    for first, end, before, after in regions:
+        name = transition_name(before, after)
+        scene.timeline_markers.new(name, frame=first)
+        strip = compat.new_effect_strip(collection, name, "COLOR", TRANSITION_CHANNEL, first, end)
+        strip[TRANSITION_KEY] = [before, after]
+        strip.color = TRANSITION_COLOR
+        strip.mute = True  # they annotate the timeline; renders show the camera, never them
 
 
 def snapshot(scene):

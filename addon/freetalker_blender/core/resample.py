@@ -33,11 +33,3 @@ def resample(rotations, translation, src_fps: float, dst_fps: float):
     trans = translation[lower] * (1.0 - t)[:, None] + translation[upper] * t[:, None]
     return rot, trans
 
-
-def resample_indices(values, src_fps: float, dst_fps: float, out_frames: int) -> np.ndarray:
-    """Nearest-frame resampling of per-frame labels (such as the segment index of each frame)."""
-    values = np.asarray(values)
-    if len(values) == 0:
-        return values
-    position = np.round(np.arange(out_frames) * (src_fps / dst_fps)).astype(int)
-    return values[np.clip(position, 0, len(values) - 1)]

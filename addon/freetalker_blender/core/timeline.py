@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 
 def build_timeline(segments, fps: float, origin_frame: int = 0, seed: int = 0) -> dict:
     """The timeline dict for `freetalker.generate` / `freetalker.load_timeline` (frames relative to the origin)."""
@@ -34,13 +32,21 @@ def timeline_frames(segments, origin_frame: int = 0) -> int:
     return max((s.end_frame for s in segments), default=origin_frame) - origin_frame
 
 
-def transitions(frame_segment, origin_frame: int = 0) -> list:
-    """Where the active segment changes: [(scene frame, segment before, segment after)], −1 meaning a gap."""
-    seg = np.asarray(frame_segment)
-    if len(seg) < 2:
-        return []
-    change = np.nonzero(seg[1:] != seg[:-1])[0] + 1
-    return [(int(origin_frame + f), int(seg[f - 1]), int(seg[f])) for f in change]
+def transition_regions(report_transitions, fps: float, origin_frame: int = 0) -> list:
+    """The frames DoubleTake blended where one segment (or gap) hands over to the next, from the
+    report's `transitions` (seconds): [(first scene frame, end frame (exclusive), before, after)].
+
+    Handovers between two clips of the same segment are left out: they are seams inside one take of
+    one prompt, not transitions the animator placed."""
+    out = []
+    for t in report_transitions:
+        before, after = int(t["before"]), int(t["after"])
+        if before == after:
+            continue
+        first = origin_frame + seconds_to_frame(t["begin"], fps)
+        end = max(origin_frame + seconds_to_frame(t["end"], fps), first + 1)
+        out.append((first, end, before, after))
+    return out
 
 
 def seconds_to_frame(seconds: float, fps: float) -> int:

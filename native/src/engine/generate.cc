@@ -104,9 +104,24 @@ std::vector<std::string> notes_with_threads(std::vector<std::string> notes, int 
   return notes;
 }
 
+// Each clip handover as the span of frames it blends: the h shared rows, and with the second take the b
+// rows on each side its inpainting lets move (DESIGN §9); seconds, with the segments on either side.
+nlohmann::json transition_report(const TimelinePlan& plan, const DoubleTakeConfig& take) {
+  const int h = take.handshakes ? take.handshake : 0, b = take.second_take ? take.blend : 0;
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 1; i < plan.clips.size(); ++i) {
+    const int start = plan.clips[i].start;
+    out.push_back({{"seconds", double(start + plan.config.handshake) / kModelFps},
+                   {"begin", double(std::max(0, start - b)) / kModelFps},
+                   {"end", double(std::min(plan.total_frames, start + h + b)) / kModelFps},
+                   {"before", plan.clips[i - 1].segment}, {"after", plan.clips[i].segment}});
+  }
+  return out;
+}
+
 nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig& config, const InferenceModel& model,
-                                 const TimelinePlan& plan, const TalkConditions& conditions, std::uint64_t seed,
-                                 int steps, const StageSeconds& seconds, double total_seconds) {
+                                 const TimelinePlan& plan, const DoubleTakeConfig& take, const TalkConditions& conditions,
+                                 std::uint64_t seed, const StageSeconds& seconds, double total_seconds) {
   nlohmann::json clips = nlohmann::json::array();
   for (const PlannedClip& p : plan.clips)
     clips.push_back({{"start_frame", p.start}, {"frames", p.length}, {"segment", p.segment}, {"padded", p.padded}});
@@ -117,11 +132,12 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"frames", timeline.output_frames()},
           {"model_frames", plan.total_frames},
           {"seed", seed},
-          {"steps", steps},
+          {"steps", take.sampler.steps},
           {"method", config.method},
           {"second_take", config.second_take},
           {"segments", conditions.segment_report},
           {"clips", clips},
+          {"transitions", transition_report(plan, take)},
           {"notes", notes_with_threads(plan.notes, config.threads)},
           {"seconds", {{"conditions", seconds.conditions}, {"sampling", seconds.sampling},
                        {"decoding", seconds.decoding}, {"total", total_seconds}}}};
@@ -168,8 +184,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   conditions.release_speech();
 
   label_frames(timeline, plan, out);
-  out.report = generation_report(timeline, config, model, plan, conditions, seed, take.sampler.steps, seconds,
-                                 seconds_since(started));
+  out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
   report("done", 1.0);
   return out;
 }

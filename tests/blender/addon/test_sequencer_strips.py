@@ -8,7 +8,7 @@ import bpy
 import pytest
 
 from conftest import FAST, HAS_AUDIO, ROOT, TINY_MODEL, add_segment, run_blender
-from freetalker_blender.blender import compat, generate, sequencer_strips
+from freetalker_blender.blender import compat, generate, sequencer_strips, timeline_sync
 from freetalker_blender.core import strip_sync
 
 CLI = f"{ROOT}/addon/freetalker_blender/cli.py"
@@ -40,7 +40,8 @@ def user_strips(scene):
     mine.text = "My talk"
     compat.new_effect_strip(collection, "my backdrop", "COLOR", 3, 1, 200)
     return lambda: sorted((s.name, s.type, s.channel, s.frame_final_start, s.frame_final_end, s.mute)
-                          for s in compat.all_strips(scene) if not sequencer_strips.ours(s))
+                          for s in compat.all_strips(scene)
+                          if not sequencer_strips.ours(s) and not timeline_sync.is_transition_strip(s))
 
 
 @pytest.fixture
@@ -164,5 +165,27 @@ def test_each_take_is_an_nla_track_and_the_newest_stays_the_active_action(fresh_
     assert [[s.action for s in t.strips] for t in tracks] == [[first], [second]]
     assert all(t.strips[0].frame_start == 1 for t in tracks)
     assert rig.animation_data.action == second
-    names = sorted(m.name for m in fresh_scene.timeline_markers)
-    assert names == ["FT transition 1→2", "FT transition 2→3"]
+
+
+def test_transitions_are_marked_regions_around_the_segment_boundaries(fresh_scene):
+    bpy.ops.freetalker.add_rig()
+    fresh_scene.frame_start = 1
+    for first in (1, 97, 193):  # 4 s each at 24 fps: long enough for a clip of its own (2 s would be merged)
+        add_segment(fresh_scene, first, first + 96, text=("waves", "bows", "walks forward")[first // 96])
+    users = user_strips(fresh_scene)
+    before = users()
+    generate.generate_now(fresh_scene, **FAST)
+    generate.generate_now(fresh_scene, **dict(FAST, seed=3))  # re-marking replaces the regions
+    regions = sorted(timeline_sync.transition_strips(fresh_scene), key=lambda s: s.frame_final_start)
+    assert [(s.name, s.type, s.channel, s.mute) for s in regions] == [
+        ("FT transition 1→2", "COLOR", 32, True), ("FT transition 2→3", "COLOR", 32, True)]
+    for strip, boundary in zip(regions, (97, 193)):  # DoubleTake blends 1 s to 2 s around each boundary
+        start, end = strip.frame_final_start, strip.frame_final_end
+        assert start <= boundary <= end and 30 <= end - start <= 50, (strip.name, start, end)
+    info = json.loads(fresh_scene.freetalker.target.animation_data.action["freetalker"])
+    assert info["transitions"] == [[s.frame_final_start, s.frame_final_end] for s in regions]
+    markers = sorted((m.frame, m.name) for m in fresh_scene.timeline_markers)
+    assert markers == [(s.frame_final_start, s.name) for s in regions]
+    sequencer_strips.sync(fresh_scene)  # the regions are not read back as segments
+    assert len(fresh_scene.freetalker.segments) == 3 and len(timeline_sync.transition_strips(fresh_scene)) == 2
+    assert users() == before
