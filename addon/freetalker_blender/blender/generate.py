@@ -213,10 +213,10 @@ def apply(scene, request: Request, result: dict, warn=None):
         for name in mapping:
             if name is not None:
                 rig.pose.bones[name].rotation_mode = "QUATERNION"
-        timeline_sync.mark_transitions(scene, transitions)
         settings.last_report = summary(request, result, len(frames), len(transitions))
         if binding.retargets:
             settings.last_report += f"; retargeted with the {binding.map_name} bone map"
+        timeline_sync.mark_transitions(scene, transitions)  # last: the earlier take's regions go only on success
     except Exception as e:
         timeline_sync.restore(scene, saved_timeline)
         if track is not None:
