@@ -6,9 +6,12 @@
 
 Runs the same synchronous generate function as the Generate button (timers never fire in
 background mode), creates the rig if the scene has none, places the sound strips, optionally
-exports, saves and renders (audio muxed into movies where this Blender has audio). `main(argv)`
-returns the exit status: 0 on success, 1 on any failure (with one readable line on stderr), 2 for
-bad arguments.
+exports, saves and renders (audio muxed into movies where this Blender has audio). The outputs
+follow the native CLI's policy (core/output_set.py): checked before any work (never an input, the
+right extension, a writable folder), written to temporaries and renamed into place together, so a
+failure or Ctrl-C leaves no new file and no temporary. `main(argv)` returns the exit status: 0 on
+success, 1 on any failure (with one readable line on stderr), 2 for bad arguments, 130 after Ctrl-C
+(core/interrupts.py; the first Ctrl-C stops generation after the current step, also under -b).
 """
 from __future__ import annotations
 
@@ -21,6 +24,8 @@ import sys
 import bpy
 
 from ..core import bone_map, segments as segment_rules, timeline as timeline_rules
+from ..core.interrupts import EXIT_CODE as CANCELLED, Interrupts
+from ..core.output_set import OutputError, OutputSet
 from . import compat, exports, generate, native, rig as rig_module, sequencer_strips
 
 ENGINES = ("WORKBENCH", "EEVEE", "CYCLES")
@@ -145,12 +150,17 @@ def stage_empty_scene(context, rig):
     context.view_layer.objects.active = rig
 
 
-def configure_render(scene, path: str, engine: str, resolution: str):
+def parse_resolution(resolution: str):
     try:
         width, height = (int(v) for v in resolution.lower().split("x"))
         assert width > 0 and height > 0
     except (ValueError, AssertionError):
         raise CliError(f"--resolution {resolution!r}: expected WIDTHxHEIGHT, e.g. 640x360") from None
+    return width, height
+
+
+def configure_render(scene, path: str, engine: str, size):
+    width, height = size
     render = scene.render
     render.engine = compat.render_engine_id(engine)
     render.resolution_x, render.resolution_y, render.resolution_percentage = width, height, 100
@@ -171,9 +181,6 @@ def configure_render(scene, path: str, engine: str, resolution: str):
             print("FreeTalker: warning: this Blender is built without audio (Audaspace): the movie has no sound",
                   flush=True)
         return True
-    if extension not in IMAGE_FORMATS:
-        raise CliError(f"--render {path}: use a movie ({', '.join(MOVIE_CONTAINERS)}) or an image "
-                       f"({', '.join(IMAGE_FORMATS)})")
     compat.set_file_format(render.image_settings, IMAGE_FORMATS[extension])
     return False
 
@@ -239,6 +246,22 @@ def prepare_rig(context, target_name=None):
     return rig
 
 
+def declare_outputs(args, scene) -> OutputSet:
+    """Every file the run will write, checked before any work against every file it reads."""
+    reads = [args.timeline, args.open, bpy.data.filepath, generate.resolved_model_path(args.model or "")]
+    reads += [bpy.path.abspath(item.audio) for item in scene.freetalker.segments if item.audio]
+    outputs = OutputSet(reads)
+    try:
+        for option, path, extensions in (("--bvh", args.bvh, (".bvh",)), ("--npz", args.npz, (".npz",)),
+                                         ("--fbx", args.fbx, (".fbx",)), ("--save", args.save, (".blend",)),
+                                         ("--render", args.render, tuple(MOVIE_CONTAINERS) + tuple(IMAGE_FORMATS))):
+            if path:
+                outputs.add(path, extensions, option)
+    except OutputError as e:
+        raise CliError(str(e)) from None
+    return outputs
+
+
 def run(args) -> None:
     scene = open_scene(args.open)
     if args.scene:
@@ -249,31 +272,43 @@ def run(args) -> None:
             print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
             set_scene_fps(scene, timeline["fps"])
         load_segments(scene, timeline)
+    outputs = declare_outputs(args, scene)
+    size = parse_resolution(args.resolution) if args.render else None
     rig = prepare_rig(bpy.context, args.target)
+    cancel = native.load().CancelFlag()
+    with Interrupts(cancel, on_abort=outputs.discard) as interrupts:
+        with interrupts.generating():
+            action = generate.generate_now(scene, progress=_progress, warn=_warn, cancel=cancel, steps=args.steps,
+                                           seed=args.seed, method=args.method, threads=args.threads,
+                                           model=args.model)
+        first, last = (int(round(v)) for v in action.frame_range)
+        scene.frame_start, scene.frame_end = first, last
+        print(f"FreeTalker: {action.name} on {rig.name}: {scene.freetalker.last_report}")
+        with outputs.writing() as temporary:
+            write_outputs(args, scene, rig, temporary, interrupts, size, (first + last) // 2)
+    for path in outputs.targets:
+        print(f"FreeTalker: wrote {path}")
 
-    def progress(stage, fraction):
-        print(f"FreeTalker: {stage} {100 * fraction:3.0f}%", flush=True)
 
-    def warn(text):
-        print(f"FreeTalker: warning: {text}", flush=True)
-
-    action = generate.generate_now(scene, progress=progress, warn=warn, steps=args.steps, seed=args.seed,
-                                   method=args.method, threads=args.threads, model=args.model)
-    first, last = (int(round(v)) for v in action.frame_range)
-    scene.frame_start, scene.frame_end = first, last
-    print(f"FreeTalker: {action.name} on {rig.name}: {scene.freetalker.last_report}")
+def write_outputs(args, scene, rig, temporary, interrupts, size, middle_frame):
+    """Exports, the .blend and the render, each to its temporary (renamed into place by the caller)."""
     for path in (args.bvh, args.npz, args.fbx):
         if path:
-            exports.export(rig, path)
-            print(f"FreeTalker: wrote {path}")
-    movie = configure_render(scene, args.render, args.engine, args.resolution) if args.render else False
-    if args.save:
-        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))
-        print(f"FreeTalker: saved {args.save}")
+            exports.export(rig, temporary(path))
+    movie = configure_render(scene, args.render, args.engine, size) if args.render else False
+    if args.save:  # a copy: the open file stays the one the user gave (and keeps its name)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(temporary(args.save)), copy=True)
     if args.render:
-        frame = args.frame if args.frame is not None else (first + last) // 2
-        render_to(scene, args.render, movie, frame)
-        print(f"FreeTalker: rendered {args.render}")
+        with interrupts.rendering():
+            render_to(scene, temporary(args.render), movie, args.frame if args.frame is not None else middle_frame)
+
+
+def _progress(stage, fraction):
+    print(f"FreeTalker: {stage} {100 * fraction:3.0f}%", flush=True)
+
+
+def _warn(text):
+    print(f"FreeTalker: warning: {text}", flush=True)
 
 
 def main(argv) -> int:
@@ -285,12 +320,12 @@ def main(argv) -> int:
         return int(e.code or 0) and 2
     try:
         run(args)
-    except (CliError, generate.GenerationError, exports.ExportError, native.NativeModuleMissing) as e:
+    except (CliError, OutputError, generate.GenerationError, exports.ExportError, native.NativeModuleMissing) as e:
         print(f"freetalker: error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("freetalker: cancelled", file=sys.stderr)
-        return 130
+        print("freetalker: cancelled: nothing was written", file=sys.stderr)
+        return CANCELLED
     except Exception as e:  # anything unexpected: still one line, not a traceback
         print(f"freetalker: error: {type(e).__name__}: {e}", file=sys.stderr)
         return 1
