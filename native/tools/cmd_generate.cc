@@ -17,6 +17,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/engine/generate.h"
 #include "freetalker/engine/regenerate.h"
+#include "freetalker/timeline/segment_label.h"
 #include "freetalker/io/bvh.h"
 #include "freetalker/io/npy.h"
 #include "freetalker/io/smplx_npz.h"
@@ -56,6 +57,20 @@ BaseFile read_base(const std::string& path) {
   const NpyArray& segment = npz_member(b.file, "segment", path);
   b.motion.frame_segment.assign(segment.values.begin(), segment.values.end());
   return b;
+}
+
+// --regenerate's segment numbers (from 1, as messages give them) → positions in the timeline's list.
+std::vector<int> positions_of(const std::vector<int>& numbers) {
+  std::vector<int> positions;
+  for (int n : numbers) positions.push_back(n - 1);
+  return positions;
+}
+
+// "segment 2" or "segments 1, 3" for report positions.
+std::string labels_of(const nlohmann::json& positions) {
+  std::string out;
+  for (const auto& p : positions) out += (out.empty() ? "" : ", ") + std::to_string(p.get<int>() + 1);
+  return (positions.size() == 1 ? "segment " : "segments ") + out;
 }
 
 // The base archive's values of `key` for every frame outside the regenerated spans, so those rows of the
@@ -134,13 +149,20 @@ void add_generate_command(CLI::App& app) {
   sub->add_flag("--quiet,-q", opt->quiet, "no progress on stderr");
   sub->add_option("--base", opt->base, "an earlier generate's .npz: keep it, sampling only the --regenerate segments again")
       ->check(CLI::ExistingFile);
-  sub->add_option("--regenerate", opt->regenerate, "segment indices (positions in the timeline's list) to sample again")
-      ->delimiter(',');
+  sub->add_option("--regenerate", opt->regenerate,
+                  "the segments to sample again, numbered as messages number them (1 = the timeline's first)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
   sub->callback([opt] {
     if (opt->seed) opt->config.seed = *opt->seed;
     opt->config.second_take = !opt->first_take_only;
     if (opt->base.empty() != opt->regenerate.empty()) throw CLI::ValidationError("--base and --regenerate go together");
     const Timeline timeline = load_timeline(opt->timeline);
+    for (int n : opt->regenerate)
+      if (n > int(timeline.segments.size()))
+        throw CLI::ValidationError("--regenerate " + std::to_string(n) + ": " + opt->timeline + " has " +
+                                   std::to_string(timeline.segments.size()) + " segments (1–" +
+                                   std::to_string(timeline.segments.size()) + ")");
     // Checked before any work: a typo in a folder must not cost the whole run.
     std::vector<std::string> inputs = generate_inputs(opt->timeline, timeline, opt->config);
     if (!opt->base.empty()) inputs.push_back(opt->base);
@@ -163,7 +185,7 @@ void add_generate_command(CLI::App& app) {
     GeneratedMotion motion;
     try {
       const InterruptScope ctrl_c("stopping after this step");
-      if (base) motion = regenerate(timeline, opt->config, base->motion, opt->regenerate, progress, ctrl_c.flag());
+      if (base) motion = regenerate(timeline, opt->config, base->motion, positions_of(opt->regenerate), progress, ctrl_c.flag());
       else motion = generate(timeline, opt->config, progress, ctrl_c.flag());
     } catch (const Cancelled&) {
       std::fprintf(stderr, "freetalker: generation cancelled; nothing written\n");
@@ -180,16 +202,17 @@ void add_generate_command(CLI::App& app) {
                 }().c_str());
     if (base)
       for (const auto& span : motion.report["regenerated"]["spans"])
-        std::printf("  regenerated segments %s: frames %d-%d changed, the rest is %s's\n",
-                    motion.report["regenerated"]["segments"].dump().c_str(), int(span["frames"][0]), int(span["frames"][1]),
-                    opt->base.c_str());
+        std::printf("  regenerated %s: frames %d-%d changed, the rest is %s's\n",
+                    labels_of(motion.report["regenerated"]["segments"]).c_str(), int(span["frames"][0]),
+                    int(span["frames"][1]), opt->base.c_str());
     for (const auto& note : motion.report["notes"]) std::printf("  note: %s\n", note.get<std::string>().c_str());
     for (const auto& seg : motion.report["segments"])
       if (seg.contains("unknown_words") && !seg["unknown_words"].empty())
-        std::printf("  segment %d: unknown words: %s\n", int(seg["index"]), seg["unknown_words"].dump().c_str());
+        std::printf("  %s: unknown words: %s\n", segment_label(seg["index"].get<int>()).c_str(), seg["unknown_words"].dump().c_str());
     for (const auto& seg : motion.report["segments"])
       if (seg.contains("audio_warning"))
-        std::fprintf(stderr, "freetalker: warning: segment %d: %s\n", int(seg["index"]), seg["audio_warning"].get<std::string>().c_str());
+        std::fprintf(stderr, "freetalker: warning: %s: %s\n", segment_label(seg["index"].get<int>()).c_str(),
+                     seg["audio_warning"].get<std::string>().c_str());
   });
 }
 

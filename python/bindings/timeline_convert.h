@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "freetalker/timeline/segment_label.h"
 #include "freetalker/timeline/timeline.h"
 #include "path_convert.h"
 #include "value_convert.h"
@@ -13,7 +14,7 @@
 namespace ft::py_convert {
 
 // The dict as JSON with its values named as parse_timeline names them — "timeline: 'fps'", "timeline:
-// segment 2: 'gamma'" (a segment by its position in the list, from 0) — so a NaN refused on the way
+// segment 2: 'gamma'" (segments counted from 1, timeline/segment_label.h) — so a NaN refused on the way
 // reads like the validator's own messages.
 inline nlohmann::json timeline_json(const pybind11::handle& timeline, const std::string& source) {
   namespace py = pybind11;
@@ -23,8 +24,8 @@ inline nlohmann::json timeline_json(const pybind11::handle& timeline, const std:
   others.attr("pop")("segments");
   nlohmann::json j = json_from_python(others, source);
   nlohmann::json named = nlohmann::json::array();
-  std::size_t index = 0;
-  for (const py::handle segment : segments) named.push_back(json_from_python(segment, source + ": segment " + std::to_string(index++)));
+  int index = 0;
+  for (const py::handle segment : segments) named.push_back(json_from_python(segment, source + ": " + ft::segment_label(index++)));
   j["segments"] = std::move(named);
   return j;
 }

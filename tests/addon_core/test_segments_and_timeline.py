@@ -48,9 +48,10 @@ def test_warnings_for_unknown_words_and_idle_segments():
     assert found[0].words == ["zorblax"]
 
 
-def test_native_messages_are_renumbered_from_one():
-    assert rules.renumber_native_message('t.json: segment 0: unknown key; segment 12 too') == \
-        't.json: segment 1: unknown key; segment 13 too'
+def test_native_messages_number_segments_as_the_list_does(ft):
+    timeline = {"fps": 24, "segments": [{"start_frame": 0, "end_frame": 48, "text": "waves", "txt": "typo"}]}
+    with pytest.raises(ValueError, match=r"^timeline: segment 1: unknown key 'txt'"):
+        ft.load_timeline(timeline)
 
 
 def test_build_timeline_frames_relative_to_the_origin(tmp_path):

@@ -33,17 +33,17 @@ def test_timeline_validation_names_the_segment(tmp_path, timeline):
     t = ft.load_timeline(timeline)
     assert t["fps"] == 30 and len(t["segments"]) == 3
     bad = json.loads(timeline.read_text())
-    bad["segments"][2]["start"] = 11.0  # overlaps segment 1
-    with pytest.raises(ValueError, match="segment 2"):
+    bad["segments"][2]["start"] = 11.0  # overlaps the second segment
+    with pytest.raises(ValueError, match="segment 3: .* overlaps segment 2"):
         ft.load_timeline(bad)
     bad = json.loads(timeline.read_text())
     bad["segments"][0]["txt"] = "typo"
-    with pytest.raises(ValueError, match="segment 0.*txt"):
+    with pytest.raises(ValueError, match="segment 1: unknown key 'txt'"):
         ft.load_timeline(bad)
     plan = ft.plan_timeline(timeline)
     assert plan["total_frames"] == 300 and len(plan["frame_segment"]) == 300
     assert sum(c["length"] for c in plan["clips"]) - 20 * (len(plan["clips"]) - 1) == 300
-    assert any("bows" in n or "segment 2" in n for n in plan["notes"])
+    assert any("bows" in n or "segment 3" in n for n in plan["notes"])
 
 
 def test_generate_returns_the_motion_as_numpy(timeline):

@@ -15,7 +15,7 @@ SEED_RANGE = r"'seed' must be an integer in \[0, 2\^63\)"
 
 
 def talk(**second_segment):
-    """Two segments; the keyword arguments go into the second one (segment 1, as the JSON counts)."""
+    """Two segments; the keyword arguments go into the second one (segment 2, as messages count)."""
     return {"fps": 20, "segments": [{"start": 0.0, "end": 2.0, "text": "a person waves"},
                                     {"start": 2.0, "end": 4.0, "text": "a person bows", **second_segment}]}
 
@@ -44,7 +44,7 @@ def unreadable(tmp_path):
 
 @pytest.mark.parametrize("value, shown", [(float("nan"), "nan"), (float("inf"), "inf"), (np.float32("-inf"), "-inf")])
 def test_non_finite_numbers_name_the_segment_and_field(value, shown):
-    message = rf"timeline: segment 1: 'gamma' must be a finite number, got {shown}$"
+    message = rf"timeline: segment 2: 'gamma' must be a finite number, got {shown}$"
     with pytest.raises(ValueError, match=message):
         ft.load_timeline(talk(gamma=value))
     with pytest.raises(ValueError, match=message):
@@ -69,14 +69,14 @@ def test_numpy_scalars_are_taken_as_the_numbers_they_hold():
 @pytest.mark.parametrize("field, value", [("gamma", np.array([1.0, 2.0, 3.0])), ("seed", np.arange(2)),
                                           ("start", np.zeros((2, 2)))])
 def test_a_numpy_array_where_a_number_belongs_names_the_field(field, value):
-    with pytest.raises(ValueError, match=rf"timeline: segment 1: '{field}' must be .*, got an array of [23] items"):
+    with pytest.raises(ValueError, match=rf"timeline: segment 2: '{field}' must be .*, got an array of [23] items"):
         ft.load_timeline(talk(**{field: value}))
 
 
 @pytest.mark.parametrize("value, match", [(b"waves", "'text' must be text \\(str\\), got bytes b'waves'"),
                                           ({1, 2}, "'text' must be a number, text, bool, None, list or dict, got set")])
 def test_values_json_cannot_hold_name_the_field(value, match):
-    with pytest.raises(ValueError, match="timeline: segment 1: " + match):
+    with pytest.raises(ValueError, match="timeline: segment 2: " + match):
         ft.load_timeline(talk(text=value))
 
 
@@ -96,7 +96,7 @@ def test_a_seed_argument_outside_the_range_is_a_value_error(seed):
 
 @pytest.mark.parametrize("seed", [-1, 2**63, 2**64, 1.5])
 def test_a_seed_in_the_timeline_outside_the_range_names_where(seed):
-    with pytest.raises(ValueError, match="timeline: segment 1: " + SEED_RANGE):
+    with pytest.raises(ValueError, match="timeline: segment 2: " + SEED_RANGE):
         ft.load_timeline(talk(seed=seed))
     with pytest.raises(ValueError, match="timeline: " + SEED_RANGE):
         ft.load_timeline({**talk(), "seed": seed})
@@ -231,9 +231,9 @@ def test_writing_into_a_missing_folder_is_file_not_found(tmp_path, skeleton):
 
 
 def test_a_missing_audio_file_in_a_timeline_names_the_segment(tmp_path):
-    with pytest.raises(FileNotFoundError, match='timeline: segment 1: audio file "gone.wav" not found'):
+    with pytest.raises(FileNotFoundError, match='timeline: segment 2: audio file "gone.wav" not found'):
         ft.load_timeline(talk(audio="gone.wav"), base_dir=tmp_path)
-    with pytest.raises(FileNotFoundError, match="segment 1: audio file"):
+    with pytest.raises(FileNotFoundError, match="segment 2: audio file"):
         ft.generate(talk(audio=str(tmp_path / "gone.wav")), model=DEFAULT_MODEL, steps=2)
     with pytest.raises(FileNotFoundError, match=r"nope\.ftm: cannot open the model file: not found"):
         ft.generate(talk(), model=tmp_path / "nope.ftm", steps=2)

@@ -21,7 +21,8 @@ CORE, TORCH = cmake_list("FT_CORE_STAGES"), cmake_list("FT_TORCH_STAGES")
 STAGES = CORE + TORCH
 INCLUDE_RE = re.compile(r'^\s*#include\s+[<"]([^>"]+)[>"]', re.M)
 # Headers with no out-of-line definitions, and headers whose other half is a second source file.
-HEADER_ONLY = {"base/error.h", "base/types.h", "base/constants.h", "timeline/generated_motion.h"}
+HEADER_ONLY = {"base/error.h", "base/types.h", "base/constants.h", "timeline/generated_motion.h",
+               "timeline/segment_label.h"}
 
 
 def includes(path):

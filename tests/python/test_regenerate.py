@@ -51,7 +51,7 @@ def test_a_base_of_another_timeline_is_refused_naming_the_problem():
     base = ft.generate(three(), **FAST)
     with pytest.raises(ValueError, match="another duration"):
         ft.generate(three(99, end=13.0), base=base, regenerate=[1], **FAST)
-    with pytest.raises(ValueError, match="segment 4 does not exist"):
+    with pytest.raises(ValueError, match=r"no segment at position 4 \(the timeline has 3 segments: positions 0–2\)"):
         ft.generate(three(99), base=base, regenerate=[4], **FAST)
     with pytest.raises(ValueError, match="key 'features' missing"):
         ft.generate(three(99), base={k: v for k, v in base.items() if k != "features"}, regenerate=[1], **FAST)
@@ -70,10 +70,10 @@ def test_cli_regenerate_keeps_the_base_npz_rows_verbatim(tmp_path):
     done = run("generate", talk, "-o", tmp_path / "base.npz", *common)
     assert done.returncode == 0, done.stderr
     talk.write_text(json.dumps(three(middle_seed=99)))
-    done = run("generate", talk, "--base", tmp_path / "base.npz", "--regenerate", "1", "-o", tmp_path / "new.npz",
-               "-o", tmp_path / "new.json", *common)
+    done = run("generate", talk, "--base", tmp_path / "base.npz", "--regenerate", "2", "-o", tmp_path / "new.npz",
+               "-o", tmp_path / "new.json", *common)  # the CLI numbers segments as messages do: 2 = the middle one
     assert done.returncode == 0, done.stderr
-    assert "regenerated segments [1]: frames" in done.stdout
+    assert "regenerated segment 2: frames" in done.stdout
     base, new = np.load(tmp_path / "base.npz"), np.load(tmp_path / "new.npz")
     span = json.loads((tmp_path / "new.json").read_text())["regenerated"]["spans"][0]["frames"]
     assert base["features"].shape == (240, 659)
@@ -83,8 +83,12 @@ def test_cli_regenerate_keeps_the_base_npz_rows_verbatim(tmp_path):
         assert not np.array_equal(new[key][120:240], base[key][120:240]), key
     # A base of another layout, and the options alone, are refused with the reason.
     talk.write_text(json.dumps(three(99, end=13.0)))
-    done = run("generate", talk, "--base", tmp_path / "base.npz", "--regenerate", "1", "-o", tmp_path / "x.npz", *common)
+    done = run("generate", talk, "--base", tmp_path / "base.npz", "--regenerate", "2", "-o", tmp_path / "x.npz", *common)
     assert done.returncode == 1 and "another duration" in done.stderr, done.stderr
+    for number, why in (("0", "--regenerate"), ("4", "has 3 segments (1–3)")):
+        done = run("generate", talk, "--base", tmp_path / "base.npz", "--regenerate", number, "-o", tmp_path / "x.npz",
+                   *common)
+        assert done.returncode == 2 and why in done.stderr, done.stderr
     done = run("generate", talk, "--regenerate", "1", "-o", tmp_path / "x.npz", *common)
     assert done.returncode != 0 and "--base and --regenerate go together" in done.stderr, done.stderr
     assert not (tmp_path / "x.npz").exists()

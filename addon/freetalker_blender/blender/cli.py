@@ -23,7 +23,7 @@ import sys
 
 import bpy
 
-from ..core import bone_map, segments as segment_rules, timeline as timeline_rules
+from ..core import bone_map, timeline as timeline_rules
 from ..core.interrupts import EXIT_CODE as CANCELLED, Interrupts
 from ..core.output_set import OutputError, OutputSet
 from . import compat, exports, generate, native, rig as rig_module, sequencer_strips
@@ -86,9 +86,8 @@ def read_timeline(path: str, scene_fps: float) -> dict:
     except native.NativeModuleMissing as e:
         raise CliError(str(e)) from None
     except (ValueError, OSError) as e:  # OSError: FileNotFoundError for a segment's missing audio file
-        # "timeline: segment 0: …" → "talk.json: segment 1: …", as the UI numbers them
-        message = segment_rules.renumber_native_message(str(e))
-        raise CliError(f"{path}: {message.removeprefix('timeline: ')}") from None
+        # "timeline: segment 1: …" → "talk.json: segment 1: …" (the native messages count as the list does)
+        raise CliError(f"{path}: {str(e).removeprefix('timeline: ')}") from None
     for where, seed in [("the timeline", loaded["seed"])] + [(f"segment {i + 1}", s.get("seed"))
                                                              for i, s in enumerate(loaded["segments"])]:
         if seed is not None and not 0 <= seed <= LARGEST_SEED:

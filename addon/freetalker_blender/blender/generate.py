@@ -137,7 +137,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
     try:
         ft.load_timeline(request_timeline)  # the native checks too, so nothing reaches generate() unchecked
     except (ValueError, OSError) as e:  # OSError: a missing or unreadable file (FileNotFoundError, PermissionError)
-        raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
+        raise GenerationError(str(e)) from None
     warnings = [str(p) for p in found if p.severity == "warning"]
     no_sound = sequencer_strips.audio_warning(segments)
     if no_sound:
@@ -162,7 +162,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
                            seed=request.seed, threads=request.threads, progress=progress, cancel=cancel)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
-        raise GenerationError(segment_rules.renumber_native_message(str(e))) from None
+        raise GenerationError(str(e)) from None
 
 
 def action_name() -> str:

@@ -9,7 +9,6 @@ instead of seconds. Errors block Generate; warnings (unknown words, idle segment
 from __future__ import annotations
 
 import os
-import re
 import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Optional
@@ -107,10 +106,3 @@ def validate(segments, fps: float, origin_frame: int = 0,
 def errors(problems) -> list:
     return [p for p in problems if p.severity == "error"]
 
-
-_NATIVE_SEGMENT = re.compile(r"\bsegment (\d+)\b")
-
-
-def renumber_native_message(message: str) -> str:
-    """The native library counts segments from 0; the add-on's list counts from 1."""
-    return _NATIVE_SEGMENT.sub(lambda m: f"segment {int(m.group(1)) + 1}", message)

@@ -138,6 +138,29 @@ void refuse_cut_data_chunk(SNDFILE* file, const std::string& name) {
   }
 }
 
+// Positions the file at the span's first frame and returns it: sf_seek where the format can, else the
+// frames before it are read and dropped. A start past the end of a file of known length is refused.
+sf_count_t skip_to_span(SNDFILE* file, const SF_INFO& info, bool length_known, const AudioDecodeOptions& options,
+                        const std::string& name, const std::atomic<bool>* cancel) {
+  const sf_count_t first = sf_count_t(std::llround(options.start_seconds * info.samplerate));
+  if (first <= 0) return 0;
+  if (length_known && first >= info.frames) {
+    std::ostringstream s;
+    s << name << ": the span starts at " << options.start_seconds << " s, at or past the end of the file ("
+      << double(info.frames) / info.samplerate << " s long)";
+    throw Error(s.str());
+  }
+  if (info.seekable && sf_seek(file, first, SEEK_SET) == first) return first;
+  std::vector<float> scratch(size_t(kBlockFrames) * size_t(info.channels));
+  for (sf_count_t skipped = 0; skipped < first;) {
+    if (cancel && cancel->load()) throw Cancelled();
+    const sf_count_t got = sf_readf_float(file, scratch.data(), std::min(kBlockFrames, first - skipped));
+    if (got <= 0) throw Error(name + ": the span starts past the end of the audio");
+    skipped += got;
+  }
+  return first;
+}
+
 DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::string& name,
                               const AudioDecodeOptions& options, const AudioProgress& progress,
                               const std::atomic<bool>* cancel) {
@@ -151,9 +174,14 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
   if (info.frames <= 0) throw Error(name + ": the file holds no audio samples (empty)");
   // A stream that does not state its length (e.g. a FLAC written without STREAMINFO totals) reports
   // SF_COUNT_MAX: decode until it ends and apply the length limit while reading.
-  const bool length_known = info.frames < SF_COUNT_MAX / 2;
+  const bool file_length_known = info.frames < SF_COUNT_MAX / 2;
+  const sf_count_t first = skip_to_span(file, info, file_length_known, options, name, cancel);
+  sf_count_t span_frames = file_length_known ? info.frames - first : SF_COUNT_MAX;
+  if (options.length_seconds > 0)
+    span_frames = std::min(span_frames, sf_count_t(std::llround(options.length_seconds * info.samplerate)));
+  const bool length_known = span_frames < SF_COUNT_MAX / 2;
   const sf_count_t limit_frames = sf_count_t(options.max_seconds * info.samplerate) + 1;
-  const double seconds = double(info.frames) / info.samplerate;
+  const double seconds = double(span_frames) / info.samplerate;
   if (length_known && seconds > options.max_seconds) {
     std::ostringstream s;
     s << name << ": " << seconds / 60.0 << " minutes long; the limit is " << options.max_seconds / 60.0
@@ -166,13 +194,13 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
   audio.source_channels = info.channels;
   audio.source_format = format_name(file, info.format);
   audio.sample_rate = options.target_rate > 0 ? options.target_rate : info.samplerate;
-  if (length_known) audio.samples.reserve(size_t(double(info.frames) * audio.sample_rate / info.samplerate) + 16);
+  if (length_known) audio.samples.reserve(size_t(double(span_frames) * audio.sample_rate / info.samplerate) + 16);
 
   StreamResampler resampler(info.samplerate, audio.sample_rate, name);
   std::vector<float> interleaved(size_t(kBlockFrames) * size_t(info.channels));
   std::vector<float> mono(static_cast<size_t>(kBlockFrames));
   sf_count_t done = 0;
-  while (!length_known || done < info.frames) {
+  while (!length_known || done < span_frames) {
     if (cancel && cancel->load()) throw Cancelled();
     if (!length_known && done > limit_frames) {
       std::ostringstream s;
@@ -180,7 +208,7 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
         << " minutes (AudioDecodeOptions::max_seconds) — split the talk into several files";
       throw Error(s.str());
     }
-    const sf_count_t want = length_known ? std::min(kBlockFrames, info.frames - done) : kBlockFrames;
+    const sf_count_t want = length_known ? std::min(kBlockFrames, span_frames - done) : kBlockFrames;
     const sf_count_t got = sf_readf_float(file, interleaved.data(), want);
     if (got <= 0) break;
     for (sf_count_t i = 0; i < got; ++i) {
@@ -189,7 +217,7 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
         const float v = interleaved[size_t(i) * size_t(info.channels) + size_t(c)];
         if (!std::isfinite(v) || std::abs(v) > kMaxAbsSample) {
           std::ostringstream s;
-          s << name << ": sample " << done + i << " (at " << double(done + i) / info.samplerate << " s, channel "
+          s << name << ": sample " << first + done + i << " (at " << double(first + done + i) / info.samplerate << " s, channel "
             << c << ") is " << (std::isnan(v) ? "NaN" : std::isinf(v) ? "infinite" : std::to_string(v))
             << (std::isfinite(v) ? ", far outside the audio range" : "");
           throw Error(s.str());
@@ -200,14 +228,14 @@ DecodedAudio decode_open_file(SNDFILE* file, const SF_INFO& info, const std::str
     }
     resampler.push(mono.data(), size_t(got), audio.samples);
     done += got;
-    if (progress && length_known) progress(double(done) / double(info.frames));
+    if (progress && length_known) progress(double(done) / double(span_frames));
   }
   if (sf_error(file) != SF_ERR_NO_ERROR) throw Error(name + ": decoding failed: " + sf_strerror(file));
   // libsndfile stops early on a cut-off file; a short read is a damaged file, not a shorter talk.
   if (!length_known && done == 0) throw Error(name + ": the file holds no audio samples (empty)");
-  if (length_known && done < info.frames) {
+  if (length_known && done < span_frames && (file_length_known || options.length_seconds <= 0)) {
     std::ostringstream s;
-    s << name << ": truncated or damaged — the header promises " << info.frames << " frames but only " << done
+    s << name << ": truncated or damaged — the header promises " << first + span_frames << " frames but only " << first + done
       << " could be decoded";
     throw Error(s.str());
   }
@@ -224,9 +252,13 @@ void AudioDecodeOptions::validate() const {
                 std::to_string(target_rate));
   if (!(max_seconds > 0) || !std::isfinite(max_seconds))
     throw Error("AudioDecodeOptions.max_seconds must be a positive number of seconds");
+  if (!(start_seconds >= 0) || !std::isfinite(start_seconds))
+    throw Error("AudioDecodeOptions.start_seconds must be a finite number ≥ 0");
+  if (!(length_seconds >= 0) || !std::isfinite(length_seconds))
+    throw Error("AudioDecodeOptions.length_seconds must be a finite number ≥ 0 (0 = to the end)");
 }
 
-int audio_file_rate(const std::string& path) {
+AudioFileHeader read_audio_header(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw Error(path + ": audio file not found");
   if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not an audio file");
@@ -234,7 +266,10 @@ int audio_file_rate(const std::string& path) {
   SNDFILE* file = sf_open(path.c_str(), SFM_READ, &info);
   if (!file) throw Error(path + ": not a readable audio file (" + sf_strerror(nullptr) + ")");
   sf_close(file);
-  return info.samplerate;
+  AudioFileHeader header;
+  header.sample_rate = info.samplerate;
+  header.frames = info.frames < SF_COUNT_MAX / 2 ? static_cast<long long>(info.frames) : -1;
+  return header;
 }
 
 std::string narrow_band_note(int source_rate) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <numeric>
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
@@ -9,12 +11,64 @@
 #include "freetalker/conditions/audio_features.h"
 #include "freetalker/conditions/audio_decode.h"
 #include "freetalker/engine/wavlm.h"
+#include "freetalker/timeline/segment_label.h"
 
 namespace ft {
 namespace {
 
+// Audio decoded beyond each end of the rows a segment plays: every feature column depends only on the
+// audio within ~0.1 s of its frame (audio_features.h), so with 1 s of context the rows equal the whole
+// file's. A minute of a one-hour recording then costs a minute of decoding and features, not an hour.
+constexpr int kSpeechContextRows = 20;
+
+// The slice must also start on a sample where every analysis grid of the whole file has a step (the
+// onset detector's 256-sample hop is no divisor of the 800-sample row): else its onsets land a hop apart.
+int aligned_first_row(int row, const AudioFeatureConfig& config) {
+  const int grid = std::lcm(std::lcm(config.hop, config.onset_hop), config.prosody_hop) / config.hop;
+  return row - row % grid;
+}
+
 std::string segment_name(const Timeline& timeline, const TimelineSegment& seg) {
-  return timeline.source + ": segment " + std::to_string(seg.index);
+  return timeline.source + ": " + segment_label(seg.index);
+}
+
+// One audio file as the segments using it see it: its header, and its length in feature rows.
+struct SpeechFile {
+  AudioFileHeader header;
+  int rows = 0;        // feature rows of the whole file
+  MatrixF whole;       // only for a stream that does not state its length: the whole file's features
+};
+
+SpeechFile open_speech_file(const std::string& path, const InferenceModel& model, const std::atomic<bool>* cancel) {
+  const AudioFeatureConfig& config = model.bundle.audio;
+  SpeechFile file;
+  file.header = read_audio_header(path);
+  if (file.header.frames >= 0 && file.header.sample_rate > 0) {
+    const auto samples = std::llround(double(file.header.frames) * config.sample_rate / file.header.sample_rate);
+    file.rows = audio_frame_count(size_t(samples), config.hop);
+  } else {
+    file.whole = speech_features_from_file(path, config, model.directory(), {}, {}, cancel);
+    file.rows = int(file.whole.rows());
+  }
+  return file;
+}
+
+// Feature rows [from, to) of the file, computed from that span of its audio and its context only.
+MatrixF speech_file_rows(const std::string& path, const SpeechFile& file, const InferenceModel& model, int from, int to,
+                         const std::atomic<bool>* cancel) {
+  if (file.whole.size()) return file.whole.middleRows(from, to - from);
+  const AudioFeatureConfig& config = model.bundle.audio;
+  const int first = aligned_first_row(std::max(0, from - kSpeechContextRows), config);
+  const int end = std::min(file.rows, to + kSpeechContextRows);
+  const double row_seconds = double(config.hop) / config.sample_rate;
+  AudioDecodeOptions span;
+  span.start_seconds = first * row_seconds;
+  span.length_seconds = (end - first) * row_seconds;
+  const MatrixF features = speech_features_from_file(path, config, model.directory(), span, {}, cancel);
+  MatrixF rows = MatrixF::Zero(to - from, features.cols());  // a row short at the file's end stays silent
+  const int available = std::clamp(int(features.rows()) - (from - first), 0, to - from);
+  rows.topRows(available) = features.middleRows(from - first, available);
+  return rows;
 }
 
 }  // namespace
@@ -24,7 +78,7 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
   TalkConditions c;
   c.audio_dim_ = model.bundle.config.audio_dim;
   c.text_.resize(timeline.segments.size());
-  std::map<std::string, std::string> band_notes;  // per audio file, like the features
+  std::map<std::string, SpeechFile> files;  // each file's header read once, however many segments use it
   for (size_t s = 0; s < timeline.segments.size(); ++s) {
     if (cancel && cancel->load()) throw Cancelled();
     const TimelineSegment& seg = timeline.segments[s];
@@ -36,33 +90,30 @@ TalkConditions TalkConditions::build(const Timeline& timeline, const TimelinePla
       if (c.audio_dim_ != kAudioFeatureDim)
         throw Error(segment_name(timeline, seg) + " has audio but the model takes " + std::to_string(c.audio_dim_) +
                     " audio features, not " + std::to_string(kAudioFeatureDim));
-      auto found = c.decoded_.find(seg.audio);
-      if (found == c.decoded_.end()) {
-        MatrixF feats;
-        try {
-          feats = speech_features_from_file(seg.audio, model.bundle.audio, model.directory(), {}, {}, cancel);
-        } catch (const Cancelled&) {
-          throw;
-        } catch (const Error& e) {
-          throw Error(segment_name(timeline, seg) + ": " + e.what());
+      try {
+        auto found = files.find(seg.audio);
+        if (found == files.end()) found = files.emplace(seg.audio, open_speech_file(seg.audio, model, cancel)).first;
+        const SpeechFile& file = found->second;
+        const int offset = int(std::lround(seg.audio_offset * kModelFps));
+        // An offset past the file's end would give silence without a word: say so before any sampling.
+        if (offset >= file.rows)
+          throw Error("audio_offset " + seconds_label(seg.audio_offset) + " s is at or past the end of " + seg.audio +
+                      " (" + seconds_label(double(file.rows) / kModelFps) + " s long)");
+        // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
+        const int first = std::min(f1, std::max(f0, f0 - offset));
+        const int last = std::max(first, std::min(f1, f0 + file.rows - offset));
+        if (last > first) {
+          const MatrixF rows = speech_file_rows(seg.audio, file, model, offset + (first - f0), offset + (last - f0), cancel);
+          c.spans_.push_back({first, last, speech_as_model_sees(rows, model.bundle.audio)});
         }
-        found = c.decoded_.emplace(seg.audio, std::move(feats)).first;
-        band_notes[seg.audio] = narrow_band_note(audio_file_rate(seg.audio));
+        info["audio_frames"] = last - first;
+        if (const std::string note = narrow_band_note(file.header.sample_rate); !note.empty()) info["audio_warning"] = note;
+        if (last - first < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const Error& e) {
+        throw Error(segment_name(timeline, seg) + ": " + e.what());
       }
-      const MatrixF& feats = found->second;
-      const int offset = int(std::lround(seg.audio_offset * kModelFps));
-      // An offset past the file's end would give silence without a word: say so before any sampling.
-      if (offset >= feats.rows())
-        throw Error(segment_name(timeline, seg) + ": audio_offset " + std::to_string(seg.audio_offset) + " s is at or past the end of " +
-                    seg.audio + " (" + std::to_string(double(feats.rows()) / kModelFps) + " s long)");
-      // Frame f plays feature row offset + (f − f0); only rows inside the file have speech.
-      const int first = std::min(f1, std::max(f0, f0 - offset));
-      const int last = std::max(first, std::min(f1, f0 + int(feats.rows()) - offset));
-      if (last > first)
-        c.spans_.push_back({first, last, speech_as_model_sees(feats.middleRows(offset + (first - f0), last - first), model.bundle.audio)});
-      info["audio_frames"] = last - first;
-      if (const std::string& note = band_notes[seg.audio]; !note.empty()) info["audio_warning"] = note;
-      if (last - first < f1 - f0) info["audio_note"] = "the audio ends before the segment: the rest has no speech";
     }
     if (seg.has_text()) {
       const TextPromptInfo prompt = model.text.inspect(seg.text);
@@ -106,10 +157,7 @@ std::vector<TakeClip> TalkConditions::take_clips(const Timeline& timeline, const
   return clips;
 }
 
-void TalkConditions::release_speech() {
-  spans_.clear();
-  decoded_.clear();
-}
+void TalkConditions::release_speech() { spans_.clear(); }
 
 GuidedConditions batch_conditions(InferenceModel& model, const std::vector<ClipCondition>& clips, int frames) {
   const int audio_dim = model.bundle.config.audio_dim;

@@ -13,6 +13,7 @@
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/rotations.h"
 #include "freetalker/motion/skeleton.h"
+#include "freetalker/timeline/segment_label.h"
 #include "generate_stages.h"
 
 namespace ft {
@@ -32,8 +33,8 @@ std::vector<int> sorted_positions(const Timeline& timeline, const std::vector<in
     const auto it = std::find_if(timeline.segments.begin(), timeline.segments.end(),
                                  [&](const TimelineSegment& s) { return s.index == index; });
     if (it == timeline.segments.end())
-      refuse(timeline, "segment " + std::to_string(index) + " does not exist (the timeline has " +
-                           std::to_string(timeline.segments.size()) + " segments, 0–" +
+      refuse(timeline, "no segment at position " + std::to_string(index) + " (the timeline has " +
+                           std::to_string(timeline.segments.size()) + " segments: positions 0–" +
                            std::to_string(int(timeline.segments.size()) - 1) + ")");
     positions.insert(int(it - timeline.segments.begin()));
   }
@@ -43,8 +44,8 @@ std::vector<int> sorted_positions(const Timeline& timeline, const std::vector<in
 // JSON position of the segment at sorted position p, for messages (−1 stays "a gap").
 std::string segment_name(const Timeline& timeline, int p) {
   if (p < 0) return "a gap";
-  if (p >= int(timeline.segments.size())) return "segment #" + std::to_string(p);
-  return "segment " + std::to_string(timeline.segments[size_t(p)].index);
+  if (p >= int(timeline.segments.size())) return "segment #" + std::to_string(p + 1);
+  return segment_label(timeline.segments[size_t(p)].index);
 }
 
 // Model rows [lo, hi] of the plan's clips overlapping the spans, widened by one clip of context each side.
@@ -208,7 +209,7 @@ void check_base(const Timeline& timeline, const TimelinePlan& plan, const Genera
     refuse(timeline, "the base is at " + std::to_string(base.fps) + " fps, the timeline at " + std::to_string(timeline.fps) + " fps");
   if (base.clip.frames() != frames || base.positions.rows() != frames)
     refuse(timeline, "the base has " + std::to_string(base.clip.frames()) + " frames, the timeline " + std::to_string(frames) +
-                         " (" + std::to_string(timeline.duration()) + " s): another duration");
+                         " (" + seconds_label(timeline.duration()) + " s): another duration");
   if (base.features.rows() == 0)
     refuse(timeline, "the base carries no model-rate feature rows ('features'); regenerate from an output of generate");
   if (base.features.rows() != plan.total_frames || base.features.cols() != FeatureLayout::kDim)
@@ -223,7 +224,7 @@ void check_base(const Timeline& timeline, const TimelinePlan& plan, const Genera
   for (int f = 0; f < frames; ++f) {
     const int expected = timeline.segment_at((f + 0.5) / timeline.fps);
     if (base.frame_segment[size_t(f)] != expected)
-      refuse(timeline, "base frame " + std::to_string(f) + " (" + std::to_string(f / timeline.fps) + " s) is in " +
+      refuse(timeline, "base frame " + std::to_string(f) + " (" + seconds_label(f / timeline.fps) + " s) is in " +
                            segment_name(timeline, base.frame_segment[size_t(f)]) + ", the timeline puts it in " +
                            segment_name(timeline, expected) + ": the segments moved");
   }

@@ -126,6 +126,8 @@ DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, 
 
 DecodedMotion decode_features(const Skeleton& skeleton, const Matrix& features, double fps, DecodeState& state) {
   check_skeleton(skeleton, "decode_features");
+  if (!(fps > 0) || !std::isfinite(fps))  // a MotionClip at 0 or NaN fps fails far later, in resampling or export
+    throw Error("decode_features: 'fps' must be a positive finite number, got " + std::to_string(fps));
   if (features.cols() != L::kDim)
     throw Error("decode_features: expected 659 columns, got " + std::to_string(features.cols()));
   if (!features.allFinite()) throw Error("decode_features: features contain NaN or Inf");

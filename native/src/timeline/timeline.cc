@@ -17,6 +17,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/base/file_checks.h"
 #include "freetalker/base/seeds.h"
+#include "freetalker/timeline/segment_label.h"
 
 namespace ft {
 namespace {
@@ -57,15 +58,6 @@ using json_checks::joined;
 using json_checks::reject_unknown_keys;
 
 // "4.0", "12.5", "0.333333": seconds as a user would write them, always with a decimal point.
-std::string seconds_text(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  std::string text = out.str();
-  if (text.find_first_of(".e") == std::string::npos) text += ".0";
-  return text;
-}
-
 double finite_number(const json& value, const std::string& key, const std::string& where) {
   if (!value.is_number() || !std::isfinite(value.get<double>()))
     fail(where, "'" + key + "' must be a finite number, got " + shown(value));
@@ -101,17 +93,17 @@ void read_times(const json& entry, double fps, TimelineSegment& segment, const s
     segment.start = finite_number(entry["start"], "start", where);
     segment.end = finite_number(entry["end"], "end", where);
   }
-  const std::string span = "[" + seconds_text(segment.start) + ", " + seconds_text(segment.end) + ")";
+  const std::string span = "[" + seconds_label(segment.start) + ", " + seconds_label(segment.end) + ")";
   if (segment.start < 0) fail(where, "starts before 0 s " + span);
   if (!(segment.end > segment.start)) fail(where, "must end after it starts " + span);
   if (segment.end > kMaxTimelineSeconds)
-    fail(where, "ends at " + seconds_text(segment.end) + " s, beyond the " + seconds_text(kMaxTimelineSeconds) +
+    fail(where, "ends at " + seconds_label(segment.end) + " s, beyond the " + seconds_label(kMaxTimelineSeconds) +
                     " s a timeline may last");
 }
 
 TimelineSegment read_segment(const json& entry, int index, double fps, const std::string& base_dir,
                              const std::string& source) {
-  const std::string where = source + ": segment " + std::to_string(index);
+  const std::string where = source + ": " + segment_label(index);
   if (!entry.is_object()) fail(where, "expected a JSON object, got " + shown(entry));
   reject_unknown_keys(entry, kSegmentKeys, where);
   TimelineSegment segment;
@@ -129,6 +121,8 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
       if (path.is_relative()) path = fs::path(base_dir) / path;
       std::error_code ignored;
       path = fs::absolute(path, ignored).lexically_normal();
+      if (fs::is_directory(path, ignored))
+        fail(where, "audio file \"" + given + "\" is a folder, not an audio file (" + path.string() + ")");
       if (!fs::is_regular_file(path, ignored))
         throw FileError(where + ": audio file \"" + given + "\" not found (looked for " + path.string() + ")",
                         FileError::Kind::not_found);
@@ -195,9 +189,9 @@ Timeline parse_timeline(const json& j, const std::string& base_dir, const std::s
     const TimelineSegment& before = timeline.segments[i - 1];
     const TimelineSegment& after = timeline.segments[i];
     if (after.start < before.end)
-      fail(source + ": segment " + std::to_string(after.index),
-           "[" + seconds_text(after.start) + ", " + seconds_text(after.end) + ") overlaps segment " +
-               std::to_string(before.index) + " [" + seconds_text(before.start) + ", " + seconds_text(before.end) +
+      fail(source + ": " + segment_label(after.index),
+           "[" + seconds_label(after.start) + ", " + seconds_label(after.end) + ") overlaps " +
+               segment_label(before.index) + " [" + seconds_label(before.start) + ", " + seconds_label(before.end) +
                ")");
   }
   return timeline;

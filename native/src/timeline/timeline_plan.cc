@@ -17,6 +17,7 @@
 #include <cstdio>
 
 #include "freetalker/base/error.h"
+#include "freetalker/timeline/segment_label.h"
 
 namespace ft {
 namespace {
@@ -59,7 +60,7 @@ class Planner {
   std::vector<Unit> units_;
   std::vector<std::pair<int, int>> frames_;  // per segment: its own frames [f0, f1)
 
-  std::string name(int segment) const { return "segment " + std::to_string(t_.segments[segment].index); }
+  std::string name(int segment) const { return segment_label(t_.segments[segment].index); }
   std::string seconds_of(int segment) const { return secs(t_.segments[segment].duration()); }
   std::string range(int first, int end) const { return secs(first / fps_) + "-" + secs(end / fps_) + " s"; }
   // The unit starting at frame 0 becomes the first clip, which has no handshake to share.
@@ -242,12 +243,12 @@ TimelinePlan plan_timeline(const Timeline& timeline, const PlanConfig& config) {
   if (timeline.segments.empty()) throw Error(source + ": the timeline has no segments");
   for (std::size_t i = 0; i < timeline.segments.size(); ++i) {
     const TimelineSegment& s = timeline.segments[i];
-    const std::string where = source + ": segment " + std::to_string(s.index) + ": ";
+    const std::string where = source + ": " + segment_label(s.index) + ": ";
     if (!std::isfinite(s.start) || !std::isfinite(s.end) || s.start < 0 || !(s.end > s.start) ||
         s.end > kMaxTimelineSeconds)
       throw Error(where + "[" + secs(s.start) + ", " + secs(s.end) + ") is not a valid time range");
     if (i > 0 && s.start < timeline.segments[i - 1].end)
-      throw Error(where + "starts before segment " + std::to_string(timeline.segments[i - 1].index) +
+      throw Error(where + "starts before " + segment_label(timeline.segments[i - 1].index) +
                   " ends (segments must be sorted by start and must not overlap)");
   }
   TimelinePlan plan;

@@ -173,6 +173,35 @@ TEST(AudioDecode, HoursLongFilesAreRefusedQuickly) {
   expect_error([&] { ft::decode_audio(path); }, "long.wav: 61 minutes long; the limit is 60 minutes");
 }
 
+TEST(AudioDecode, ASpanDecodesOnlyThatPartOfTheFile) {
+  const auto dir = scratch_dir();
+  std::vector<float> ramp(16000 * 20);  // 20 s whose every sample says where it is
+  for (size_t i = 0; i < ramp.size(); ++i) ramp[i] = float(i % 16000) / 16000.0f - 0.5f;
+  for (const char* name : {"span.wav", "span.flac"}) {
+    const std::string path = (dir / name).string();
+    write_audio(path, ramp, 16000, 1, (name[5] == 'w' ? SF_FORMAT_WAV : SF_FORMAT_FLAC) | SF_FORMAT_PCM_16);
+    const ft::DecodedAudio whole = ft::decode_audio(path);
+    ft::AudioDecodeOptions span;
+    span.start_seconds = 12.25;
+    span.length_seconds = 3.0;
+    const ft::DecodedAudio part = ft::decode_audio(path, span);
+    ASSERT_EQ(part.samples.size(), 48000u) << name;
+    EXPECT_TRUE(std::equal(part.samples.begin(), part.samples.end(), whole.samples.begin() + 196000)) << name;
+    span.start_seconds = 19.0;  // clipped to the file's end
+    EXPECT_EQ(ft::decode_audio(path, span).samples.size(), 16000u) << name;
+    span.start_seconds = 20.0;
+    expect_error([&] { ft::decode_audio(path, span); }, "the span starts at 20 s, at or past the end of the file (20 s long)");
+  }
+  // The length limit is the span's: a minute of a long file is fine under a two-minute limit.
+  ft::AudioDecodeOptions limited;
+  limited.max_seconds = 5.0;
+  limited.length_seconds = 4.0;
+  EXPECT_EQ(ft::decode_audio((dir / "span.wav").string(), limited).samples.size(), 64000u);
+  limited.start_seconds = -1.0;
+  expect_error([&] { ft::decode_audio((dir / "span.wav").string(), limited); }, "start_seconds must be a finite number");
+  EXPECT_EQ(ft::read_audio_header((dir / "span.wav").string()).frames, 320000);
+}
+
 TEST(AudioDecode, ProgressAndCancel) {
   const auto dir = scratch_dir();
   const std::string path = (dir / "a.wav").string();

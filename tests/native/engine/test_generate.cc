@@ -107,5 +107,5 @@ TEST(Generate, SeededCancellableAndClearAboutBadInput) {
   nlohmann::json j = {{"segments", {{{"start", 0.0}, {"end", 5.0}, {"audio", "notes.wav"}}}}};
   std::ofstream((dir / "bad.json").string()) << j.dump();
   ft_test::expect_error([&] { ft::generate(ft::load_timeline((dir / "bad.json").string()), fast()); },
-                        "bad.json: segment 0: ");
+                        "bad.json: segment 1: ");
 }

@@ -85,7 +85,7 @@ TEST(Regenerate, ABaseOfAnotherLayoutIsRefusedNamingTheMismatch) {
   const ft::GeneratedMotion base = ft::generate(three_segments(), fast());
   ft_test::expect_error([&] { ft::regenerate(three_segments(99, 30, 16), fast(), base, {1}); }, "another duration");
   ft_test::expect_error([&] { ft::regenerate(three_segments(99, 25), fast(), base, {1}); }, "fps");
-  ft_test::expect_error([&] { ft::regenerate(three_segments(99), fast(), base, {5}); }, "segment 5 does not exist");
+  ft_test::expect_error([&] { ft::regenerate(three_segments(99), fast(), base, {5}); }, "no segment at position 5 (the timeline has 3 segments: positions 0–2)");
   nlohmann::json moved = ft::timeline_to_json(three_segments());
   moved["segments"][1]["start"] = 6.0;
   ft_test::expect_error([&] { ft::regenerate(ft::parse_timeline(moved, "", "moved.json"), fast(), base, {1}); },

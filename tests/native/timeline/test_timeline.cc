@@ -31,7 +31,7 @@ void expect_segment_error(const fs::path& dir, int i, const json& segment, const
   json j = example();
   j["segments"][i] = segment;
   ft_test::expect_error([&] { ft::parse_timeline(j, dir.string(), "talk.json"); },
-                        "talk.json: segment " + std::to_string(i) + ": " + needle);
+                        "talk.json: segment " + std::to_string(i + 1) + ": " + needle);
 }
 
 TEST(Timeline, ExampleParsesWithItsValues) {
@@ -88,7 +88,7 @@ TEST(Timeline, LoadNamesMissingAndBrokenFiles) {
   // A missing audio file names the timeline file, the segment and the path that was tried.
   std::ofstream(dir / "talk.json") << example().dump();
   ft_test::expect_error([&] { ft::load_timeline((dir / "talk.json").string()); },
-                        "talk.json: segment 1: audio file \"speech.wav\" not found");
+                        "talk.json: segment 2: audio file \"speech.wav\" not found");
 }
 
 TEST(Timeline, SegmentErrorsNameTheSegment) {
@@ -127,7 +127,7 @@ TEST(Timeline, OverlapNamesBothSegmentsAndTheirTimes) {
                    {{{"start", 0.0}, {"end", 2.0}}, {{"start", 3.0}, {"end", 5.0}}, {{"start", 7.0}, {"end", 8.0}},
                     {{"start", 4.0}, {"end", 6.0}}}}};
   ft_test::expect_error([&] { ft::parse_timeline(j, dir.string(), "talk.json"); },
-                        "talk.json: segment 3: [4.0, 6.0) overlaps segment 1 [3.0, 5.0)");
+                        "talk.json: segment 4: [4.0, 6.0) overlaps segment 2 [3.0, 5.0)");
   // Touching ends are not overlaps (half-open ranges).
   const json touching = {{"segments", {{{"start", 0.0}, {"end", 2.0}}, {{"start", 2.0}, {"end", 3.0}}}}};
   EXPECT_EQ(ft::parse_timeline(touching, dir.string(), "t.json").segments.size(), 2u);
@@ -187,7 +187,7 @@ TEST(Timeline, FramesAreSceneFramesAtTheTimelineFps) {
   // Frames at 30 fps against seconds that overlap them.
   const json overlap = {{"fps", 30},
                         {"segments", {{{"start_frame", 0}, {"end_frame", 46}}, {{"start", 1.5}, {"end", 2.5}}}}};
-  ft_test::expect_error([&] { ft::parse_timeline(overlap, dir.string(), "t.json"); }, "segment 1: [1.5, 2.5) overlaps segment 0");
+  ft_test::expect_error([&] { ft::parse_timeline(overlap, dir.string(), "t.json"); }, "segment 2: [1.5, 2.5) overlaps segment 1");
 }
 
 TEST(Timeline, ToJsonRoundTrips) {

@@ -28,7 +28,7 @@ std::string message_of(const std::string& text) {
 TEST(TimelineHostile, DeeplyNestedValuesAreNamedNotDumped) {
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   EXPECT_EQ(message_of(R"({"segments": [)" + deep + "]}"),
-            "hostile.json: segment 0: expected a JSON object, got an array of 1 item");
+            "hostile.json: segment 1: expected a JSON object, got an array of 1 item");
   const std::string fps = message_of(R"({"fps": {"a": )" + deep + R"(, "b": 2}, "segments": []})");
   EXPECT_EQ(fps.rfind("hostile.json: 'fps' must be a number in ", 0), 0u) << fps;
   EXPECT_NE(fps.find("], got an object with 2 keys"), std::string::npos) << fps;

@@ -89,7 +89,7 @@ std::string broken_invariant(const ft::Timeline& t, const ft::TimelinePlan& plan
   for (std::size_t s = 0; s < t.segments.size(); ++s) {
     if (own_frames[s] == 0 || conditioned[s] > 0) continue;
     if (own_frames[s] >= kMin) return "long segment " + std::to_string(s) + " has no clip";
-    if (!any_note_contains(plan, "segment " + std::to_string(t.segments[s].index) + " (")) return "silent merge";
+    if (!any_note_contains(plan, "segment " + std::to_string(t.segments[s].index + 1) + " (")) return "silent merge";
   }
   return "";
 }
@@ -160,7 +160,7 @@ TEST(TimelinePlan, ShortSegmentBetweenLongOnesIsPaddedWithContext) {
   EXPECT_GE(bows->end(), 220);
   EXPECT_EQ(200 - bows->start, bows->end() - 220);  // centred
   EXPECT_TRUE(any_note_contains(
-      plan, "segment 1 (1.0 s) is shorter than the 3.5 s minimum clip: generated with 1.25 s of context on each side"))
+      plan, "segment 2 (1.0 s) is shorter than the 3.5 s minimum clip: generated with 1.25 s of context on each side"))
       << all_notes(plan);
   // The speech stays where the timeline puts it, whatever clip carries it.
   EXPECT_EQ(plan.frame_segment[199], 0);
@@ -173,7 +173,7 @@ TEST(TimelinePlan, TinyGapIsMergedIntoThePreviousSegment) {
   EXPECT_EQ(lengths(plan), (std::vector<int>{110, 110}));  // 100 + 10 gap frames; 90 new + handshake
   EXPECT_EQ(plan.clips[0].segment, 0);
   EXPECT_EQ(plan.clips[1].segment, 1);
-  EXPECT_TRUE(any_note_contains(plan, "gap 5.0-5.5 s merged into segment 0")) << all_notes(plan);
+  EXPECT_TRUE(any_note_contains(plan, "gap 5.0-5.5 s merged into segment 1")) << all_notes(plan);
   EXPECT_EQ(plan.frame_segment[105], -1);  // still a gap for the audio
 }
 
@@ -196,7 +196,7 @@ TEST(TimelinePlan, TwoSecondTimelineIsOneClip) {
   const ft::TimelinePlan both = plan_checked(timeline_of({{0.0, 0.5}, {0.5, 2.0}}));
   ASSERT_EQ(both.clips.size(), 1u);
   EXPECT_EQ(both.clips[0].segment, 1);
-  EXPECT_TRUE(any_note_contains(both, "segment 0 (0.5 s) merged into segment 1")) << all_notes(both);
+  EXPECT_TRUE(any_note_contains(both, "segment 1 (0.5 s) merged into segment 2")) << all_notes(both);
 }
 
 TEST(TimelinePlan, PaperDemoLayoutGivesThePaperClips) {
@@ -234,7 +234,7 @@ TEST(TimelinePlan, CrowdedShortSegmentsMergeWithANote) {
   EXPECT_EQ(plan.clips[0].start, 0);
   EXPECT_GE(plan.clips[0].end(), 50);  // covers all five
   for (int s = 1; s <= 4; ++s)
-    EXPECT_TRUE(any_note_contains(plan, "segment " + std::to_string(s) + " (0.5 s) has no room for a clip of its own"))
+    EXPECT_TRUE(any_note_contains(plan, "segment " + std::to_string(s + 1) + " (0.5 s) has no room for a clip of its own"))
         << all_notes(plan);
   EXPECT_EQ(plan.clips.back().segment, 5);
   // Five 1-s segments and nothing else (100 frames): one clip of 70 and no room for another.
@@ -245,14 +245,14 @@ TEST(TimelinePlan, CrowdedShortSegmentsMergeWithANote) {
 
 TEST(TimelinePlan, SubFrameSegmentIsSkippedWithANote) {
   const ft::TimelinePlan plan = plan_checked(timeline_of({{0.0, 5.0}, {5.0, 5.01}, {5.01, 10.0}}));
-  EXPECT_TRUE(any_note_contains(plan, "segment 1 (0.01 s) is shorter than one 20 fps frame: skipped"));
+  EXPECT_TRUE(any_note_contains(plan, "segment 2 (0.01 s) is shorter than one 20 fps frame: skipped"));
   EXPECT_EQ(plan.clips.size(), 2u);
 }
 
 TEST(TimelinePlan, BadInputsAreErrors) {
   ft_test::expect_error([] { ft::plan_timeline(ft::Timeline{}); }, "no segments");
   ft_test::expect_error([] { ft::plan_timeline(timeline_of({{0.0, 0.01}})); }, "test.json: the timeline lasts");
-  ft_test::expect_error([] { ft::plan_timeline(timeline_of({{0.0, 2.0}, {1.0, 3.0}})); }, "test.json: segment 1");
+  ft_test::expect_error([] { ft::plan_timeline(timeline_of({{0.0, 2.0}, {1.0, 3.0}})); }, "test.json: segment 2");
   ft::PlanConfig config;
   config.max_frames = 100;  // < 2·70 − 20
   ft_test::expect_error([&] { ft::plan_timeline(timeline_of({{0.0, 10.0}}), config); }, "max_frames = 100");

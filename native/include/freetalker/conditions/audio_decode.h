@@ -22,7 +22,12 @@ namespace ft {
 
 struct AudioDecodeOptions {
   int target_rate = 16000;      // Hz; 0 keeps the file's rate
-  double max_seconds = 3600.0;  // longer files are refused before anything large is allocated
+  double max_seconds = 3600.0;  // longer spans are refused before anything large is allocated
+  // Only the span [start_seconds, start_seconds + length_seconds) of the file (0 = to its end), clipped
+  // to the file: a segment that uses a minute of a long recording decodes that minute (seeking where the
+  // format allows, else reading past the rest). max_seconds applies to the span.
+  double start_seconds = 0.0;
+  double length_seconds = 0.0;
   void validate() const;        // throws ft::Error naming the bad field
 };
 
@@ -45,8 +50,13 @@ DecodedAudio decode_audio(const std::string& path, const AudioDecodeOptions& opt
 DecodedAudio decode_audio_bytes(const std::string& bytes, const std::string& name,
                                 const AudioDecodeOptions& options = {});
 
-// The file's own sample rate, read from its header only (no decoding); throws as decode_audio does.
-int audio_file_rate(const std::string& path);
+// What the header says (no decoding); throws as decode_audio does.
+struct AudioFileHeader {
+  int sample_rate = 0;
+  long long frames = -1;  // samples per channel; −1 when the stream does not state its length
+  double seconds() const { return frames >= 0 && sample_rate > 0 ? double(frames) / sample_rate : -1.0; }
+};
+AudioFileHeader read_audio_header(const std::string& path);
 
 // Below 16 kHz speech is narrow-band (telephone audio: nothing above 4 kHz at 8 kHz) and its features
 // differ from the wide-band speech the models were trained on. A one-line warning naming the rate and

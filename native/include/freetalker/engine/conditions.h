@@ -7,14 +7,14 @@
 //   std::vector<ft::TakeClip> clips = talk.take_clips(timeline, plan, seed);
 //   talk.segment_report;     // per segment: frames, γ, text, audio, audio frames, unknown words
 //
-// Speech: each audio file is decoded once; model frame f of a segment plays feature row
-// audio_offset·20 + (f − segment start), and only rows inside the file have speech. Text: one embedding
+// Speech: model frame f of a segment plays feature row audio_offset·20 + (f − segment start), and only
+// rows inside the file have speech; only those rows are decoded and computed (with 1 s of context on
+// each side, so they equal the whole file's), and each file's header is read once. Text: one embedding
 // per segment with text. Seeds: a clip's is the segment's seed (else the talk's) mixed with its index.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -38,7 +38,7 @@ class TalkConditions {
 
   torch::Tensor speech_rows(int from, int count) const;
   std::vector<TakeClip> take_clips(const Timeline& timeline, const TimelinePlan& plan, std::uint64_t seed) const;
-  void release_speech();   // frees the decoded audio once sampling is done
+  void release_speech();   // frees the speech rows once sampling is done
 
   nlohmann::json segment_report = nlohmann::json::array();
 
@@ -48,7 +48,6 @@ class TalkConditions {
     MatrixF rows;                 // the span's features as the model sees them (speech_as_model_sees)
   };
   int audio_dim_ = 0;
-  std::map<std::string, MatrixF> decoded_;   // per audio file
   std::vector<SpeechSpan> spans_;
   std::vector<torch::Tensor> text_;          // per segment: [text_dim] on the CPU, undefined without text
 };
