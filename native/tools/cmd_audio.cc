@@ -22,7 +22,7 @@ namespace {
 AudioFeatureConfig read_config(const std::string& path) {
   if (path.empty()) return {};
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot read the audio feature config");
+  if (!in) throw Error(path + ": cannot read the audio feature config (" + os_error_text(errno) + ")");
   try {
     return AudioFeatureConfig::from_json(nlohmann::json::parse(in));
   } catch (const nlohmann::json::exception& e) {

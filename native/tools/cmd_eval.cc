@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "eval_plots.h"
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/engine/eval_subjects.h"
 #include "freetalker/eval/evaluation.h"
 #include "freetalker/eval/evaluation_baselines.h"
@@ -186,7 +187,7 @@ void add_eval_command(CLI::App& app) {
     const std::string json_path = (std::filesystem::path(out) / "eval.json").string();
     {
       std::ofstream f(json_path + ".tmp");
-      if (!(f << report.dump(2) << "\n").flush()) throw Error(json_path + ": cannot write");
+      if (!(f << report.dump(2) << "\n").flush()) throw Error(json_path + ": cannot write (" + os_error_text(errno) + ")");
     }
     std::filesystem::rename(json_path + ".tmp", json_path);
     if (!opt->speech_only) {

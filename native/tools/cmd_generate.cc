@@ -26,6 +26,7 @@
 #include "freetalker/base/assets.h"
 #include "freetalker/base/seeds.h"
 #include "interrupt.h"
+#include "motion_spool.h"
 #include "output_set.h"
 
 namespace ft::cli {
@@ -111,6 +112,14 @@ void write_output(const std::string& target, const std::string& temporary, const
   }
 }
 
+// The outputs of `options` include one ending in `extension`.
+template <typename Options>
+bool any_output(const Options& options, const std::string& extension) {
+  for (const std::string& out : options.outputs)
+    if (lower_extension(out) == extension) return true;
+  return false;
+}
+
 // Every file generate() reads: the timeline, the model and each segment's audio.
 std::vector<std::string> generate_inputs(const std::string& timeline_path, const Timeline& timeline, const GenerateConfig& config) {
   std::vector<std::string> inputs = {timeline_path, config.model.empty() ? default_model_path() : config.model};
@@ -182,18 +191,29 @@ void add_generate_command(CLI::App& app) {
     };
     std::optional<BaseFile> base;
     if (!opt->base.empty()) base = read_base(opt->base);
+    // A new take streams its npz and BVH through spool files (memory flat however long the talk); a
+    // regenerated one keeps the base's rows verbatim, in memory.
+    std::optional<MotionSpool> spool;
+    if (!base && !outputs.empty()) spool.emplace(outputs.paths().front(), any_output(*opt, ".npz"), any_output(*opt, ".bvh"));
+    const std::optional<MotionSink> sink = spool ? std::optional<MotionSink>(spool->sink()) : std::nullopt;
     GeneratedMotion motion;
     try {
       const InterruptScope ctrl_c("stopping after this step");
       if (base) motion = regenerate(timeline, opt->config, base->motion, positions_of(opt->regenerate), progress, ctrl_c.flag());
-      else motion = generate(timeline, opt->config, progress, ctrl_c.flag());
+      else motion = generate(timeline, opt->config, progress, ctrl_c.flag(), sink ? &*sink : nullptr);
     } catch (const Cancelled&) {
       std::fprintf(stderr, "freetalker: generation cancelled; nothing written\n");
       throw CLI::RuntimeError(130);
     }
-    outputs.write_all([&](const std::string& target, const std::string& temporary) { write_output(target, temporary, motion, base ? &*base : nullptr); });
+    outputs.write_all([&](const std::string& target, const std::string& temporary) {
+      const std::string ext = lower_extension(target);
+      if (spool && ext == ".npz") spool->write_npz(temporary, motion);
+      else if (spool && ext == ".bvh") spool->write_bvh(temporary);
+      else write_output(target, temporary, motion, base ? &*base : nullptr);
+    });
+    const int frames = timeline.output_frames();
     std::printf("%s: %d frames at %g fps (%.2f s) from %zu segments, %zu clips, %d steps in %.1f s -> %s\n",
-                opt->timeline.c_str(), motion.clip.frames(), motion.fps, motion.clip.frames() / motion.fps,
+                opt->timeline.c_str(), frames, motion.fps, frames / motion.fps,
                 timeline.segments.size(), motion.report["clips"].size(), int(motion.report["steps"]),
                 double(motion.report["seconds"]["total"]), [&] {
                   std::string all;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/choreo/synthetic_dataset.h"
 #include "freetalker/conditions/audio_features.h"
 
@@ -25,7 +26,7 @@ namespace {
 // Runs argv[0] (found on PATH) and returns its stdout; stderr is discarded.
 std::string run_capture(const std::vector<std::string>& args, int* status) {
   int out[2];
-  if (pipe(out) != 0) throw Error("espeak-ng: cannot create a pipe");
+  if (pipe(out) != 0) throw Error("espeak-ng: cannot create a pipe (" + os_error_text(errno) + ")");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
@@ -118,7 +119,7 @@ std::vector<std::string> load_sentences(const std::string& path) {
     return out;
   }
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the sentences file");
+  if (!in) throw Error(path + ": cannot open the sentences file (" + os_error_text(errno) + ")");
   std::stringstream text;
   text << in.rdbuf();
   std::string current;

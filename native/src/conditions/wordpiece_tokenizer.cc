@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 
 namespace ft {
 namespace {
@@ -125,7 +126,7 @@ std::vector<std::string> bert_words(const std::string& normalized) {
 
 WordPieceTokenizer WordPieceTokenizer::load(const std::string& vocab_path) {
   std::ifstream in(vocab_path, std::ios::binary);
-  if (!in) throw Error(vocab_path + ": cannot open the WordPiece vocabulary");
+  if (!in) throw Error(vocab_path + ": cannot open the WordPiece vocabulary (" + os_error_text(errno) + ")");
   std::vector<std::string> tokens;
   for (std::string line; std::getline(in, line);) {
     if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "freetalker/base/assets.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/base/error.h"
 
 namespace ft {
@@ -33,7 +34,7 @@ std::string normalised_name(const std::string& name) {
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open bone map");
+  if (!in) throw Error(path + ": cannot open bone map (" + os_error_text(errno) + ")");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();

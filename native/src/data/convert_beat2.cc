@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "freetalker/base/constants.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/base/error.h"
 #include "freetalker/io/motion_input.h"
 #include "freetalker/io/smplx_npz.h"
@@ -42,7 +43,7 @@ std::string unquote(const std::string& value) {
 
 std::vector<std::string> read_textgrid_words(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open TextGrid");
+  if (!in) throw Error(path + ": cannot open TextGrid (" + os_error_text(errno) + ")");
   std::string line;
   bool in_words = false, any_tier = false;
   std::vector<std::string> words;

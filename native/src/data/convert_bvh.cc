@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/data/bvh_trim.h"
 #include "freetalker/data/source_labels.h"
 #include "freetalker/io/bvh.h"
@@ -56,7 +57,7 @@ std::string retarget_note(const std::string& stem, const RetargetResult& r, cons
 
 std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open CSV file");
+  if (!in) throw Error(path + ": cannot open CSV file (" + os_error_text(errno) + ")");
   std::string line;
   if (!std::getline(in, line)) throw Error(path + ": empty CSV file (expected a header line)");
   const std::vector<std::string> header = split_csv_line(line, path + ":1");

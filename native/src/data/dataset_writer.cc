@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/base/seeds.h"
 #include "freetalker/motion/motion_features.h"
 
@@ -223,7 +224,7 @@ void DatasetWriter::write_side_file(const std::string& relative_path, const std:
   const fs::path path = state_->staging / relative_path;
   fs::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out || !(out << text).flush()) throw Error(path.string() + ": cannot write");
+  if (!out || !(out << text).flush()) throw Error(path.string() + ": cannot write (" + os_error_text(errno) + ")");
 }
 
 void DatasetWriter::add(const std::string& recording, DatasetClip clip) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/data/convert_bvh.h"
 #include "freetalker/io/npy.h"
 #include "io/npy_internal.h"
@@ -279,7 +280,7 @@ void write_clip_labels(const std::string& dataset_dir, const std::vector<ClipLab
   const std::string text = doc.dump(1) + "\n";
   write_file_atomically(path.string(), [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out || !(out << text).flush()) throw Error(temporary + ": cannot write");
+    if (!out || !(out << text).flush()) throw Error(temporary + ": cannot write (" + os_error_text(errno) + ")");
   });
 }
 

@@ -15,6 +15,7 @@
 
 #include "base/json_checks.h"
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/io/npy.h"
 #include "io/npy_internal.h"
 
@@ -126,7 +127,7 @@ NpyArray to_npy(const MatrixF& matrix) {
 // dataset.json parsed, with no unknown keys, and of a format and version this build reads.
 json read_manifest(const fs::path& root, const std::string& dir, const std::string& manifest_label) {
   std::ifstream in(root / "dataset.json");
-  if (!in) fail(manifest_label, "cannot open (is '" + dir + "' a FreeTalker dataset folder?)");
+  if (!in) fail(manifest_label, "cannot open (" + os_error_text(errno) + "; is '" + dir + "' a FreeTalker dataset folder?)");
   json manifest;
   try {
     manifest = json::parse(in);
@@ -299,7 +300,7 @@ void TrainingDataset::write_manifest(const std::string& dir, const TrainingDatas
   const std::string text = manifest.dump(1) + "\n";
   write_file_atomically((fs::path(dir) / "dataset.json").string(), [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out || !(out << text).flush()) throw Error(temporary + ": cannot write");
+    if (!out || !(out << text).flush()) throw Error(temporary + ": cannot write (" + os_error_text(errno) + ")");
   });
 }
 

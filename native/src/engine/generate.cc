@@ -65,7 +65,12 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   StreamingDecoder decoder(Skeleton::smplx_neutral(), mean, std, kModelFps, in.timeline.fps, in.timeline.output_frames(),
                            in.plan.total_frames);
   GeneratedMotion out;
-  out.features.resize(in.plan.total_frames, FeatureLayout::kDim);
+  if (in.sink) {
+    if (in.sink->start) in.sink->start(in.timeline.output_frames(), in.plan.total_frames);
+    decoder.set_sink(in.sink->frames);
+  } else {
+    out.features.resize(in.plan.total_frames, FeatureLayout::kDim);
+  }
   DoubleTakeIo io;
   io.total = in.plan.total_frames;
   io.audio = [&](int from, int count) { return in.conditions.speech_rows(from, count); };
@@ -74,8 +79,10 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
     const Eigen::Map<const MatrixF> normalised(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1));
     decoder.push(normalised);
-    out.features.middleRows(from, normalised.rows()) =
+    const MatrixF features =
         ((normalised.cast<double>().array().rowwise() * std.array()).rowwise() + mean.array()).cast<float>();
+    if (!in.sink) out.features.middleRows(from, normalised.rows()) = features;
+    else if (in.sink->features) in.sink->features(from, features);
     in.seconds.decoding += seconds_since(started);
   };
   const auto started = Clock::now();
@@ -147,7 +154,7 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
 
 GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& config, const Stages& stages,
                               const std::function<void(const GenerateProgress&)>& progress,
-                              const std::atomic<bool>* cancel) {
+                              const std::atomic<bool>* cancel, const MotionSink* sink) {
   config.validate();
   const auto started = Clock::now();
   const ThreadCountScope threads(config.threads);
@@ -178,7 +185,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   hooks.progress = [&](const DoubleTakeProgress& p) {
     report(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds};
+  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink};
   GeneratedMotion out = stages.sample ? stages.sample(inputs) : sample_and_decode(inputs);
   report("decoding", 0.96);
   conditions.release_speech();
@@ -192,8 +199,9 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
 }  // namespace generate_stages
 
 GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
-                         const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel) {
-  return generate_stages::generate_with(timeline, config, {}, progress, cancel);
+                         const std::function<void(const GenerateProgress&)>& progress, const std::atomic<bool>* cancel,
+                         const MotionSink* sink) {
+  return generate_stages::generate_with(timeline, config, {}, progress, cancel, sink);
 }
 
 }  // namespace ft

@@ -32,6 +32,7 @@ struct SampleInputs {
   const DoubleTakeConfig& take;
   const DoubleTakeHooks& hooks;
   StageSeconds& seconds;
+  const MotionSink* sink = nullptr;  // set: stream the motion there (generate.h)
 };
 
 struct Stages {
@@ -45,6 +46,6 @@ Eigen::RowVectorXd model_std(const InferenceModel& model);
 
 GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& config, const Stages& stages,
                               const std::function<void(const GenerateProgress&)>& progress,
-                              const std::atomic<bool>* cancel);
+                              const std::atomic<bool>* cancel, const MotionSink* sink = nullptr);
 
 }  // namespace ft::generate_stages

@@ -89,7 +89,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open model file (" + os_error_text(errno) + ")");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) fail(path, "cannot read model file");
+  if (in.bad()) fail(path, "cannot read model file (" + os_error_text(errno) + ")");
   return bytes;
 }
 

@@ -14,6 +14,7 @@
 #include "base/json_checks.h"
 #include "eval/evaluation_internal.h"
 #include "freetalker/base/constants.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/base/assets.h"
 #include "freetalker/base/error.h"
 #include "freetalker/base/seeds.h"
@@ -68,7 +69,7 @@ Labels load_labels(const std::string& dir) {
 
 Prompts load_prompts(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open the held-out prompts file");
+  if (!in) throw Error(path + ": cannot open the held-out prompts file (" + os_error_text(errno) + ")");
   json j;
   try {
     in >> j;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/io/bvh.h"
 
 namespace ft {
@@ -25,7 +26,7 @@ namespace ft {
 // The whole text of a motion or skeleton file; `what` names it in the error ("ASF skeleton", ...).
 inline std::string read_motion_text(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open " + what);
+  if (!in) throw Error(path + ": cannot open " + what + " (" + os_error_text(errno) + ")");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();

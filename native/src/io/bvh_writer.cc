@@ -141,8 +141,10 @@ void BvhFile::validate() const {
   if (!motion.allFinite()) throw Error("BVH: motion holds non-finite values");
 }
 
-std::string format_bvh(const BvhFile& bvh) {
-  bvh.validate();
+namespace {
+
+// The HIERARCHY block, and the joints in the order their channels appear in each frame line.
+std::pair<std::string, std::vector<int>> format_hierarchy(const BvhFile& bvh) {
   std::vector<int> parents;
   for (const BvhJoint& joint : bvh.joints) {
     check_joint_name(joint.name);
@@ -153,7 +155,7 @@ std::string format_bvh(const BvhFile& bvh) {
   std::string out = "HIERARCHY\n";
   // Iterative so a deep (user-built) hierarchy cannot overflow the stack: (joint, next child).
   std::vector<std::pair<int, size_t>> stack = {{0, 0}};
-  std::vector<int> written;  // joints in the order their channels appear in each frame line
+  std::vector<int> written;
   auto indent = [&](size_t depth) { out.append(depth, '\t'); };
   while (!stack.empty()) {
     auto& [j, next_child] = stack.back();
@@ -195,10 +197,10 @@ std::string format_bvh(const BvhFile& bvh) {
     out += "}\n";
     stack.pop_back();
   }
+  return {out, written};
+}
 
-  out += "MOTION\nFrames: " + std::to_string(bvh.num_frames()) + "\nFrame Time: ";
-  append_number(out, bvh.frame_time);
-  out += "\n";
+void append_frames(std::string& out, const BvhFile& bvh, const std::vector<int>& written) {
   out.reserve(out.size() + static_cast<size_t>(bvh.num_frames()) * bvh.num_channels() * 11);
   for (int t = 0; t < bvh.num_frames(); ++t) {
     bool first = true;
@@ -212,6 +214,27 @@ std::string format_bvh(const BvhFile& bvh) {
     }
     out += '\n';
   }
+}
+
+}  // namespace
+
+std::string format_bvh_header(const BvhFile& bvh, int frames) {
+  bvh.validate();
+  std::string out = format_hierarchy(bvh).first;
+  out += "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ";
+  append_number(out, bvh.frame_time);
+  out += "\n";
+  return out;
+}
+
+void append_bvh_frames(std::string& out, const BvhFile& bvh) {
+  bvh.validate();
+  append_frames(out, bvh, format_hierarchy(bvh).second);
+}
+
+std::string format_bvh(const BvhFile& bvh) {
+  std::string out = format_bvh_header(bvh, bvh.num_frames());
+  append_frames(out, bvh, format_hierarchy(bvh).second);
   return out;
 }
 

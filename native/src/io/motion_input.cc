@@ -27,7 +27,12 @@ MotionInput load_motion(const std::string& path, const Skeleton& skeleton, const
   if (ext == ".npz") {
     clip = read_smplx_npz(path).clip;
   } else if (ext == ".bvh") {
-    clip = smplx_clip_from_bvh(read_bvh(path), skeleton);
+    const BvhFile bvh = read_bvh(path);
+    try {  // e.g. a BVH on another skeleton: say which file, and what to do
+      clip = smplx_clip_from_bvh(bvh, skeleton);
+    } catch (const Error& e) {
+      throw Error(path + ": " + e.what() + " (a BVH on another skeleton is converted with `freetalker convert bvh`)");
+    }
   } else {
     throw Error(path + ": unsupported motion file (expected .npz with SMPL-X poses, or .bvh)");
   }

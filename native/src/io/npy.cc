@@ -10,8 +10,10 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <system_error>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "io/npy_internal.h"
 
 namespace ft {
@@ -345,7 +347,57 @@ std::string descr_of(const NpyArray& array, std::size_t characters) {
   return descrs[static_cast<int>(array.dtype)];
 }
 
+// The magic, version 1.0 and the header dict, padded so the data starts on a 64-byte boundary.
+std::vector<std::uint8_t> header_bytes(const std::string& descr, const std::vector<std::size_t>& dims) {
+  std::string shape = "(";
+  for (std::size_t dim : dims) shape += std::to_string(dim) + ", ";
+  if (dims.size() > 1) shape.erase(shape.size() - 2);  // "(5,)" but "(2, 3)"
+  else if (dims.size() == 1) shape.erase(shape.size() - 1);
+  shape += ")";
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+  const std::size_t unpadded = kMagicLength + 2 + 2 + header.size() + 1;
+  header.append(kAlignment - unpadded % kAlignment, ' ');
+  header += '\n';
+  if (header.size() > 0xFFFF) throw Error("serialize_npy: too many dimensions for an npy 1.0 header");
+  std::vector<std::uint8_t> out(kMagic, kMagic + kMagicLength);
+  out.push_back(1);
+  out.push_back(0);
+  out.push_back(static_cast<std::uint8_t>(header.size() & 0xFF));
+  out.push_back(static_cast<std::uint8_t>(header.size() >> 8));
+  out.insert(out.end(), header.begin(), header.end());
+  return out;
+}
+
 }  // namespace
+
+NpyStreamWriter::NpyStreamWriter(const std::string& path, NpyDType dtype, std::vector<std::size_t> shape)
+    : path_(path), dtype_(dtype), shape_(std::move(shape)), out_(path, std::ios::binary | std::ios::trunc) {
+  if (dtype == NpyDType::unicode || shape_.empty()) throw Error(path + ": a streamed npy holds numbers in rows");
+  if (!out_) throw Error(path + ": cannot write (" + std::error_code(errno, std::generic_category()).message() + ")");
+  NpyArray probe;
+  probe.dtype = dtype;
+  const std::vector<std::uint8_t> header = header_bytes(descr_of(probe, 0), shape_);
+  out_.write(reinterpret_cast<const char*>(header.data()), std::streamsize(header.size()));
+}
+
+void NpyStreamWriter::append(const NpyArray& rows) {
+  if (rows.dtype != dtype_ || rows.shape.empty() ||
+      !std::equal(rows.shape.begin() + 1, rows.shape.end(), shape_.begin() + 1, shape_.end()))
+    throw Error(path_ + ": rows of shape " + describe_shape(rows.shape) + " do not fit " + describe_shape(shape_));
+  if (rows_ + rows.shape[0] > shape_[0]) throw Error(path_ + ": more rows than the " + std::to_string(shape_[0]) + " declared");
+  const std::vector<std::uint8_t> bytes = serialize_npy(rows);
+  const std::size_t data = kMagicLength + 4 + (std::size_t(bytes[8]) | std::size_t(bytes[9]) << 8);
+  out_.write(reinterpret_cast<const char*>(bytes.data() + data), std::streamsize(bytes.size() - data));
+  if (!out_) throw Error(path_ + ": cannot write (" + std::error_code(errno, std::generic_category()).message() + ")");
+  rows_ += rows.shape[0];
+}
+
+void NpyStreamWriter::close() {
+  if (rows_ != shape_[0])
+    throw Error(path_ + ": " + std::to_string(rows_) + " of the " + std::to_string(shape_[0]) + " declared rows written");
+  out_.close();
+  if (!out_) throw Error(path_ + ": cannot write (" + std::error_code(errno, std::generic_category()).message() + ")");
+}
 
 std::vector<std::uint8_t> serialize_npy(const NpyArray& array) {
   std::vector<std::uint32_t> codes;
@@ -361,24 +413,7 @@ std::vector<std::uint8_t> serialize_npy(const NpyArray& array) {
                 " values, got " + std::to_string(array.values.size()));
   }
 
-  std::string shape = "(";
-  for (std::size_t dim : array.shape) shape += std::to_string(dim) + ", ";
-  if (array.shape.size() > 1) shape.erase(shape.size() - 2);  // "(5,)" but "(2, 3)"
-  else if (array.shape.size() == 1) shape.erase(shape.size() - 1);
-  shape += ")";
-  std::string header = "{'descr': '" + descr_of(array, characters) + "', 'fortran_order': False, 'shape': " +
-                       shape + ", }";
-  const std::size_t unpadded = kMagicLength + 2 + 2 + header.size() + 1;
-  header.append(kAlignment - unpadded % kAlignment, ' ');
-  header += '\n';
-  if (header.size() > 0xFFFF) throw Error("serialize_npy: too many dimensions for an npy 1.0 header");
-
-  std::vector<std::uint8_t> out(kMagic, kMagic + kMagicLength);
-  out.push_back(1);
-  out.push_back(0);
-  out.push_back(static_cast<std::uint8_t>(header.size() & 0xFF));
-  out.push_back(static_cast<std::uint8_t>(header.size() >> 8));
-  out.insert(out.end(), header.begin(), header.end());
+  std::vector<std::uint8_t> out = header_bytes(descr_of(array, characters), array.shape);
 
   const std::size_t itemsize = itemsize_of(array.dtype);
   std::size_t at = out.size();
@@ -419,7 +454,7 @@ void write_npy(const std::string& path, const NpyArray& array) {
     std::ofstream out(temp_path, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw Error(path + ": cannot write");
+    if (!out) throw Error(path + ": cannot write (" + os_error_text(errno) + ")");
   });
 }
 

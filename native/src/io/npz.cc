@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "io/npy_internal.h"
 
 namespace ft {
@@ -54,8 +55,8 @@ void write_empty_zip(const std::string& temp_path) {
   static const std::uint8_t end_of_central_directory[22] = {0x50, 0x4B, 0x05, 0x06};
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(temp_path.c_str(), "wb"), &std::fclose);
   if (!file || std::fwrite(end_of_central_directory, 1, sizeof end_of_central_directory, file.get()) != 22)
-    throw Error(temp_path + ": cannot write");
-  if (std::fclose(file.release()) != 0) throw Error(temp_path + ": cannot write");
+    throw Error(temp_path + ": cannot write (" + os_error_text(errno) + ")");
+  if (std::fclose(file.release()) != 0) throw Error(temp_path + ": cannot write (" + os_error_text(errno) + ")");
 }
 
 }  // namespace
@@ -142,6 +143,37 @@ void write_npz(const std::string& path, const NpzFile& members, bool compress) {
     // zip_close does the real writing (it reads `blobs`, still alive here).
     if (zip_close(archive.get()) != 0)
       throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
+    archive.release();
+  });
+}
+
+void write_npz_from_files(const std::string& path, const std::vector<std::pair<std::string, std::string>>& key_and_npy,
+                          bool compress) {
+  write_file_atomically(path, [&](const std::string& temp_path) {
+    if (key_and_npy.empty()) return write_empty_zip(temp_path);
+    int code = 0;
+    zip_t* raw = zip_open(temp_path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
+    if (!raw) {
+      zip_error_t error;
+      zip_error_init_with_code(&error, code);
+      const std::string why = zip_error_strerror(&error);
+      zip_error_fini(&error);
+      throw Error(path + ": cannot create npz (" + why + ")");
+    }
+    ArchivePtr archive(raw, &zip_discard);
+    for (const auto& [key, file] : key_and_npy) {
+      zip_source_t* source = zip_source_file(archive.get(), file.c_str(), 0, -1);  // -1: to the end
+      const std::string member = key + ".npy";
+      const zip_int64_t index = source ? zip_file_add(archive.get(), member.c_str(), source, ZIP_FL_ENC_UTF_8) : -1;
+      if (index < 0) {
+        if (source) zip_source_free(source);
+        throw Error(path + ": cannot add '" + member + "' from " + file + " (" + zip_strerror(archive.get()) + ")");
+      }
+      if (zip_set_file_compression(archive.get(), static_cast<zip_uint64_t>(index),
+                                   compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
+        throw Error(path + ": cannot set compression (" + zip_strerror(archive.get()) + ")");
+    }
+    if (zip_close(archive.get()) != 0) throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
     archive.release();
   });
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 
 namespace ft {
 namespace {
@@ -81,7 +82,7 @@ std::int64_t SafetensorsTensor::elements() const {
 
 SafetensorsFile SafetensorsFile::read(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the safetensors file");
+  if (!in) throw Error(path + ": cannot open the safetensors file (" + os_error_text(errno) + ")");
   std::ostringstream buffer;
   buffer << in.rdbuf();
   return parse(std::move(buffer).str(), path);

@@ -21,8 +21,9 @@ StreamingDecoder::StreamingDecoder(Skeleton skeleton, Eigen::RowVectorXd mean, E
       out_frames_(out_frames),
       total_rows_(total_rows),
       previous_(0, 55, model_fps),
-      out_(std::max(out_frames, 0), 55, out_fps),
-      positions_(std::max(out_frames, 0), 3 * 55) {
+      last_(0, 55, out_fps),
+      out_(0, 55, out_fps),  // allocated at the first push unless a sink takes the frames
+      positions_(0, 3 * 55) {
   if (!(model_fps > 0) || !(out_fps > 0)) throw Error("StreamingDecoder: fps must be > 0");
   if (out_frames < 0 || total_rows < 1) throw Error("StreamingDecoder: needs ≥ 1 row and ≥ 0 output frames");
   if (mean_.size() != FeatureLayout::kDim || std_.size() != FeatureLayout::kDim)
@@ -37,6 +38,10 @@ void StreamingDecoder::push(const MatrixF& normalised_rows) {
     throw Error("StreamingDecoder: " + std::to_string(rows_ + normalised_rows.rows()) + " rows pushed, expected " +
                 std::to_string(total_rows_));
   if (normalised_rows.rows() == 0) return;
+  if (!sink_ && out_.frames() == 0 && out_frames_ > 0) {
+    out_ = MotionClip(out_frames_, 55, out_fps_);
+    positions_.resize(out_frames_, 3 * 55);
+  }
   const Matrix rows = (normalised_rows.cast<double>().array().rowwise() * std_.array()).rowwise() + mean_.array();
   const DecodedMotion decoded = decode_features(skeleton_, rows, model_fps_, state_);
   const int first_row = rows_;
@@ -45,6 +50,11 @@ void StreamingDecoder::push(const MatrixF& normalised_rows) {
   previous_ = MotionClip(1, 55, model_fps_);
   previous_.rotations.row(0) = decoded.clip.rotations.row(decoded.clip.frames() - 1);
   previous_.translation.row(0) = decoded.clip.translation.row(decoded.clip.frames() - 1);
+}
+
+void StreamingDecoder::set_sink(FrameSink sink) {
+  if (rows_ > 0) throw Error("StreamingDecoder: set_sink after the first push");
+  sink_ = std::move(sink);
 }
 
 void StreamingDecoder::emit_ready(const MotionClip& decoded, int first_row) {
@@ -56,29 +66,35 @@ void StreamingDecoder::emit_ready(const MotionClip& decoded, int first_row) {
     if (i < first_row) return previous_.translation.row(0).transpose();
     return decoded.translation.row(i - first_row).transpose();
   };
-  const int limit = std::min(resampled_frames_, out_frames_);
-  const int from = next_frame_;
-  for (; next_frame_ < limit; ++next_frame_) {
-    const ResampleTap tap = resample_tap(next_frame_, total_rows_, model_fps_, out_fps_);
-    if (tap.i1 > last) break;
-    out_.translation.row(next_frame_) = ((1.0 - tap.u) * translation(tap.i0) + tap.u * translation(tap.i1)).transpose();
-    for (int j = 0; j < 55; ++j) out_.set_rotation(next_frame_, j, slerp(frame(tap.i0, j), frame(tap.i1, j), tap.u));
+  const int limit = std::min(resampled_frames_, out_frames_), from = next_frame_;
+  int ready = from;
+  while (ready < limit && resample_tap(ready, total_rows_, model_fps_, out_fps_).i1 <= last) ++ready;
+  const int end = rows_ == total_rows_ ? out_frames_ : ready;  // past the model's end: hold the last frame
+  if (end <= from) return;
+  MotionClip part(end - from, 55, out_fps_);
+  for (int f = from; f < ready; ++f) {
+    const ResampleTap tap = resample_tap(f, total_rows_, model_fps_, out_fps_);
+    part.translation.row(f - from) = ((1.0 - tap.u) * translation(tap.i0) + tap.u * translation(tap.i1)).transpose();
+    for (int j = 0; j < 55; ++j) part.set_rotation(f - from, j, slerp(frame(tap.i0, j), frame(tap.i1, j), tap.u));
   }
-  if (rows_ == total_rows_)  // past the model's end: hold the last frame, as generate() always has
-    for (; next_frame_ < out_frames_; ++next_frame_) {
-      const int held = std::max(0, std::min(next_frame_, resampled_frames_ - 1));
-      out_.rotations.row(next_frame_) = out_.rotations.row(held);
-      out_.translation.row(next_frame_) = out_.translation.row(held);
-    }
-  write_frames(from, next_frame_);
+  for (int f = ready; f < end; ++f) {  // as generate() always has: the last resampled frame, held
+    const bool fresh = ready > from;
+    part.rotations.row(f - from) = fresh ? part.rotations.row(ready - 1 - from) : last_.rotations.row(0);
+    part.translation.row(f - from) = fresh ? part.translation.row(ready - 1 - from) : last_.translation.row(0);
+  }
+  next_frame_ = end;
+  last_ = MotionClip(1, 55, out_fps_);
+  last_.rotations.row(0) = part.rotations.row(part.frames() - 1);
+  last_.translation.row(0) = part.translation.row(part.frames() - 1);
+  deliver(from, part);
 }
 
-void StreamingDecoder::write_frames(int from, int to) {
-  if (to <= from) return;
-  MotionClip part(to - from, 55, out_fps_);
-  part.rotations = out_.rotations.middleRows(from, to - from);
-  part.translation = out_.translation.middleRows(from, to - from);
-  positions_.middleRows(from, to - from) = forward_kinematics(skeleton_, part);
+void StreamingDecoder::deliver(int from, const MotionClip& frames) {
+  const Matrix positions = forward_kinematics(skeleton_, frames);
+  if (sink_) return sink_(from, frames, positions);
+  out_.rotations.middleRows(from, frames.frames()) = frames.rotations;
+  out_.translation.middleRows(from, frames.frames()) = frames.translation;
+  positions_.middleRows(from, frames.frames()) = positions;
 }
 
 void StreamingDecoder::finish(MotionClip& clip, Matrix& positions) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "freetalker/base/assets.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/base/error.h"
 #include "freetalker/io/npy.h"
 
@@ -38,7 +39,7 @@ void Skeleton::validate() const {
 
 Skeleton Skeleton::from_json_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open skeleton file");
+  if (!in) throw Error(path + ": cannot open skeleton file (" + os_error_text(errno) + ")");
   nlohmann::json doc;
   try {
     in >> doc;

@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "freetalker/base/error.h"
+#include "freetalker/base/file_checks.h"
 #include "freetalker/io/npy.h"
 
 namespace ft {
@@ -74,7 +75,7 @@ bool write_cache(const fs::path& npy, const fs::path& json, const TextEncoder& e
     {
       std::ofstream out(json_tmp);
       out << nlohmann::json{{"encoder", encoder.type()}, {"name", encoder.name()}, {"captions", table.captions}}.dump(1);
-      if (!out) throw Error("cannot write " + json_tmp.string());
+      if (!out) throw Error(json_tmp.string() + ": cannot write (" + os_error_text(errno) + ")");
     }
     fs::rename(npy_tmp, npy);
     fs::rename(json_tmp, json);

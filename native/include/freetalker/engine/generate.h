@@ -48,8 +48,17 @@ struct GenerateProgress {
   int batch = 0, batches = 0;
 };
 
+// Streaming, for outputs of talks too long to hold (the CLI's): the motion goes to the sink as it is
+// decoded, and the GeneratedMotion returned carries no clip, positions or features (its report,
+// frame_segment and transitions as always), so memory stays flat however long the talk is.
+struct MotionSink {
+  std::function<void(int frames, int model_rows)> start;  // the sizes, before the first chunk
+  std::function<void(int first_frame, const MotionClip& frames, const Matrix& positions)> frames;  // in order
+  std::function<void(int first_row, const MatrixF& features)> features;  // de-normalised model rows, in order
+};
+
 GeneratedMotion generate(const Timeline& timeline, const GenerateConfig& config,
                          const std::function<void(const GenerateProgress&)>& progress = {},
-                         const std::atomic<bool>* cancel = nullptr);
+                         const std::atomic<bool>* cancel = nullptr, const MotionSink* sink = nullptr);
 
 }  // namespace ft

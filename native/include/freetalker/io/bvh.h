@@ -52,6 +52,10 @@ void write_bvh(const std::string& path, const BvhFile& bvh);  // atomic (temp fi
 // The text write_bvh writes: joints nested depth-first, each value as the shortest decimal that
 // reads back to the same double: parse_bvh(format_bvh(b)) reproduces b exactly, joints in depth-first order.
 std::string format_bvh(const BvhFile& bvh);
+// A BVH written a chunk of frames at a time: the text up to "Frame Time:" for a file of `frames`
+// frames, then the motion lines of each chunk (same joints, in order); together, format_bvh's text.
+std::string format_bvh_header(const BvhFile& bvh, int frames);
+void append_bvh_frames(std::string& out, const BvhFile& bvh);
 
 Matrix bvh_world_positions(const BvhFile& bvh);  // T × 3J
 

@@ -14,8 +14,10 @@
 #pragma once
 
 #include <cstdint>
+#include <fstream>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "freetalker/base/types.h"
@@ -53,6 +55,30 @@ std::vector<std::uint8_t> serialize_npy(const NpyArray& array);
 NpzFile read_npz(const std::string& path);
 NpzFile parse_npz(const std::uint8_t* data, std::size_t size, const std::string& name);
 void write_npz(const std::string& path, const NpzFile& members, bool compress = true);
+
+// Outputs too long to hold in memory: an .npy written a block of rows at a time (the shape declared up
+// front; close() checks that exactly shape[0] rows came), and an .npz made from .npy files on disk
+// (libzip reads each while it writes the archive, so memory stays at one buffer).
+//
+//   ft::NpyStreamWriter joints("joints.npy", ft::NpyDType::f32, {frames, 55, 3});
+//   joints.append(ft::NpyArray::from_values({n, 55, 3}, values, ft::NpyDType::f32));  // … in order
+//   joints.close();
+//   ft::write_npz_from_files("out.npz", {{"joints", "joints.npy"}, …});
+class NpyStreamWriter {
+ public:
+  NpyStreamWriter(const std::string& path, NpyDType dtype, std::vector<std::size_t> shape);
+  void append(const NpyArray& rows);  // rows.shape = {n, shape[1..]}, same dtype
+  void close();
+
+ private:
+  std::string path_;
+  NpyDType dtype_;
+  std::vector<std::size_t> shape_;
+  std::size_t rows_ = 0;
+  std::ofstream out_;
+};
+void write_npz_from_files(const std::string& path, const std::vector<std::pair<std::string, std::string>>& key_and_npy,
+                          bool compress = true);
 
 std::string npy_dtype_name(NpyDType dtype);                       // numpy's names: "float32", "uint8", "bool"; "unicode"
 std::string describe_shape(const std::vector<std::size_t>& shape);  // "170×22×3", "scalar"
