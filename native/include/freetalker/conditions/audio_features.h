@@ -11,7 +11,9 @@
 // per hop whose centre lies in the signal: T = ceil(N / hop). Because the hop is an exact number of
 // samples no drift accumulates over a long talk (unlike the official 30 fps grid + interpolation).
 // Every column depends only on the audio near its frame (no whole-file normalisation), so the features
-// of a slice of a file equal the matching rows of the whole file's features away from the slice's edges.
+// of a slice of a file equal the matching rows of the whole file's features away from the slice's edges
+// (1 s is plenty), provided the slice starts on a step of every analysis grid: a multiple of
+// lcm(hop, onset_hop, prosody_hop) samples (0.4 s by default), else onsets land a 256-sample hop apart.
 //
 // Layout (kAudio* below): MFCC 40 from 64 Slaney mel bands (dB, DCT-II ortho); log-mel 64 (ln(power +
 // 1e-10)); energy, Δenergy, pitch, Δpitch as the official log compression — energy_n = max(ln I − 3, 0)
