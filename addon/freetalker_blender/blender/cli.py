@@ -293,7 +293,7 @@ def write_outputs(args, scene, rig, temporary, interrupts, size, middle_frame):
     """Exports, the .blend and the render, each to its temporary (renamed into place by the caller)."""
     for path in (args.bvh, args.npz, args.fbx):
         if path:
-            exports.export(rig, temporary(path))
+            exports.write(rig, temporary(path))
     movie = configure_render(scene, args.render, args.engine, size) if args.render else False
     if args.save:  # a copy: the open file stays the one the user gave (and keeps its name)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(temporary(args.save)), copy=True)

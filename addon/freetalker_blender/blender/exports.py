@@ -7,6 +7,7 @@ import bpy
 import numpy as np
 
 from ..core import bone_map, keyframe_arrays, rig_pose
+from ..core.output_set import OutputError, OutputSet
 from . import compat, keyframes, native, rig as rig_module
 
 
@@ -92,8 +93,25 @@ def export_fbx(rig, path: str):
 EXPORTERS = {".bvh": export_bvh, ".npz": export_npz, ".fbx": export_fbx}
 
 
-def export(rig, path: str):
+def write(rig, path: str):
+    """Writes the export `path` names by its extension, as it is (the CLI's output set gives temporaries)."""
     extension = os.path.splitext(path)[1].lower()
     if extension not in EXPORTERS:
         raise ExportError(f'"{path}": unknown export format (use {", ".join(EXPORTERS)})')
     EXPORTERS[extension](rig, path)
+
+
+def export(rig, path: str):
+    """An export from the UI, under the CLI's output policy (core/output_set.py): never over the open
+    .blend, the right extension, a writable folder; written to a temporary and renamed into place, so a
+    failing exporter (FBX is Blender's, and writes as it goes) leaves no partial file."""
+    extension = os.path.splitext(path)[1].lower()
+    if extension not in EXPORTERS:
+        raise ExportError(f'"{path}": unknown export format (use {", ".join(EXPORTERS)})')
+    outputs = OutputSet([bpy.data.filepath])
+    try:
+        outputs.add(path, (extension,), "export")
+        with outputs.writing() as temporary:
+            EXPORTERS[extension](rig, temporary(path))
+    except OutputError as e:
+        raise ExportError(str(e)) from None

@@ -123,6 +123,8 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
     binding = bind_rig(rig, joint_names, ft)  # SMPL-X names, else a bone map to retarget through
     unmapped = bone_map.missing_joints(joint_names, binding.bones)
     model_path = resolved_model_path(model or "")
+    if os.path.isdir(model_path):
+        raise GenerationError(f'model file "{model_path}" is a folder, not a .ftm model (add-on preferences → Model file)')
     if not os.path.isfile(model_path):
         raise GenerationError(f'model file "{model_path}" not found (add-on preferences → Model file)')
     found = problems(scene, model or "")

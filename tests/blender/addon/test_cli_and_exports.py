@@ -206,6 +206,32 @@ def test_export_without_motion_is_a_readable_error(fresh_scene, tmp_path):
         exports.export(fresh_scene.freetalker.target, str(tmp_path / "x.obj"))
 
 
+def test_a_failing_export_from_the_ui_leaves_no_partial_file(fresh_scene, tmp_path, monkeypatch):
+    rig, _ = generated_rig(fresh_scene)
+    target = tmp_path / "take.fbx"
+    target.write_bytes(b"the earlier export")
+
+    def half_written(rig, path):
+        with open(path, "wb") as f:
+            f.write(b"half an FBX")
+        raise exports.ExportError("the exporter failed (simulated)")
+    monkeypatch.setitem(exports.EXPORTERS, ".fbx", half_written)
+    with pytest.raises(exports.ExportError, match="simulated"):
+        exports.export(rig, str(target))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["take.fbx"] and target.read_bytes() == b"the earlier export"
+    with pytest.raises(exports.ExportError, match="the folder .*missing does not exist"):
+        exports.export(rig, str(tmp_path / "missing" / "take.bvh"))
+    exports.export(rig, str(tmp_path / "take.bvh"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["take.bvh", "take.fbx"]
+
+
+def test_a_model_path_that_is_a_folder_says_so(fresh_scene, tmp_path):
+    bpy.ops.freetalker.add_rig()
+    add_segment(fresh_scene, 1, 49, text="waves")
+    with pytest.raises(generate.GenerationError, match="is a folder, not a .ftm model"):
+        generate.gather(fresh_scene, model=str(tmp_path))
+
+
 def test_render_settings_exist_in_this_blender(fresh_scene):
     """The engine ids (BLENDER_EEVEE_NEXT in 4.2–4.x) and output formats (5.0: media types) the CLI sets."""
     render = fresh_scene.render
