@@ -22,11 +22,12 @@ def test_streamed_outputs_equal_the_in_memory_ones(tmp_path):
     talk = tmp_path / "talk.json"
     talk.write_text(json.dumps(TALK))
     done = subprocess.run([str(CLI), "generate", str(talk), "-o", str(tmp_path / "out.npz"), "-o",
-                           str(tmp_path / "out.bvh"), "-m", str(TINY), "--steps", "3", "--method", "ddim",
-                           "--threads", "1", "-q"], capture_output=True, text=True)
+                           str(tmp_path / "out.bvh"), "-o", str(tmp_path / "copy.npz"), "-m", str(TINY), "--steps",
+                           "3", "--method", "ddim", "--threads", "1", "-q"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "463 frames at 24 fps" in done.stdout, done.stdout  # 19.3 s
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.bvh", "out.npz", "talk.json"]  # no spool left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["copy.npz", "out.bvh", "out.npz", "talk.json"]  # no spool
+    assert (tmp_path / "copy.npz").read_bytes() == (tmp_path / "out.npz").read_bytes()  # one spool, two outputs
     m = ft.generate(TALK, model=TINY, steps=3, method="ddim", threads=1)
     npz = np.load(tmp_path / "out.npz")
     assert sorted(npz.files) == ["features", "gender", "joints", "mocap_frame_rate", "poses", "segment", "trans"]

@@ -393,6 +393,7 @@ void NpyStreamWriter::append(const NpyArray& rows) {
 }
 
 void NpyStreamWriter::close() {
+  if (!out_.is_open()) return;  // closed already (an output written twice from one spool)
   if (rows_ != shape_[0])
     throw Error(path_ + ": " + std::to_string(rows_) + " of the " + std::to_string(shape_[0]) + " declared rows written");
   out_.close();

@@ -6,6 +6,7 @@
 #include <zip.h>
 
 #include <cstdio>
+#include <functional>
 #include <memory>
 
 #include "freetalker/base/error.h"
@@ -105,76 +106,69 @@ NpzFile read_npz(const std::string& path) {
   return parse_npz(bytes.data(), bytes.size(), path);
 }
 
+namespace {
+
+// A zip archive at temp_path whose members come from `source_of(archive, i)`, written by zip_close
+// (which reads the sources then); `path` labels errors.
+using MemberSource = std::function<zip_source_t*(zip_t*, std::size_t)>;
+void write_zip(const std::string& path, const std::string& temp_path, const std::vector<std::string>& member_names,
+               const MemberSource& source_of, bool compress) {
+  if (member_names.empty()) return write_empty_zip(temp_path);
+  int code = 0;
+  zip_t* raw = zip_open(temp_path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
+  if (!raw) {
+    zip_error_t error;
+    zip_error_init_with_code(&error, code);
+    const std::string why = zip_error_strerror(&error);
+    zip_error_fini(&error);
+    throw Error(path + ": cannot create npz (" + why + ")");
+  }
+  ArchivePtr archive(raw, &zip_discard);
+  for (std::size_t i = 0; i < member_names.size(); ++i) {
+    zip_source_t* source = source_of(archive.get(), i);
+    const zip_int64_t index = source ? zip_file_add(archive.get(), member_names[i].c_str(), source, ZIP_FL_ENC_UTF_8) : -1;
+    if (index < 0) {
+      if (source) zip_source_free(source);
+      throw Error(path + ": cannot add '" + member_names[i] + "' (" + zip_strerror(archive.get()) + ")");
+    }
+    if (zip_set_file_compression(archive.get(), static_cast<zip_uint64_t>(index),
+                                 compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
+      throw Error(path + ": cannot set compression (" + zip_strerror(archive.get()) + ")");
+  }
+  if (zip_close(archive.get()) != 0) throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
+  archive.release();
+}
+
+}  // namespace
+
 void write_npz(const std::string& path, const NpzFile& members, bool compress) {
   // Serialize everything first: a value that cannot be written must fail before the disk is touched.
-  std::vector<std::pair<std::string, std::vector<std::uint8_t>>> blobs;
+  std::vector<std::string> names;
+  std::vector<std::vector<std::uint8_t>> blobs;
   for (const auto& [key, array] : members) {
     if (key.find('\0') != std::string::npos) throw Error(path + ": npz keys cannot contain NUL characters");
     try {
-      blobs.emplace_back(key + ".npy", serialize_npy(array));
+      blobs.push_back(serialize_npy(array));
     } catch (const Error& e) {
       throw Error(path + ": key '" + key + "': " + e.what());
     }
+    names.push_back(key + ".npy");
   }
   write_file_atomically(path, [&](const std::string& temp_path) {
-    if (blobs.empty()) return write_empty_zip(temp_path);
-    int code = 0;
-    zip_t* raw = zip_open(temp_path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
-    if (!raw) {
-      zip_error_t error;
-      zip_error_init_with_code(&error, code);
-      const std::string why = zip_error_strerror(&error);
-      zip_error_fini(&error);
-      throw Error(path + ": cannot create npz (" + why + ")");
-    }
-    ArchivePtr archive(raw, &zip_discard);
-    for (const auto& [member_name, bytes] : blobs) {
-      zip_source_t* source = zip_source_buffer(archive.get(), bytes.data(), bytes.size(), 0);
-      const zip_int64_t index =
-          source ? zip_file_add(archive.get(), member_name.c_str(), source, ZIP_FL_ENC_UTF_8) : -1;
-      if (index < 0) {
-        if (source) zip_source_free(source);
-        throw Error(path + ": cannot add '" + member_name + "' (" + zip_strerror(archive.get()) + ")");
-      }
-      if (zip_set_file_compression(archive.get(), static_cast<zip_uint64_t>(index),
-                                   compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
-        throw Error(path + ": cannot set compression (" + zip_strerror(archive.get()) + ")");
-    }
-    // zip_close does the real writing (it reads `blobs`, still alive here).
-    if (zip_close(archive.get()) != 0)
-      throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
-    archive.release();
+    write_zip(path, temp_path, names, [&](zip_t* archive, std::size_t i) {
+      return zip_source_buffer(archive, blobs[i].data(), blobs[i].size(), 0);  // read by zip_close, still alive
+    }, compress);
   });
 }
 
 void write_npz_from_files(const std::string& path, const std::vector<std::pair<std::string, std::string>>& key_and_npy,
                           bool compress) {
+  std::vector<std::string> names;
+  for (const auto& member : key_and_npy) names.push_back(member.first + ".npy");
   write_file_atomically(path, [&](const std::string& temp_path) {
-    if (key_and_npy.empty()) return write_empty_zip(temp_path);
-    int code = 0;
-    zip_t* raw = zip_open(temp_path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
-    if (!raw) {
-      zip_error_t error;
-      zip_error_init_with_code(&error, code);
-      const std::string why = zip_error_strerror(&error);
-      zip_error_fini(&error);
-      throw Error(path + ": cannot create npz (" + why + ")");
-    }
-    ArchivePtr archive(raw, &zip_discard);
-    for (const auto& [key, file] : key_and_npy) {
-      zip_source_t* source = zip_source_file(archive.get(), file.c_str(), 0, -1);  // -1: to the end
-      const std::string member = key + ".npy";
-      const zip_int64_t index = source ? zip_file_add(archive.get(), member.c_str(), source, ZIP_FL_ENC_UTF_8) : -1;
-      if (index < 0) {
-        if (source) zip_source_free(source);
-        throw Error(path + ": cannot add '" + member + "' from " + file + " (" + zip_strerror(archive.get()) + ")");
-      }
-      if (zip_set_file_compression(archive.get(), static_cast<zip_uint64_t>(index),
-                                   compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
-        throw Error(path + ": cannot set compression (" + zip_strerror(archive.get()) + ")");
-    }
-    if (zip_close(archive.get()) != 0) throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
-    archive.release();
+    write_zip(path, temp_path, names, [&](zip_t* archive, std::size_t i) {
+      return zip_source_file(archive, key_and_npy[i].second.c_str(), 0, -1);  // -1: to the end
+    }, compress);
   });
 }
 
