@@ -23,6 +23,7 @@
 #include "freetalker/engine/generate.h"
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/text_encoder.h"
+#include "freetalker/engine/threads.h"
 #include "freetalker/eval/seam_metrics.h"
 #include "freetalker/timeline/timeline.h"
 
@@ -173,9 +174,17 @@ void add_bench_generate_command(CLI::App& bench) {
     config.method = opt->method;
     config.threads = opt->threads;
     config.max_batch = opt->batch;
-    const auto start = std::chrono::steady_clock::now();
-    const GeneratedMotion m = generate(timeline, config);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto timed = [&](int threads, GeneratedMotion& out) {
+      config.threads = threads;
+      const auto start = std::chrono::steady_clock::now();
+      out = generate(timeline, config);
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    GeneratedMotion m;
+    const double seconds = timed(opt->threads, m);
+    const int used = opt->threads <= 0 || opt->threads > hardware_threads() ? hardware_threads() : opt->threads;
+    GeneratedMotion single;
+    const double one_thread = used > 1 ? timed(1, single) : seconds;  // the same run on one core, for the speed-up
     if (!scratch.empty()) std::filesystem::remove_all(scratch);
     const double output_mib = (m.clip.rotations.size() + m.clip.translation.size() + m.positions.size()) * 8.0 / 1048576.0;
     std::printf("bench generate: layout %s, %.1f s of motion (%d frames at %g fps, %zu clips), %d %s steps, batch %d\n",
@@ -184,6 +193,9 @@ void add_bench_generate_command(CLI::App& bench) {
     std::printf("  wall %.1f s (conditions %.1f s, sampling %.1f s); peak RSS %.0f MiB (%.0f MiB before; output %.1f MiB)\n",
                 seconds, double(m.report["seconds"]["conditions"]), double(m.report["seconds"]["sampling"]), peak_rss_mib(),
                 rss_before, output_mib);
+    if (used > 1)
+      std::printf("  %d threads: %.2f× the speed of 1 thread (%.1f s), sampling %.2f×\n", used, one_thread / seconds,
+                  one_thread, double(single.report["seconds"]["sampling"]) / double(m.report["seconds"]["sampling"]));
   });
 }
 

@@ -1,11 +1,15 @@
 // CPU threading for the torch engine: call once before heavy work (training, sampling, benchmarks).
 //
-//   ft::configure_threads(0);   // all cores for torch's own parallelism, BLAS single-threaded
-//   { ft::ThreadCountScope scope(2); ... }   // the same, restoring the caller's count at scope exit
+//   ft::configure_threads(0);   // all cores for OpenBLAS's GEMMs, ATen's own pool single-threaded
+//   { ft::ThreadCountScope scope(2); ... }   // the same, restoring the caller's counts at scope exit
 //
 // Why: Debian's libtorch calls OpenBLAS (the OpenMP build), and when both torch and OpenBLAS spread
-// work over OpenMP threads on a small machine, their threads spin-wait on each other. Measured on a
-// 2-core box: 3.5 s per guided sampling step with both threaded, 0.28 s with OpenBLAS at 1 thread.
+// work over OpenMP threads on a small machine, their threads spin-wait on each other (measured on a
+// 2-core box: 3.5 s per guided sampling step with both threaded, 0.28 s with one of them at 1). Which
+// one gets the cores matters too: the GEMMs are most of the work, and ATen's pool does not reach
+// inside them. On 2 cores (`freetalker bench generate`, demo layout, 20 DDIM steps, the shipped model):
+// ATen 2 / OpenBLAS 1 took 3.0 s, no faster than 1 thread (3.2 s); ATen 1 / OpenBLAS 2 takes 2.4 s.
+// Without OpenBLAS (another BLAS, or none) ATen's pool gets the cores.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +38,7 @@ class ThreadCountScope {
 
  private:
   int previous_;
+  int previous_blas_;  // 0: no OpenBLAS to restore
   int used_;
 };
 
