@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import bpy
 
 from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
-from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips,
+from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips, takes,
                timeline_sync)
 
 
@@ -37,6 +37,8 @@ class Request:
     threads: int
     rig_name: str
     warnings: list = field(default_factory=list)
+    base: dict | None = None     # Regenerate Segment: the take it changes (takes.py) …
+    regenerate: list | None = None  # … and the positions of the segments sampled again
 
 
 def resolved_model_path(model: str = "") -> str:
@@ -107,8 +109,11 @@ def bind_rig(rig, joint_names, ft) -> "retarget.Binding":
         raise GenerationError(str(e)) from None
 
 
-def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) -> Request:
-    """Reads and checks everything a generation needs; GenerationError with a readable message if anything is off."""
+def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, regenerate=None) -> Request:
+    """Reads and checks everything a generation needs; GenerationError with a readable message if anything is off.
+
+    `regenerate` (a position in the segment list): sample only that segment again, against the rig's
+    current take (takes.py), keeping every frame outside it and its transitions."""
     settings = scene.freetalker
     sequencer_strips.sync(scene)  # the user's moves in the Sequencer first: generate what they see
     try:
@@ -148,7 +153,11 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
         listed = ", ".join(unmapped[:4]) + (", …" if len(unmapped) > 4 else "")
         warnings.append(f'the rig "{rig.name}" has no bones for {len(unmapped)} SMPL-X joints ({listed}): '
                         "they are not animated")
+    base = None
+    if regenerate is not None:
+        base = _take_to_regenerate(rig, regenerate, len(segments))
     return Request(
+        base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=model_path,
         steps=int(steps if steps is not None else props.steps(settings)),
         method=(method or settings.method).lower(),
@@ -157,12 +166,23 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None) 
         rig_name=rig.name, warnings=warnings)
 
 
+def _take_to_regenerate(rig, position: int, count: int) -> dict:
+    if not 0 <= position < count:
+        raise GenerationError(f"segment {position + 1} is not in the list (it has {count})")
+    base = takes.result_of(compat.current_action(rig))
+    if base is None:
+        raise GenerationError(f'"{rig.name}" has no take of this Blender session to regenerate a segment of: '
+                              "Generate the talk first (takes are kept while Blender runs)")
+    return base
+
+
 def run(request: Request, progress=None, cancel=None) -> dict:
     """The native generation. Touches no bpy, so it may run on a worker thread (the GIL is released)."""
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           seed=request.seed, threads=request.threads, progress=progress, cancel=cancel)
+                           seed=request.seed, threads=request.threads, progress=progress, cancel=cancel,
+                           base=request.base, regenerate=request.regenerate)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
         raise GenerationError(str(e)) from None
 
@@ -212,6 +232,7 @@ def apply(scene, request: Request, result: dict, warn=None):
             previous.use_fake_user = True  # earlier takes survive with a fake user, as the issue asks
         compat.assign_action(rig, action, slot)
         track = add_take_track(rig, action, slot, request.origin_frame)
+        takes.remember(action, result)
         for name in mapping:
             if name is not None:
                 rig.pose.bones[name].rotation_mode = "QUATERNION"
@@ -264,6 +285,8 @@ def summary(request, result, frames, transitions) -> str:
             f"{request.method.upper()}, seed {request.seed}, {transitions} transitions")
     if seconds is not None:
         text += f", {seconds:.1f} s"
+    if request.regenerate:
+        text += "; regenerated segment " + ", ".join(str(i + 1) for i in request.regenerate)
     if unknown:
         text += "; unknown words: " + ", ".join(unknown)
     return text

@@ -8,7 +8,7 @@ from __future__ import annotations
 import bpy
 
 from ..core.generation_job import CANCELLED, DONE, GenerationJob
-from . import generate, native
+from . import compat, generate, native, takes
 
 _running = {"job": None}  # at most one generation at a time, across windows
 
@@ -23,14 +23,22 @@ class FREETALKER_OT_generate(bpy.types.Operator):
     bl_label = "Generate"
     bl_options = {"REGISTER", "UNDO"}
 
+    segment: bpy.props.IntProperty(
+        name="Segment", default=-1, min=-1, options={"HIDDEN", "SKIP_SAVE"},
+        description="Sample only this segment (its position in the list) again, against the current take")
+
     @classmethod
     def poll(cls, context):
         return _running["job"] is None and len(context.scene.freetalker.segments) > 0
 
+    def _regenerate(self):
+        return None if self.segment < 0 else self.segment
+
     def execute(self, context):
         try:
             action = generate.generate_now(context.scene, progress=_progress_printer if bpy.app.background else None,
-                                           warn=lambda text: self.report({"WARNING"}, text))
+                                           warn=lambda text: self.report({"WARNING"}, text),
+                                           regenerate=self._regenerate())
         except generate.GenerationError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
@@ -44,7 +52,7 @@ class FREETALKER_OT_generate(bpy.types.Operator):
         if bpy.app.background:
             return self.execute(context)
         try:
-            request = generate.gather(context.scene)
+            request = generate.gather(context.scene, regenerate=self._regenerate())
         except generate.GenerationError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
@@ -124,6 +132,36 @@ class FREETALKER_OT_cancel(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class FREETALKER_OT_regenerate_segment(bpy.types.Operator):
+    """Sample the selected segment again with a new seed (its own seed goes up by one), keeping the rest of
+    the current take frame for frame; the result is a new take"""
+    bl_idname = "freetalker.regenerate_segment"
+    bl_label = "Regenerate Segment"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        settings = context.scene.freetalker
+        rig = settings.target
+        return (_running["job"] is None and 0 <= settings.active_segment < len(settings.segments)
+                and rig is not None and takes.result_of(compat.current_action(rig)) is not None)
+
+    def invoke(self, context, event):
+        self._new_seed(context)
+        return bpy.ops.freetalker.generate("INVOKE_DEFAULT", segment=context.scene.freetalker.active_segment)
+
+    def execute(self, context):
+        self._new_seed(context)
+        return bpy.ops.freetalker.generate("EXEC_DEFAULT", segment=context.scene.freetalker.active_segment)
+
+    @staticmethod
+    def _new_seed(context):
+        settings = context.scene.freetalker
+        item = settings.segments[settings.active_segment]
+        seed = item.seed if item.use_seed else settings.seed
+        item.use_seed, item.seed = True, (seed + 1) % (2 ** 31)
+
+
 def is_running() -> bool:
     return _running["job"] is not None
 
@@ -138,7 +176,7 @@ def job_fraction() -> float:
     return job.fraction if job is not None else 0.0
 
 
-classes = (FREETALKER_OT_generate, FREETALKER_OT_cancel)
+classes = (FREETALKER_OT_generate, FREETALKER_OT_regenerate_segment, FREETALKER_OT_cancel)
 
 
 def register():

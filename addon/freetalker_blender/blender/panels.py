@@ -177,6 +177,9 @@ class FREETALKER_PT_generate(_Panel, bpy.types.Panel):
             layout.operator("freetalker.cancel", icon="CANCEL")
             return
         layout.operator("freetalker.generate", icon="PLAY")
+        if 0 <= settings.active_segment < len(settings.segments):
+            layout.operator("freetalker.regenerate_segment", icon="FILE_REFRESH",
+                            text=f"Regenerate Segment {settings.active_segment + 1}")
         if settings.last_report:
             layout.label(text=settings.last_report, icon="CHECKMARK")
 
