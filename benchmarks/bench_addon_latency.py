@@ -1,0 +1,69 @@
+"""Time to the first visible result in Blender: Generate pressed on the add-on's demo talk
+(assets/examples/addon_demo.json, 12 s, its speech made with espeak-ng) until the keys are on the rig,
+split into the native generation and the writing of the keys, for several presses in one session (the
+first press also loads the model and the text encoder; later ones reuse what is cached).
+
+    blender -b --factory-startup -P benchmarks/bench_addon_latency.py -- [--presses 3] [--steps 50] [--method ddpm]
+    build/blender-venvs/bpy-5.0.1/bin/python benchmarks/bench_addon_latency.py -- --steps 10 --method ddim
+
+Prints figures; asserts nothing.
+"""
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import bpy
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "addon"))
+sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build")), "python"))
+
+import freetalker_blender  # noqa: E402
+from freetalker_blender.blender import cli, generate, rig  # noqa: E402
+
+SPEECH = "Good morning everyone. Today I want to show you how a speaker moves while talking."
+
+argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+p = argparse.ArgumentParser()
+p.add_argument("--presses", type=int, default=3)
+p.add_argument("--steps", type=int, default=50, help="denoising steps (the add-on's Draft preset is 50)")
+p.add_argument("--method", default="ddpm", choices=("ddpm", "ddim"))
+p.add_argument("--threads", type=int, default=0)
+args = p.parse_args(argv)
+
+
+def demo_scene():
+    folder = tempfile.mkdtemp(prefix="ft_latency_")
+    subprocess.run(["espeak-ng", "-s", "150", "-w", os.path.join(folder, "addon_demo_speech.wav"), SPEECH], check=True)
+    shutil.copy(os.path.join(ROOT, "assets", "examples", "addon_demo.json"), folder)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    freetalker_blender.register()
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = 24, 1.0
+    rig.create_rig(bpy.context)
+    cli.load_segments(scene, cli.read_timeline(os.path.join(folder, "addon_demo.json"), 24.0))
+    return scene, folder
+
+
+def main():
+    scene, folder = demo_scene()
+    print(f"bench addon latency: Blender {bpy.app.version_string}, demo talk 12 s at 24 fps, {args.steps} "
+          f"{args.method.upper()} steps, threads {args.threads or 'all'}")
+    print(f"{'press':>5} {'gather s':>9} {'generate s':>11} {'keys s':>7} {'first result s':>15}")
+    for press in range(1, args.presses + 1):
+        t0 = time.perf_counter()
+        request = generate.gather(scene, steps=args.steps, method=args.method, threads=args.threads, seed=press)
+        t1 = time.perf_counter()
+        result = generate.run(request)
+        t2 = time.perf_counter()
+        generate.apply(scene, request, result)
+        t3 = time.perf_counter()
+        print(f"{press:>5} {t1 - t0:>9.2f} {t2 - t1:>11.2f} {t3 - t2:>7.2f} {t3 - t0:>15.2f}", flush=True)
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+main()
