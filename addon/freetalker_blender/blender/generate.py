@@ -274,6 +274,7 @@ def _take_info(request, result, transitions, frames) -> dict:
     return {"steps": request.steps, "method": request.method, "seed": request.seed, "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
             "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
+            "regenerated": [i + 1 for i in request.regenerate or []],
             "model_card": report.get("model_card", {})}
 
 

@@ -9,7 +9,7 @@ import os
 import bpy
 
 from ..core import segments as segment_rules
-from . import generate, native, ops_generate, sequencer_strips
+from . import compat, generate, native, ops_generate, ops_takes, sequencer_strips
 
 
 class FREETALKER_UL_segments(bpy.types.UIList):
@@ -182,6 +182,14 @@ class FREETALKER_PT_generate(_Panel, bpy.types.Panel):
                             text=f"Regenerate Segment {settings.active_segment + 1}")
         if settings.last_report:
             layout.label(text=settings.last_report, icon="CHECKMARK")
+        takes = ops_takes.rig_takes(settings.target)
+        if takes:
+            box = layout.box()
+            box.label(text=f"Takes ({len(takes)})")
+            active = compat.current_action(settings.target)
+            for action, text in takes:
+                box.operator("freetalker.use_take", text=text,
+                             icon="RADIOBUT_ON" if action == active else "RADIOBUT_OFF").action = action.name
 
 
 class FREETALKER_PT_export(_Panel, bpy.types.Panel):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import FAST, add_segment
-from freetalker_blender.blender import compat, generate, takes
+from freetalker_blender.blender import compat, generate, ops_takes, takes
 
 
 def talk(scene):
@@ -60,3 +60,19 @@ def test_without_a_take_of_this_session_it_says_what_to_do(fresh_scene):
     generate.generate_now(fresh_scene, **FAST)
     with pytest.raises(generate.GenerationError, match="segment 5 is not in the list"):
         generate.gather(fresh_scene, regenerate=4, **FAST)
+
+
+def test_an_earlier_take_is_one_click_away(fresh_scene):
+    talk(fresh_scene)
+    first = generate.generate_now(fresh_scene, **FAST)
+    fresh_scene.freetalker.active_segment = 2
+    assert bpy.ops.freetalker.regenerate_segment() == {"FINISHED"}
+    rig = fresh_scene.freetalker.target
+    listed = ops_takes.rig_takes(rig)
+    assert [a for a, _ in listed] == [rig.animation_data.action, first]  # newest first
+    assert "segment 3 again" in listed[0][1] and "again" not in listed[1][1]
+    assert bpy.ops.freetalker.use_take(action=first.name) == {"FINISHED"}
+    assert rig.animation_data.action == first
+    assert bpy.ops.freetalker.regenerate_segment.poll()  # the earlier take is this session's too
+    with pytest.raises(RuntimeError, match="is not a take"):
+        bpy.ops.freetalker.use_take(action="no such action")
