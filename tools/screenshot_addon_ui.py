@@ -33,19 +33,22 @@ sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT
 import freetalker_blender  # noqa: E402
 from freetalker_blender.blender import (bone_map_editor, cli, compat, generate, native, rig, sequencer_strips,  # noqa: E402
                                         timeline_sync)
-from freetalker_blender.core import axes, strip_sync  # noqa: E402
+from freetalker_blender.core import axes, bone_map_files, strip_sync  # noqa: E402
 
 ARGS = sys.argv[sys.argv.index("--") + 1:]
 OUT = os.path.abspath(ARGS[0])
 VIEW = ARGS[ARGS.index("--view") + 1] if "--view" in ARGS else "main"
 SPEECH = "Good morning everyone. Today I want to show you how a speaker moves while talking."
-MIXAMO = {  # SMPL-X joint → Mixamo bone (as tests/blender/addon/test_retarget.py names them)
-    "pelvis": "Hips", "left_hip": "LeftUpLeg", "right_hip": "RightUpLeg", "spine1": "Spine", "left_knee": "LeftLeg",
-    "right_knee": "RightLeg", "spine2": "Spine1", "left_ankle": "LeftFoot", "right_ankle": "RightFoot",
-    "spine3": "Spine2", "left_foot": "LeftToeBase", "right_foot": "RightToeBase", "neck": "Neck",
-    "left_collar": "LeftShoulder", "right_collar": "RightShoulder", "head": "Head", "left_shoulder": "LeftArm",
-    "right_shoulder": "RightArm", "left_elbow": "LeftForeArm", "right_elbow": "RightForeArm",
-    "left_wrist": "LeftHand", "right_wrist": "RightHand"}
+BODY_JOINTS = 22  # SMPL-X's body joints come first; the screenshot's character has no fingers
+
+
+def mixamo_body_bones(joint_names) -> dict:
+    """SMPL-X body joint → its Mixamo bone, the first name the shipped map (assets/bone_maps/mixamo.txt) gives."""
+    path = os.path.join(ROOT, "assets", "bone_maps", "mixamo.txt")
+    with open(path, encoding="utf-8") as f:
+        bone_map = bone_map_files.parse(f.read(), path, joint_names)
+    return {joint: names[0] for joint, names in bone_map_files.expected_names(bone_map, joint_names[:BODY_JOINTS]).items()
+            if names}
 
 
 def open_scratch_file():
@@ -156,6 +159,7 @@ def mixamo_character(scene):
     """An armature "Character" with a `mixamorig:` bone per mapped SMPL-X joint, at SMPL-X's rest pose."""
     skeleton = native.load().smplx_skeleton()
     names, parents = list(skeleton.names), [int(p) for p in skeleton.parents]
+    mixamo = mixamo_body_bones(names)
     heads = axes.vectors_to_blender(np.asarray(skeleton.rest))
     armature = bpy.data.armatures.new("Character")
     character = bpy.data.objects.new("Character", armature)
@@ -164,10 +168,10 @@ def mixamo_character(scene):
     bpy.ops.object.mode_set(mode="EDIT")
     bones = {}
     for j, joint in enumerate(names):
-        if joint not in MIXAMO:
+        if joint not in mixamo:
             continue
-        bone = armature.edit_bones.new("mixamorig:" + MIXAMO[joint])
-        children = [k for k, p in enumerate(parents) if p == j and names[k] in MIXAMO]
+        bone = armature.edit_bones.new("mixamorig:" + mixamo[joint])
+        children = [k for k, p in enumerate(parents) if p == j and names[k] in mixamo]
         child = min(children, key=lambda k: names[k].startswith(("left_", "right_")), default=None)  # spine first
         bone.head = tuple(heads[j])
         bone.tail = tuple(heads[child]) if child is not None else tuple(heads[j] + (0.0, 0.0, 0.08))
