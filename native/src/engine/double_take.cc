@@ -216,8 +216,13 @@ void TakeRun::first_take(int window, int lo, int n) {
   s.noise = per_item_noise(seeds);
   constrain_clips(s, lo, n);
   std::vector<torch::Tensor> tails(static_cast<size_t>(plan_.steps1));
-  if (config_.handshakes)
-    s.edit_x0 = [this, lo, n, &tails](torch::Tensor& x0, int k) { blend_handshakes(x0, k, lo, n, tails); };
+  if (config_.handshakes || io_.steer)
+    s.edit_x0 = [this, lo, n, &tails](torch::Tensor& x0, int k) {
+      if (config_.handshakes) blend_handshakes(x0, k, lo, n, tails);
+      if (!io_.steer) return;
+      torch::NoGradGuard no_grad;
+      for (int j = 0; j < n; ++j) io_.steer(clips_[size_t(lo + j)].start, x0[j].narrow(0, 0, clips_[size_t(lo + j)].length));
+    };
   SamplerConfig sampler = config_.sampler;
   sampler.start_fraction = 1.0;
   const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma}), {n, plan_.frames, D_},

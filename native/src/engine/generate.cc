@@ -13,6 +13,7 @@
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/timeline_plan.h"
+#include "arrival_steering.h"
 #include "generate_stages.h"
 
 namespace ft {
@@ -74,8 +75,28 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   DoubleTakeIo io;
   io.total = in.plan.total_frames;
   io.audio = [&](int from, int count) { return in.conditions.speech_rows(from, count); };
-  io.emit = [&](int from, const torch::Tensor& rows) {
+  const auto started = Clock::now();
+  ArrivalSteering& steering = *in.steering;
+  io.steer = steering.hook();
+  DoubleTakeHooks hooks = in.hooks;
+  if (steering.needs_first_pass()) {  // targets in the talk's frame: find where their segments start
+    const auto half = [&](double offset) {
+      return [&in, offset](const DoubleTakeProgress& p) {
+        DoubleTakeProgress q = p;
+        q.fraction = offset + p.fraction / 2;
+        in.hooks.progress(q);
+      };
+    };
+    if (in.hooks.progress) hooks.progress = half(0.0);
+    io.emit = [&](int from, const torch::Tensor& rows) { steering.finish_rows(from, rows); };
+    double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io,
+                in.take, hooks);
+    steering.learn_start_poses();
+    if (in.hooks.progress) hooks.progress = half(0.5);
+  }
+  io.emit = [&](int from, const torch::Tensor& steered) {
     const auto started = Clock::now();
+    const torch::Tensor rows = steering.finish_rows(from, steered);
     const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
     const Eigen::Map<const MatrixF> normalised(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1));
     decoder.push(normalised);
@@ -85,9 +106,8 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     else if (in.sink->features) in.sink->features(from, features);
     in.seconds.decoding += seconds_since(started);
   };
-  const auto started = Clock::now();
   double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io, in.take,
-              in.hooks);
+              hooks);
   in.seconds.sampling = seconds_since(started) - in.seconds.decoding;
   out.fps = in.timeline.fps;
   decoder.finish(out.clip, out.positions);
@@ -185,13 +205,15 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   hooks.progress = [&](const DoubleTakeProgress& p) {
     report(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink};
+  ArrivalSteering steering(timeline, plan, clips, model.bundle.mean, model.bundle.std);
+  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink, &steering};
   GeneratedMotion out = stages.sample ? stages.sample(inputs) : sample_and_decode(inputs);
   report("decoding", 0.96);
   conditions.release_speech();
 
   label_frames(timeline, plan, out);
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
+  if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
   report("done", 1.0);
   return out;
 }

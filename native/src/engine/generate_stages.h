@@ -13,6 +13,10 @@
 #include "freetalker/engine/inference_model.h"
 #include "freetalker/timeline/timeline_plan.h"
 
+namespace ft {
+class ArrivalSteering;
+}
+
 namespace ft::generate_stages {
 
 using Clock = std::chrono::steady_clock;
@@ -33,6 +37,7 @@ struct SampleInputs {
   const DoubleTakeHooks& hooks;
   StageSeconds& seconds;
   const MotionSink* sink = nullptr;  // set: stream the motion there (generate.h)
+  ArrivalSteering* steering = nullptr;  // the segments' "arrive" targets (generate's own sampling only)
 };
 
 struct Stages {

@@ -27,7 +27,10 @@ using nlohmann::json;
 
 const std::vector<std::string> kTopKeys = {"fps", "seed", "segments"};
 const std::vector<std::string> kSegmentKeys = {"start", "end", "start_frame", "end_frame", "text",
-                                               "audio", "audio_offset", "gamma", "seed"};
+                                               "audio", "audio_offset", "gamma", "seed",
+                                               "arrive", "arrive_in", "arrive_facing"};
+// Farther than any stage: a target beyond it is a unit mistake (centimetres for metres), not a walk.
+constexpr double kMaxArrivalMetres = 1000.0;
 constexpr double kMaxFps = 1000.0;
 // Below one frame a second a timeline of seconds rounds to (nearly) no output frames.
 constexpr double kMinFps = 1.0;
@@ -101,6 +104,36 @@ void read_times(const json& entry, double fps, TimelineSegment& segment, const s
                     " s a timeline may last");
 }
 
+// "arrive": [x, z], "arrive_in": "segment" | "talk", "arrive_facing": degrees.
+std::optional<ArrivalTarget> read_arrival(const json& entry, const std::string& where) {
+  if (!entry.contains("arrive")) {
+    for (const char* key : {"arrive_in", "arrive_facing"})
+      if (entry.contains(key)) fail(where, "'" + std::string(key) + "' given without 'arrive'");
+    return std::nullopt;
+  }
+  const json& to = entry["arrive"];
+  if (!to.is_array() || to.size() != 2 || !to[0].is_number() || !to[1].is_number())
+    fail(where, "'arrive' must be [x, z] in metres, got " + shown(to));
+  ArrivalTarget target;
+  target.x = finite_number(to[0], "arrive", where);
+  target.z = finite_number(to[1], "arrive", where);
+  if (std::hypot(target.x, target.z) > kMaxArrivalMetres)
+    fail(where, "'arrive' is " + format_number(std::hypot(target.x, target.z)) + " m away; at most " +
+                    format_number(kMaxArrivalMetres) + " m (the values are metres)");
+  if (entry.contains("arrive_in")) {
+    const json& frame = entry["arrive_in"];
+    if (!frame.is_string() || (frame.get<std::string>() != "segment" && frame.get<std::string>() != "talk"))
+      fail(where, "'arrive_in' must be \"segment\" or \"talk\", got " + shown(frame));
+    target.in_talk_frame = frame.get<std::string>() == "talk";
+  }
+  if (entry.contains("arrive_facing")) {
+    const double degrees = finite_number(entry["arrive_facing"], "arrive_facing", where);
+    if (std::abs(degrees) > 720) fail(where, "'arrive_facing' must be in [-720, 720] degrees, got " + shown(entry["arrive_facing"]));
+    target.facing_degrees = degrees;
+  }
+  return target;
+}
+
 TimelineSegment read_segment(const json& entry, int index, double fps, const std::string& base_dir,
                              const std::string& source) {
   const std::string where = source + ": " + segment_label(index);
@@ -144,6 +177,7 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
     segment.gamma = gamma.get<double>();
   }
   if (entry.contains("seed")) segment.seed = seed_value(entry["seed"], where);
+  segment.arrive = read_arrival(entry, where);
   return segment;
 }
 
@@ -228,6 +262,11 @@ json timeline_to_json(const Timeline& t) {
     }
     entry["gamma"] = segment->gamma;
     if (segment->seed) entry["seed"] = *segment->seed;
+    if (segment->arrive) {
+      entry["arrive"] = {segment->arrive->x, segment->arrive->z};
+      entry["arrive_in"] = segment->arrive->in_talk_frame ? "talk" : "segment";
+      if (segment->arrive->facing_degrees) entry["arrive_facing"] = *segment->arrive->facing_degrees;
+    }
     segments.push_back(std::move(entry));
   }
   return {{"fps", t.fps}, {"seed", t.seed}, {"segments", std::move(segments)}};

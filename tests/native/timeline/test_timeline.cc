@@ -190,6 +190,38 @@ TEST(Timeline, FramesAreSceneFramesAtTheTimelineFps) {
   ft_test::expect_error([&] { ft::parse_timeline(overlap, dir.string(), "t.json"); }, "segment 2: [1.5, 2.5) overlaps segment 1");
 }
 
+TEST(Timeline, ArrivalTargetsAreReadAndChecked) {
+  const fs::path dir = ft_test::scratch_dir();
+  touch(dir / "speech.wav");
+  json j = example();
+  j["segments"][0]["arrive"] = {0.5, 3.0};
+  j["segments"][2]["arrive"] = {-1, 2};
+  j["segments"][2]["arrive_in"] = "talk";
+  j["segments"][2]["arrive_facing"] = 90;
+  const ft::Timeline t = ft::parse_timeline(j, dir.string(), "talk.json");
+  ASSERT_TRUE(t.segments[0].arrive && t.segments[2].arrive);
+  EXPECT_FALSE(t.segments[1].arrive);
+  EXPECT_EQ(t.segments[0].arrive->x, 0.5);
+  EXPECT_EQ(t.segments[0].arrive->z, 3.0);
+  EXPECT_FALSE(t.segments[0].arrive->in_talk_frame);
+  EXPECT_FALSE(t.segments[0].arrive->facing_degrees);
+  EXPECT_TRUE(t.segments[2].arrive->in_talk_frame);
+  EXPECT_EQ(*t.segments[2].arrive->facing_degrees, 90.0);
+  const json written = ft::timeline_to_json(t);
+  EXPECT_EQ(ft::timeline_to_json(ft::parse_timeline(written, "/elsewhere", "talk.json")), written);
+
+  const json base = {{"start", 12.5}, {"end", 15.0}, {"text", "walks"}};
+  const auto with = [&](const json& extra) { json s = base; s.update(extra); return s; };
+  for (const json& to : {json(3.0), json({1.0}), json({1.0, 2.0, 3.0}), json({"1", 2.0}), json({1.0, nullptr})})
+    expect_segment_error(dir, 2, with({{"arrive", to}}), "'arrive' must be [x, z] in metres");
+  expect_segment_error(dir, 2, with({{"arrive", {0.0, -2000.0}}}), "'arrive' is 2000 m away; at most 1000 m");
+  expect_segment_error(dir, 2, with({{"arrive", {1.0, 2.0}}, {"arrive_in", "world"}}), "'arrive_in' must be \"segment\" or \"talk\"");
+  expect_segment_error(dir, 2, with({{"arrive", {1.0, 2.0}}, {"arrive_facing", "left"}}), "'arrive_facing' must be a finite number");
+  expect_segment_error(dir, 2, with({{"arrive", {1.0, 2.0}}, {"arrive_facing", 1000}}), "'arrive_facing' must be in [-720, 720]");
+  expect_segment_error(dir, 2, with({{"arrive_facing", 90}}), "'arrive_facing' given without 'arrive'");
+  expect_segment_error(dir, 2, with({{"arrive_in", "talk"}}), "'arrive_in' given without 'arrive'");
+}
+
 TEST(Timeline, ToJsonRoundTrips) {
   const fs::path dir = ft_test::scratch_dir();
   touch(dir / "speech.wav");

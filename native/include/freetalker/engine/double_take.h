@@ -83,6 +83,10 @@ struct DoubleTakeIo {
   // [total, motion_dim] normalised, keep_mask [total, 1] in [0, 1]; undefined = unconstrained. Rows at
   // mask 1 come out as the target (up to the handshake blend's rounding).
   torch::Tensor keep_target, keep_mask;
+  // Optional: after every denoising step of the first take (after the handshake blend), each clip's x̂0
+  // rows [from, from + rows.size(0)) of the talk, normalised; edit `rows` in place (a view). The arrival
+  // steering (engine/arrival_steering.h) moves the root path here so the legs are sampled for it.
+  std::function<void(int from, torch::Tensor rows)> steer;
 };
 
 // The streaming form: rows go to io.emit as their clips finish.

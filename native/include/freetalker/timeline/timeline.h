@@ -14,6 +14,14 @@
 // by fps) — one or the other within a segment. Gaps are allowed (generated as unconditioned motion) and
 // so are segments with neither text nor audio (explicit idle); overlaps are an error. docs/TIMELINE.md
 // lists every key. Unknown keys are an error, so a typo never passes silently.
+//
+// A segment may name where the root should arrive by its end (issue 19 §4, docs/TIMELINE.md):
+//   {"start": 0, "end": 5, "text": "walks forward", "arrive": [0.5, 3.0], "arrive_facing": 90}
+// [x, z] in metres, Y up, in the body's frame at the segment's start (it faces +Z, its left is +X, the
+// origin is where it stands); "arrive_in": "talk" reads them in the talk's frame instead (where and as
+// the talk starts: the origin, facing +Z). "arrive_facing": degrees turned by the end, 90 = to its left
+// (counter-clockwise seen from above), measured in the same frame. The engine steers the root there
+// (engine/root_steering.h).
 #pragma once
 
 #include <cstdint>
@@ -24,6 +32,13 @@
 
 namespace ft {
 
+// Where a segment's root should be at its end (see the walkthrough above).
+struct ArrivalTarget {
+  double x = 0, z = 0;                    // metres
+  bool in_talk_frame = false;             // false: the body's frame at the segment's start; true: the talk's
+  std::optional<double> facing_degrees;   // heading at the end, in the same frame; absent = free
+};
+
 struct TimelineSegment {
   int index = 0;              // position in the JSON "segments" array (error messages and notes: "segment 2")
   double start = 0, end = 0;  // seconds, 0 <= start < end
@@ -32,6 +47,7 @@ struct TimelineSegment {
   double audio_offset = 0;    // seconds into the audio file where this segment's speech starts (>= 0)
   double gamma = 1.0;         // text guidance weight (paper eq. 2): 0 = speech only, 1 = text fully, > 1 extrapolates; in [0, 10]
   std::optional<std::uint64_t> seed;  // per-segment seed (optional)
+  std::optional<ArrivalTarget> arrive;  // "arrive", "arrive_in", "arrive_facing" (optional)
 
   bool has_text() const { return !text.empty(); }
   bool has_audio() const { return !audio.empty(); }
