@@ -26,7 +26,7 @@ import bpy
 from ..core import bone_map, timeline as timeline_rules
 from ..core.interrupts import EXIT_CODE as CANCELLED, Interrupts
 from ..core.output_set import OutputError, OutputSet
-from . import compat, exports, generate, native, rig as rig_module, sequencer_strips
+from . import compat, exports, generate, native, props, rig as rig_module, sequencer_strips
 
 ENGINES = ("WORKBENCH", "EEVEE", "CYCLES")
 MOVIE_CONTAINERS = {".mp4": "MPEG4", ".mkv": "MKV", ".mov": "QUICKTIME", ".avi": "AVI"}
@@ -110,6 +110,7 @@ def load_segments(scene, timeline: dict):
         item.audio, item.audio_offset, item.gamma = s.audio, s.audio_offset, s.gamma
         item.use_seed = s.seed is not None
         item.seed = int(s.seed or 0)
+        props.set_arrival(item, s.arrive)
     settings.seed = int(timeline["seed"])
 
 

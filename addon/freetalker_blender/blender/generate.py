@@ -139,6 +139,12 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
         raise GenerationError("; ".join(str(p) for p in blocking[:3]) + more)
     fps = compat.scene_fps(scene)
     segments = props.core_segments(settings)
+    marked = [(segment, item) for segment, item in zip(segments, settings.segments)
+              if item.use_arrive and item.arrive_target is not None]
+    if marked:
+        bpy.context.view_layer.update()  # objects a script just moved have their matrix_world only after this
+    for segment, item in marked:  # the mark object, where the rig's body would be over it
+        segment.arrive = retarget.mark(rig, binding, ft, item.arrive_target, item.use_arrive_facing)
     request_timeline = timeline.build_timeline(segments, fps, scene.frame_start,
                                                settings.seed if seed is None else seed)
     try:

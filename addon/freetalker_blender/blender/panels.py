@@ -83,6 +83,25 @@ def _draw_segment(box, segment):
     if segment.audio:
         box.prop(segment, "audio_offset")
     _draw_gamma_and_seed(box, segment)
+    _draw_arrival(box, segment)
+
+
+def _draw_arrival(box, segment):
+    box.prop(segment, "use_arrive")
+    if not segment.use_arrive:
+        return
+    col = box.column(align=True)
+    col.prop(segment, "arrive_target")
+    row = col.row(align=True)
+    row.prop(segment, "use_arrive_facing", text="Face Its Front" if segment.arrive_target else "Face")
+    if segment.arrive_target is None:
+        sub = row.row()
+        sub.enabled = segment.use_arrive_facing
+        sub.prop(segment, "arrive_facing")
+        row = col.row(align=True)
+        row.prop(segment, "arrive_x")
+        row.prop(segment, "arrive_z")
+        col.prop(segment, "arrive_in")
 
 
 def _draw_gamma_and_seed(box, segment):

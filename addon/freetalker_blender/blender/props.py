@@ -1,4 +1,6 @@
 """Scene data: the segment list and generation settings, saved in the .blend and undoable (anchors.md B3)."""
+import math
+
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
@@ -21,6 +23,19 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
                          description="How strongly the text steers the motion: 0 = speech only, 1 = text fully")
     use_seed: BoolProperty(name="Own seed", description="Give this segment its own random seed")
     seed: IntProperty(name="Seed", min=0)
+    # Walk to a mark (docs/TIMELINE.md): an object in the scene, or a point typed in.
+    use_arrive: BoolProperty(name="Walk to a mark", description="The root should arrive at a mark by the segment's end")
+    arrive_target: PointerProperty(type=bpy.types.Object, name="Mark",
+                                   description="Object to walk to (its position; with Face Its Front, its −Y "
+                                               "axis, the way Blender characters face). Empty: the point below")
+    arrive_x: FloatProperty(name="X", unit="LENGTH", description="Metres to the body's left (FreeTalker +X)")
+    arrive_z: FloatProperty(name="Ahead", unit="LENGTH", default=2.0, description="Metres ahead (FreeTalker +Z)")
+    arrive_in: EnumProperty(name="Measured from", default="SEGMENT",
+                            items=(("SEGMENT", "Segment start", "From where and as the body stands at the segment's start"),
+                                   ("TALK", "Talk start", "From where and as the body stands at the talk's first frame")))
+    use_arrive_facing: BoolProperty(name="Face", description="Also arrive facing a direction (with a mark object: its front)")
+    arrive_facing: FloatProperty(name="Facing", subtype="ANGLE", soft_min=-3.14159, soft_max=3.14159,
+                                 description="Heading at the end, turned left from the start's (typed marks)")
     # Stable identity, also on the segment's Sequencer strips (sequencer_strips.py); "" until first shown.
     uid: StringProperty(name="Id", options={"HIDDEN"})
 
@@ -58,13 +73,36 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
 
 # The property groups hold data only, their behaviour is in functions: Blender 4.2 as a Python module
 # (PyPI's bpy) crashes at exit once a PropertyGroup class with Python methods was registered.
+ARRIVAL_FIELDS = ("use_arrive", "arrive_target", "arrive_x", "arrive_z", "arrive_in", "use_arrive_facing", "arrive_facing")
+
+
+def typed_arrival(item):
+    """The timeline keys of a typed mark (a mark object is resolved against the rig in generate.gather)."""
+    if not item.use_arrive:
+        return None
+    keys = {"arrive": [float(item.arrive_x), float(item.arrive_z)], "arrive_in": item.arrive_in.lower()}
+    if item.use_arrive_facing:
+        keys["arrive_facing"] = math.degrees(item.arrive_facing)
+    return keys
+
+
 def segment_to_core(item) -> Segment:
     return Segment(item.start_frame, item.end_frame, item.text, bpy.path.abspath(item.audio) if item.audio else "",
-                   item.audio_offset, item.gamma, item.seed if item.use_seed else None)
+                   item.audio_offset, item.gamma, item.seed if item.use_seed else None, typed_arrival(item))
+
+
+def set_arrival(item, keys):
+    """A segment item's mark fields from timeline keys (None = no mark)."""
+    item.use_arrive = bool(keys)
+    if keys:
+        item.arrive_x, item.arrive_z = (float(v) for v in keys["arrive"])
+        item.arrive_in = keys.get("arrive_in", "segment").upper()
+        item.use_arrive_facing = "arrive_facing" in keys
+        item.arrive_facing = math.radians(float(keys.get("arrive_facing", 0.0)))
 
 
 def copy_segment(target, source):
-    for key in ("start_frame", "end_frame", "text", "audio", "audio_offset", "gamma", "use_seed", "seed"):
+    for key in ("start_frame", "end_frame", "text", "audio", "audio_offset", "gamma", "use_seed", "seed") + ARRIVAL_FIELDS:
         setattr(target, key, getattr(source, key))
 
 

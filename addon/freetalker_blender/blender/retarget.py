@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+import mathutils
 import numpy as np
 
 from ..core import bone_map, bone_map_files, keyframe_arrays, retarget as retarget_maths
@@ -103,6 +104,15 @@ def target_rig(rig, binding: Binding) -> retarget_maths.TargetRig:
         rest_heads=np.array([tuple(b.head_local) for b in ordered]),
         object_matrix=np.array([list(row) for row in rig.matrix_world]),
         joint_bones=[index[name] if name is not None else -1 for name in binding.bones])
+
+
+def mark(rig, binding: Binding, ft, obj, face: bool) -> dict:
+    """The timeline's "arrive" keys (talk frame) that bring `rig`'s pelvis over `obj`, facing its −Y axis
+    (the way Blender characters face) when `face`."""
+    skeleton = ft.smplx_skeleton()
+    front = obj.matrix_world.to_3x3() @ mathutils.Vector((0.0, -1.0, 0.0)) if face else None
+    return retarget_maths.talk_frame_mark(list(skeleton.names), np.asarray(skeleton.rest), target_rig(rig, binding),
+                                          tuple(obj.matrix_world.translation), None if front is None else tuple(front))
 
 
 def channels(rig, binding: Binding, ft, rotations, translation, frames) -> list:

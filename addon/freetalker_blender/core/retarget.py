@@ -26,6 +26,7 @@ character strides further and its feet stay on the floor.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -154,15 +155,49 @@ def local_pose_rotations(rig: TargetRig, armature_rotations: dict, frames: int) 
     return quat.make_continuous(quat.normalize(pose), axis=0)
 
 
-def retarget(joint_names, parents, source_rest, local_rotations, translation, rig: TargetRig) -> Retargeted:
-    """SMPL-X motion (rest (J, 3) and `trans` (T, 3) in FreeTalker metres, local rotations (T, J, 4))
-    → `rig`'s pose channels."""
+@dataclass
+class Placement:
+    """How SMPL-X's rest body sits on the rig in the world: rests in Blender axes, the turn between
+    their facings, and the leg-length scale that the root path is multiplied by."""
+    source_rest: np.ndarray   # (J, 3) SMPL-X rest, Blender axes, metres
+    target_rest: np.ndarray   # (J, 3) the mapped joints' world positions (zeros where unmapped)
+    facing: np.ndarray        # (4,) source facing → target facing, world
+    scale: float
+    mapped: np.ndarray        # (J,) bool
+
+
+def placement(joint_names, source_rest, rig: TargetRig) -> Placement:
     mapped = np.asarray(rig.joint_bones) >= 0
     source_rest = axes.vectors_to_blender(source_rest)
     target_rest = np.zeros((len(joint_names), 3))
     target_rest[mapped] = to_world(rig.object_matrix, np.asarray(rig.rest_heads)[np.asarray(rig.joint_bones)[mapped]])
-
     facing = quat.multiply(body_frame(target_rest, joint_names), quat.conjugate(body_frame(source_rest, joint_names)))
+    scale = leg_length(target_rest, joint_names, mapped) / leg_length(source_rest, joint_names)
+    return Placement(source_rest, target_rest, facing, scale, mapped)
+
+
+def talk_frame_mark(joint_names, source_rest, rig: TargetRig, world_point, world_front=None) -> dict:
+    """A point in the world (and optionally a direction the body should face there) → the timeline's
+    "arrive" keys in the talk's frame (docs/TIMELINE.md): the inverse of where retarget() puts the root
+    path, so the pelvis of the retargeted body arrives over `world_point`."""
+    place = placement(joint_names, source_rest, rig)
+    pelvis = joint_names.index(bone_map.PELVIS)
+    back = quat.conjugate(place.facing)
+    offset = quat.rotate(back, np.asarray(world_point, dtype=float) - place.target_rest[pelvis]) / place.scale
+    root = axes.vectors_to_ft(offset) + axes.vectors_to_ft(place.source_rest[pelvis])  # translation + rest pelvis
+    mark = {"arrive": [round(float(root[0]), 4), round(float(root[2]), 4)], "arrive_in": "talk"}
+    if world_front is not None:
+        front = axes.vectors_to_ft(quat.rotate(back, np.asarray(world_front, dtype=float)))
+        if math.hypot(front[0], front[2]) > 1e-6:
+            mark["arrive_facing"] = round(math.degrees(math.atan2(front[0], front[2])), 3)
+    return mark
+
+
+def retarget(joint_names, parents, source_rest, local_rotations, translation, rig: TargetRig) -> Retargeted:
+    """SMPL-X motion (rest (J, 3) and `trans` (T, 3) in FreeTalker metres, local rotations (T, J, 4))
+    → `rig`'s pose channels."""
+    place = placement(joint_names, source_rest, rig)
+    mapped, source_rest, target_rest, facing = place.mapped, place.source_rest, place.target_rest, place.facing
     alignment = rest_alignments(quat.rotate(facing, source_rest), target_rest, parents,
                                 chain_children(joint_names, parents), mapped)
     changes = source_world_rotations(local_rotations, parents)
@@ -178,7 +213,7 @@ def retarget(joint_names, parents, source_rest, local_rotations, translation, ri
             wanted[b] = quat.multiply(quat.conjugate(object_quat), world)
     rotations = local_pose_rotations(rig, wanted, len(changes))
 
-    scale = leg_length(target_rest, joint_names, mapped) / leg_length(source_rest, joint_names)
+    scale = place.scale
     pelvis = rig.joint_bones[joint_names.index(bone_map.PELVIS)]
     pelvis_world = target_rest[joint_names.index(bone_map.PELVIS)] + scale * quat.rotate(
         facing, axes.vectors_to_blender(translation))

@@ -23,6 +23,8 @@ class Segment:
     audio_offset: float = 0.0     # seconds into the audio file
     gamma: float = 1.0
     seed: Optional[int] = None
+    # Walk to a mark (docs/TIMELINE.md): the timeline JSON's "arrive", "arrive_in", "arrive_facing" keys.
+    arrive: Optional[dict] = None
 
     @property
     def has_text(self) -> bool:

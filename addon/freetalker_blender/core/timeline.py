@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import math
 
+# The timeline keys of a segment's mark (docs/TIMELINE.md, "Walking to a mark").
+ARRIVAL_KEYS = ("arrive", "arrive_in", "arrive_facing")
+
 
 def build_timeline(segments, fps: float, origin_frame: int = 0, seed: int = 0) -> dict:
     """The timeline dict for `freetalker.generate` / `freetalker.load_timeline` (frames relative to the origin)."""
@@ -23,6 +26,8 @@ def build_timeline(segments, fps: float, origin_frame: int = 0, seed: int = 0) -
                 entry["audio_offset"] = float(s.audio_offset)
         if s.seed is not None:
             entry["seed"] = int(s.seed)
+        if s.arrive:
+            entry.update(s.arrive)
         out.append(entry)
     return {"fps": float(fps), "seed": int(seed), "segments": out}
 
@@ -68,5 +73,6 @@ def segments_from_seconds(timeline: dict, fps: float, origin_frame: int = 0):
         out.append(Segment(origin_frame + seconds_to_frame(entry["start"], fps),
                            origin_frame + seconds_to_frame(entry["end"], fps), entry.get("text", ""),
                            entry.get("audio", ""), float(entry.get("audio_offset", 0.0)),
-                           float(entry.get("gamma", 1.0)), entry.get("seed")))
+                           float(entry.get("gamma", 1.0)), entry.get("seed"),
+                           {k: entry[k] for k in ARRIVAL_KEYS if k in entry} or None))
     return out
