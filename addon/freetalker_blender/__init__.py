@@ -29,12 +29,12 @@ except ImportError:  # plain Python (tests/addon_core, pipeline scripts): only c
     bpy = None
 
 if bpy is not None:
-    from .blender import (bone_map_editor, cli, compat, ops_export, ops_generate, ops_segments, ops_takes, panels, prefs,
-                          props, sequencer_strips)
+    from .blender import (bone_map_editor, cli, compat, ops_export, ops_generate, ops_pose_keys, ops_segments, ops_takes,
+                          panels, prefs, props, sequencer_strips)
 
     # The Bone Map panel hangs under the main panel, so it registers after panels.
-    _modules = (prefs, props, sequencer_strips, ops_segments, ops_generate, ops_takes, ops_export, panels, bone_map_editor,
-                cli)
+    _modules = (prefs, props, sequencer_strips, ops_segments, ops_generate, ops_takes, ops_pose_keys, ops_export, panels,
+                bone_map_editor, cli)
 _registered = []
 _exit_hook = []  # holds the unregister hook once it is installed (Blender as a Python module)
 

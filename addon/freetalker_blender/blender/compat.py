@@ -165,3 +165,15 @@ def render_engine_id(name: str) -> str:
 
 def scene_fps(scene) -> float:
     return scene.render.fps / scene.render.fps_base
+
+
+def bone_selected(pose_bone) -> bool:
+    """Whether a pose bone is selected: on the pose bone from Blender 5.0, on its Bone before."""
+    return pose_bone.select if hasattr(pose_bone, "select") else pose_bone.bone.select
+
+
+def select_bone(pose_bone, selected: bool):
+    if hasattr(pose_bone, "select"):
+        pose_bone.select = selected
+    else:
+        pose_bone.bone.select = selected

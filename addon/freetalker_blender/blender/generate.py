@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..core import bone_map, keyframe_arrays, resample, rig_pose, segments as segment_rules, timeline, vocabulary
+from ..core import (bone_map, keyframe_arrays, pose_keys, resample, rig_pose, segments as segment_rules, timeline,
+                    vocabulary)
 from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips, takes,
                timeline_sync)
 
@@ -147,6 +148,9 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
         segment.arrive = retarget.mark(rig, binding, ft, item.arrive_target, item.use_arrive_facing)
     request_timeline = timeline.build_timeline(segments, fps, scene.frame_start,
                                                settings.seed if seed is None else seed)
+    if settings.keep_keys and len(settings.pose_keys):
+        request_timeline["keys"] = pose_keys.timeline_keys([(k.frame, k.data) for k in settings.pose_keys],
+                                                           scene.frame_start)
     try:
         ft.load_timeline(request_timeline)  # the native checks too, so nothing reaches generate() unchecked
     except (ValueError, OSError) as e:  # OSError: a missing or unreadable file (FileNotFoundError, PermissionError)

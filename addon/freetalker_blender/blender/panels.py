@@ -8,7 +8,7 @@ import os
 
 import bpy
 
-from ..core import segments as segment_rules
+from ..core import pose_keys, segments as segment_rules
 from . import compat, generate, native, ops_generate, ops_takes, sequencer_strips
 
 
@@ -199,6 +199,7 @@ class FREETALKER_PT_generate(_Panel, bpy.types.Panel):
         if 0 <= settings.active_segment < len(settings.segments):
             layout.operator("freetalker.regenerate_segment", icon="FILE_REFRESH",
                             text=f"Regenerate Segment {settings.active_segment + 1}")
+        _draw_pose_keys(layout, settings)
         if settings.last_report:
             layout.label(text=settings.last_report, icon="CHECKMARK")
         takes = ops_takes.rig_takes(settings.target)
@@ -209,6 +210,17 @@ class FREETALKER_PT_generate(_Panel, bpy.types.Panel):
             for action, text in takes:
                 box.operator("freetalker.use_take", text=text,
                              icon="RADIOBUT_ON" if action == active else "RADIOBUT_OFF").action = action.name
+
+
+def _draw_pose_keys(layout, settings):
+    box = layout.box()
+    row = box.row(align=True)
+    row.prop(settings, "keep_keys")
+    row.operator("freetalker.key_pose", icon="KEYINGSET")
+    for key in sorted(settings.pose_keys, key=lambda k: k.frame):
+        row = box.row(align=True)
+        row.label(text=f"Frame {key.frame}: {pose_keys.describe(key.data)}", icon="DECORATE_KEYFRAME")
+        row.operator("freetalker.pose_key_remove", text="", icon="X").frame = key.frame
 
 
 class FREETALKER_PT_export(_Panel, bpy.types.Panel):

@@ -40,6 +40,13 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
     uid: StringProperty(name="Id", options={"HIDDEN"})
 
 
+class FREETALKER_PG_pose_key(bpy.types.PropertyGroup):
+    """A pose kept by Keep This Pose (blender/ops_pose_keys.py)."""
+    frame: IntProperty(name="Frame", description="Scene frame the pose is kept at")
+    data: StringProperty(name="Pose", options={"HIDDEN"},
+                         description="The key as the timeline's keys hold it (SMPL-X rotations, translation)")
+
+
 def _is_armature(_self, obj):
     return obj.type == "ARMATURE"
 
@@ -69,6 +76,9 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     seed: IntProperty(name="Seed", min=0, description="Seed of the whole generation (same seed, same motion)")
     threads: IntProperty(name="Threads", min=0, max=256, description="CPU threads for generation (0 = all cores)")
     last_report: StringProperty(name="Last generation", description="What the last successful generation did")
+    pose_keys: CollectionProperty(type=FREETALKER_PG_pose_key)
+    keep_keys: BoolProperty(name="Keep My Keys", default=True,
+                            description="Generate hits the kept poses at their frames (Keep This Pose)")
 
 
 # The property groups hold data only, their behaviour is in functions: Blender 4.2 as a Python module
@@ -114,7 +124,7 @@ def core_segments(settings) -> list:
     return [segment_to_core(s) for s in settings.segments]
 
 
-classes = (FREETALKER_PG_segment, FREETALKER_PG_settings)
+classes = (FREETALKER_PG_segment, FREETALKER_PG_pose_key, FREETALKER_PG_settings)
 
 
 def register():

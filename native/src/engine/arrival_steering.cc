@@ -40,7 +40,7 @@ nlohmann::json pair(double x, double z) { return nlohmann::json::array({x, z}); 
 }  // namespace
 
 ArrivalSteering::ArrivalSteering(const Timeline& timeline, const TimelinePlan& plan, const std::vector<TakeClip>& clips,
-                                 const torch::Tensor& mean, const torch::Tensor& std)
+                                 const torch::Tensor& mean, const torch::Tensor& std, const std::vector<RootWaypoint>& waypoints)
     : clips_(clips),
       mean_(mean.narrow(0, 0, 3).to(torch::kCPU, torch::kDouble)),
       std_(std.narrow(0, 0, 3).to(torch::kCPU, torch::kDouble)),
@@ -62,6 +62,21 @@ ArrivalSteering::ArrivalSteering(const Timeline& timeline, const TimelinePlan& p
     t.start_known = !t.asked.in_talk_frame;
     targets_.push_back(t);
   }
+  for (const RootWaypoint& w : waypoints) {
+    Target t;
+    t.key = w.key;
+    t.begin = w.from;
+    t.end = w.row + 1;
+    t.asked.x = w.x;
+    t.asked.z = w.z;
+    t.asked.in_talk_frame = true;
+    if (w.heading) t.asked.facing_degrees = *w.heading * kDegrees;
+    t.clip = steered_clip(clips, t.begin, t.end);
+    t.start_known = t.begin == 0;  // the talk frame's origin
+    targets_.push_back(t);
+  }
+  // Emitted rows settle targets in the order they end (a later one never moves an earlier one's rows).
+  std::stable_sort(targets_.begin(), targets_.end(), [](const Target& a, const Target& b) { return a.end < b.end; });
 }
 
 bool ArrivalSteering::needs_first_pass() const {
@@ -141,7 +156,7 @@ void ArrivalSteering::learn_start_poses() {
 nlohmann::json ArrivalSteering::report() const {
   nlohmann::json out = nlohmann::json::array();
   for (const Target& t : targets_) {
-    nlohmann::json entry = {{"segment", t.segment},
+    nlohmann::json entry = {{t.key >= 0 ? "key" : "segment", t.key >= 0 ? t.key : t.segment},
                             {"arrive", pair(t.asked.x, t.asked.z)},
                             {"arrive_in", t.asked.in_talk_frame ? "talk" : "segment"},
                             {"model_frames", {t.begin, t.end}},

@@ -23,6 +23,7 @@
 
 #include "freetalker/engine/double_take.h"
 #include "freetalker/motion/root_path.h"
+#include "pose_keys.h"
 #include "freetalker/timeline/timeline.h"
 #include "freetalker/timeline/timeline_plan.h"
 
@@ -32,8 +33,9 @@ class ArrivalSteering {
  public:
   // mean/std: the model's de-normalisation (all 659 columns). Throws ft::Error naming the segment when
   // a target's segment is shorter than 2 model frames.
+  // `waypoints`: keyed root poses (pose_keys.h), steered like talk-frame marks.
   ArrivalSteering(const Timeline& timeline, const TimelinePlan& plan, const std::vector<TakeClip>& clips,
-                  const torch::Tensor& mean, const torch::Tensor& std);
+                  const torch::Tensor& mean, const torch::Tensor& std, const std::vector<RootWaypoint>& waypoints = {});
 
   bool active() const { return !targets_.empty(); }
   bool needs_first_pass() const;
@@ -47,7 +49,8 @@ class ArrivalSteering {
 
  private:
   struct Target {
-    int segment = 0;        // JSON position
+    int segment = -1;       // JSON position of the marked segment, or −1 for a key's waypoint
+    int key = -1;           // JSON position of the key in "keys", for waypoints
     int begin = 0, end = 0; // model rows; the arrival is the pose at row end − 1
     ArrivalTarget asked;
     int clip = -1;          // steered while sampling: the clip holding row end − 1

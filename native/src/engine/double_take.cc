@@ -40,8 +40,10 @@ void check_clips(const std::vector<TakeClip>& clips, const DoubleTakeIo& io, con
     throw Error("DoubleTake: io.keep_target and io.keep_mask go together");
   if (io.keep_mask.defined() &&
       (io.keep_target.dim() != 2 || io.keep_target.size(0) != io.total || io.keep_target.size(1) != model.motion_dim ||
-       io.keep_mask.dim() != 2 || io.keep_mask.size(0) != io.total || io.keep_mask.size(1) != 1))
-    throw Error("DoubleTake: the constraint must be [total, " + std::to_string(model.motion_dim) + "] and [total, 1]");
+       io.keep_mask.dim() != 2 || io.keep_mask.size(0) != io.total ||
+       (io.keep_mask.size(1) != 1 && io.keep_mask.size(1) != model.motion_dim)))
+    throw Error("DoubleTake: the constraint must be [total, " + std::to_string(model.motion_dim) + "] and [total, 1] or [total, " +
+                std::to_string(model.motion_dim) + "]");
   if (clips.back().start + clips.back().length != io.total)
     throw Error("DoubleTake: the clips end at frame " + std::to_string(clips.back().start + clips.back().length) +
                 " but the audio has " + std::to_string(io.total) + " frames");
@@ -172,7 +174,8 @@ void TakeRun::blend_handshakes(torch::Tensor& x0, int k, int lo, int n, std::vec
 // The io's constraint as the first take's inpainting of clips lo .. lo + n − 1 (padding rows are free).
 void TakeRun::constrain_clips(SampleHooks& s, int lo, int n) const {
   if (!io_.keep_mask.defined()) return;
-  torch::Tensor target = torch::zeros({n, plan_.frames, D_}, options_), mask = torch::zeros({n, plan_.frames, 1}, options_);
+  torch::Tensor target = torch::zeros({n, plan_.frames, D_}, options_),
+                mask = torch::zeros({n, plan_.frames, io_.keep_mask.size(1)}, options_);
   for (int j = 0; j < n; ++j) {
     const TakeClip& c = clips_[size_t(lo + j)];
     target[j].narrow(0, 0, c.length).copy_(io_.keep_target.narrow(0, c.start, c.length));
@@ -237,7 +240,9 @@ void TakeRun::second_take(int lo, int n) {
   const int p0 = std::max(0, lo - 1), p1 = std::min(lo + n - 2, plan_.pairs - 1), count = p1 - p0 + 1;
   if (count <= 0) return;
   const int h = h_, b = b_, sandwich = plan_.sandwich;
-  torch::Tensor target = torch::zeros({count, sandwich, D_}, options_), mask = torch::ones({count, sandwich, 1}, options_);
+  // One mask column, or one per channel when the io's constraint keeps channels apart.
+  const int64_t mask_width = io_.keep_mask.defined() ? io_.keep_mask.size(1) : 1;
+  torch::Tensor target = torch::zeros({count, sandwich, D_}, options_), mask = torch::ones({count, sandwich, mask_width}, options_);
   torch::Tensor pair_audio = torch::zeros({count, sandwich, model_.audio_dim}, options_);
   std::vector<std::uint64_t> pair_seeds;
   for (int j = 0; j < count; ++j) {
@@ -245,8 +250,8 @@ void TakeRun::second_take(int lo, int n) {
     target[j].narrow(0, 0, w + h).copy_(first_[size_t(i)].narrow(0, len - h - w, w + h));
     target[j].narrow(0, w + h, w).copy_(first_[size_t(i) + 1].narrow(0, h, w));
     for (int r = 0; r < b; ++r) {
-      mask[j][w - b + r][0] = 0.85 - 0.085 * r;  // the official ramps
-      mask[j][w + h + r][0] = 0.085 * r;
+      mask[j][w - b + r].fill_(0.85 - 0.085 * r);  // the official ramps
+      mask[j][w + h + r].fill_(0.085 * r);
     }
     pair_audio[j].narrow(0, 0, 2 * w + h).copy_(audio_rows(clips_[size_t(i)].start + len - h - w, 2 * w + h));
     pair_seeds.push_back(mix_seed(clips_[size_t(i)].seed, kSecondTakeStream));

@@ -15,6 +15,7 @@
 #include "freetalker/timeline/timeline_plan.h"
 #include "arrival_steering.h"
 #include "generate_stages.h"
+#include "pose_keys.h"
 
 namespace ft {
 
@@ -75,6 +76,8 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   DoubleTakeIo io;
   io.total = in.plan.total_frames;
   io.audio = [&](int from, int count) { return in.conditions.speech_rows(from, count); };
+  io.keep_target = in.keys->target;
+  io.keep_mask = in.keys->mask;
   const auto started = Clock::now();
   ArrivalSteering& steering = *in.steering;
   io.steer = steering.hook();
@@ -205,8 +208,9 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   hooks.progress = [&](const DoubleTakeProgress& p) {
     report(p.take == 1 ? "first take" : "second take", 0.05 + 0.9 * p.fraction, &p);
   };
-  ArrivalSteering steering(timeline, plan, clips, model.bundle.mean, model.bundle.std);
-  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink, &steering};
+  const KeyConstraint keys = key_constraint(timeline, plan, clips, model.bundle.mean, model.bundle.std);
+  ArrivalSteering steering(timeline, plan, clips, model.bundle.mean, model.bundle.std, keys.waypoints);
+  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink, &steering, &keys};
   GeneratedMotion out = stages.sample ? stages.sample(inputs) : sample_and_decode(inputs);
   report("decoding", 0.96);
   conditions.release_speech();
@@ -214,6 +218,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   label_frames(timeline, plan, out);
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
   if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
+  if (!timeline.keys.empty() && !stages.sample) out.report["keys"] = keys.report;
   report("done", 1.0);
   return out;
 }

@@ -15,6 +15,7 @@
 
 namespace ft {
 class ArrivalSteering;
+struct KeyConstraint;
 }
 
 namespace ft::generate_stages {
@@ -37,7 +38,8 @@ struct SampleInputs {
   const DoubleTakeHooks& hooks;
   StageSeconds& seconds;
   const MotionSink* sink = nullptr;  // set: stream the motion there (generate.h)
-  ArrivalSteering* steering = nullptr;  // the segments' "arrive" targets (generate's own sampling only)
+  ArrivalSteering* steering = nullptr;  // the segments' "arrive" targets and keyed roots (generate's own sampling only)
+  const KeyConstraint* keys = nullptr;  // the timeline's pose keys (generate's own sampling only)
 };
 
 struct Stages {

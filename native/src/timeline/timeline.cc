@@ -17,6 +17,7 @@
 #include "freetalker/base/error.h"
 #include "freetalker/base/file_checks.h"
 #include "freetalker/base/seeds.h"
+#include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/segment_label.h"
 
 namespace ft {
@@ -25,7 +26,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::vector<std::string> kTopKeys = {"fps", "seed", "segments"};
+const std::vector<std::string> kTopKeys = {"fps", "seed", "segments", "keys"};
+const std::vector<std::string> kPoseKeyKeys = {"time", "frame", "rotations", "translation", "ease"};
+constexpr double kMinEase = 0.05, kMaxEase = 5.0;  // one model frame; longer than any gesture
+// A quaternion this far from unit length is a typo or the wrong convention, not rounding.
+constexpr double kUnitTolerance = 1e-3;
 const std::vector<std::string> kSegmentKeys = {"start", "end", "start_frame", "end_frame", "text",
                                                "audio", "audio_offset", "gamma", "seed",
                                                "arrive", "arrive_in", "arrive_facing"};
@@ -181,6 +186,85 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
   return segment;
 }
 
+std::string key_label(int index) { return "key " + std::to_string(index + 1); }
+
+double key_time(const json& entry, double fps, const std::string& where) {
+  if (entry.contains("time") == entry.contains("frame")) fail(where, "give 'time' (seconds) or 'frame' (scene frames), one of them");
+  if (entry.contains("time")) {
+    const double t = finite_number(entry["time"], "time", where);
+    if (t < 0) fail(where, "'time' must be >= 0 s, got " + shown(entry["time"]));
+    return t;
+  }
+  const json& frame = entry["frame"];
+  if (!frame.is_number_integer() || frame.get<long long>() < 0) fail(where, "'frame' must be an integer >= 0, got " + shown(frame));
+  return double(frame.get<long long>()) / fps;
+}
+
+Quat unit_quaternion(const json& value, const std::string& joint, const std::string& where) {
+  if (!value.is_array() || value.size() != 4 || !std::all_of(value.begin(), value.end(), [](const json& v) { return v.is_number(); }))
+    fail(where, "rotation of '" + joint + "' must be [w, x, y, z], got " + shown(value));
+  const Quat q(value[0].get<double>(), value[1].get<double>(), value[2].get<double>(), value[3].get<double>());
+  if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1) > kUnitTolerance)
+    fail(where, "rotation of '" + joint + "' must be a unit quaternion [w, x, y, z], its length is " + format_number(q.norm()));
+  return q.normalized();
+}
+
+PoseKey read_key(const json& entry, int index, double fps, const std::string& source) {
+  const std::string where = source + ": " + key_label(index);
+  if (!entry.is_object()) fail(where, "expected a JSON object, got " + shown(entry));
+  reject_unknown_keys(entry, kPoseKeyKeys, where);
+  PoseKey key;
+  key.index = index;
+  key.seconds = key_time(entry, fps, where);
+  static const Skeleton skeleton = Skeleton::smplx_neutral();
+  if (entry.contains("rotations")) {
+    const json& rotations = entry["rotations"];
+    if (!rotations.is_object()) fail(where, "'rotations' must be an object {\"joint\": [w, x, y, z]}, got " + shown(rotations));
+    std::vector<std::pair<int, Quat>> keyed;
+    for (const auto& [name, value] : rotations.items()) {
+      const auto it = std::find(skeleton.names.begin(), skeleton.names.end(), name);
+      if (it == skeleton.names.end()) fail(where, "unknown SMPL-X joint '" + name + "' (known: pelvis, left_hip, … right_wrist, …)");
+      keyed.emplace_back(int(it - skeleton.names.begin()), unit_quaternion(value, name, where));
+    }
+    std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [joint, q] : keyed) key.joints.push_back(joint), key.rotations.push_back(q);
+  }
+  if (entry.contains("translation")) {
+    const json& t = entry["translation"];
+    if (!t.is_array() || t.size() != 3 || !std::all_of(t.begin(), t.end(), [](const json& v) { return v.is_number(); }))
+      fail(where, "'translation' must be [x, y, z] in metres, got " + shown(t));
+    key.translation = Vec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+    if (!key.translation->allFinite() || key.translation->norm() > kMaxArrivalMetres)
+      fail(where, "'translation' must be finite and within " + format_number(kMaxArrivalMetres) + " m");
+  }
+  if (entry.contains("ease")) {
+    key.ease = finite_number(entry["ease"], "ease", where);
+    if (key.ease < kMinEase || key.ease > kMaxEase)
+      fail(where, "'ease' must be in [" + format_number(kMinEase) + ", " + format_number(kMaxEase) + "] s, got " + shown(entry["ease"]));
+  }
+  if (key.joints.empty() && !key.translation) fail(where, "keys nothing: give 'rotations', 'translation' or both");
+  if (!key.joints.empty() && key.joints.front() == 0 && !key.translation)
+    fail(where, "a keyed 'pelvis' rotation needs the 'translation' too (key the pelvis's location with its rotation)");
+  return key;
+}
+
+std::vector<PoseKey> read_keys(const json& keys, const Timeline& timeline) {
+  if (!keys.is_array()) fail(timeline.source, "'keys' must be an array, got " + shown(keys));
+  std::vector<PoseKey> out;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    out.push_back(read_key(keys[i], int(i), timeline.fps, timeline.source));
+    if (out.back().seconds >= timeline.duration())
+      fail(timeline.source + ": " + key_label(int(i)), "at " + seconds_label(out.back().seconds) + " s, at or after the talk's end (" +
+                                                          seconds_label(timeline.duration()) + " s)");
+  }
+  std::stable_sort(out.begin(), out.end(), [](const PoseKey& a, const PoseKey& b) { return a.seconds < b.seconds; });
+  for (std::size_t i = 1; i < out.size(); ++i)
+    if (out[i].seconds - out[i - 1].seconds < 1.0 / 20)
+      fail(timeline.source + ": " + key_label(out[i].index), "at " + seconds_label(out[i].seconds) + " s is within one model frame (0.05 s) of " +
+                                                                key_label(out[i - 1].index) + ": merge them");
+  return out;
+}
+
 }  // namespace
 
 double Timeline::duration() const {
@@ -228,6 +312,7 @@ Timeline parse_timeline(const json& j, const std::string& base_dir, const std::s
                segment_label(before.index) + " [" + seconds_label(before.start) + ", " + seconds_label(before.end) +
                ")");
   }
+  if (j.contains("keys")) timeline.keys = read_keys(j["keys"], timeline);
   return timeline;
 }
 
@@ -269,7 +354,27 @@ json timeline_to_json(const Timeline& t) {
     }
     segments.push_back(std::move(entry));
   }
-  return {{"fps", t.fps}, {"seed", t.seed}, {"segments", std::move(segments)}};
+  json out = {{"fps", t.fps}, {"seed", t.seed}, {"segments", std::move(segments)}};
+  if (t.keys.empty()) return out;
+  std::vector<const PoseKey*> keys;
+  for (const auto& key : t.keys) keys.push_back(&key);
+  std::stable_sort(keys.begin(), keys.end(), [](const PoseKey* a, const PoseKey* b) { return a->index < b->index; });
+  static const Skeleton skeleton = Skeleton::smplx_neutral();
+  out["keys"] = json::array();
+  for (const PoseKey* key : keys) {
+    json entry = {{"time", key->seconds}, {"ease", key->ease}};
+    if (!key->joints.empty()) {
+      json rotations = json::object();
+      for (std::size_t i = 0; i < key->joints.size(); ++i) {
+        const Quat& q = key->rotations[i];
+        rotations[skeleton.names[size_t(key->joints[i])]] = {q.w(), q.x(), q.y(), q.z()};
+      }
+      entry["rotations"] = std::move(rotations);
+    }
+    if (key->translation) entry["translation"] = {key->translation->x(), key->translation->y(), key->translation->z()};
+    out["keys"].push_back(std::move(entry));
+  }
+  return out;
 }
 
 }  // namespace ft

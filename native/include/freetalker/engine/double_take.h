@@ -80,7 +80,8 @@ struct DoubleTakeIo {
   std::function<void(int from, const torch::Tensor& rows)> emit;
   // Optional constraint (regenerating part of an earlier motion, regenerate.h): after every denoising
   // step of both takes, row f's x̂0 ← (1 − keep_mask[f])·x̂0 + keep_mask[f]·keep_target[f]. keep_target is
-  // [total, motion_dim] normalised, keep_mask [total, 1] in [0, 1]; undefined = unconstrained. Rows at
+  // [total, motion_dim] normalised, keep_mask [total, 1] (whole rows, regenerate.h) or [total, motion_dim]
+  // (single channels, pose keys) in [0, 1]; undefined = unconstrained. Rows at
   // mask 1 come out as the target (up to the handshake blend's rounding).
   torch::Tensor keep_target, keep_mask;
   // Optional: after every denoising step of the first take (after the handshake blend), each clip's x̂0

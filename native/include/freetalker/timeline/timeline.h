@@ -21,7 +21,16 @@
 // origin is where it stands); "arrive_in": "talk" reads them in the talk's frame instead (where and as
 // the talk starts: the origin, facing +Z). "arrive_facing": degrees turned by the end, 90 = to its left
 // (counter-clockwise seen from above), measured in the same frame. The engine steers the root there
-// (engine/root_steering.h).
+// (engine/arrival_steering.h).
+//
+// "keys" (issue 19 §3): poses the motion must hit, e.g. an animator's keyed frames —
+//   "keys": [{"time": 2.0, "rotations": {"right_shoulder": [w, x, y, z], ...}, "translation": [x, y, z],
+//             "ease": 0.5}]
+// "time" in seconds or "frame" in scene frames at fps; "rotations" are SMPL-X local rotations as the
+// outputs' `rotations` hold them ("pelvis" = the pelvis's orientation in the talk's frame; it needs the
+// translation too); "translation" the outputs' `translation` (pelvis = rest pelvis + translation);
+// "ease" the seconds on either side over which the motion is drawn into and out of the pose.
+// The engine inpaints the motion around them (engine/pose_keys.h).
 #pragma once
 
 #include <cstdint>
@@ -29,6 +38,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "freetalker/base/types.h"
 
 namespace ft {
 
@@ -54,10 +65,21 @@ struct TimelineSegment {
   double duration() const { return end - start; }
 };
 
+// A pose the motion must hit at `seconds` (see the walkthrough above).
+struct PoseKey {
+  int index = 0;                  // position in the JSON "keys" array, for messages ("key 2")
+  double seconds = 0;
+  std::vector<int> joints;        // SMPL-X joint indices, each once, ascending
+  std::vector<Quat> rotations;    // unit quaternions, one per joint
+  std::optional<Vec3> translation;
+  double ease = 0.5;              // seconds on either side over which the motion eases into and out of the pose
+};
+
 struct Timeline {
   double fps = 30;          // output (scene) frame rate, in [1, 1000]
   std::uint64_t seed = 0;   // 0 when absent
   std::vector<TimelineSegment> segments;  // sorted by start; `index` keeps each one's JSON position
+  std::vector<PoseKey> keys;              // sorted by time; `index` keeps each one's JSON position
   std::string source;       // the JSON file path (or a name) for messages
 
   double duration() const;   // end of the last segment (seconds); 0 without segments

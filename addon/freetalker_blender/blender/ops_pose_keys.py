@@ -1,0 +1,94 @@
+"""Keep My Keys (issue 19 §3): Keep This Pose stores the SMPL-X rig's current pose (the selected bones,
+or all of them) at the current frame as a pose key; Generate with Keep My Keys on inpaints the motion
+around the stored keys, so each is hit at its frame with no pop (engine/pose_keys.h). The keys live in
+the scene (saved in the .blend, undoable), apart from the takes, so a new take never overwrites them."""
+from __future__ import annotations
+
+import json
+
+import bpy
+
+from ..core import pose_keys
+from . import compat, native, rig as rig_module, retarget
+
+
+def _keyed_joints(rig, mapping, context) -> list:
+    """Joint indices of the selected pose bones (in Pose Mode), else every mapped bone."""
+    selected = set()
+    if context.mode == "POSE":
+        selected = {b.name for b in rig.pose.bones if compat.bone_selected(b)}
+    keyed = [j for j, name in enumerate(mapping) if name is not None and (not selected or name in selected)]
+    return keyed
+
+
+def capture(context, rig, frame: int) -> str:
+    """The rig's current pose as a stored key's JSON; ValueError with a readable message when it cannot be."""
+    ft = native.load()
+    joint_names = list(ft.smplx_skeleton().names)
+    binding = retarget.bind(rig, joint_names, ft)
+    if binding.retargets:
+        raise ValueError(f'Keep This Pose works on the SMPL-X rig; "{rig.name}" is retargeted through the '
+                         f"{binding.map_name} bone map")
+    mapping = binding.bones
+    keyed = _keyed_joints(rig, mapping, context)
+    if not keyed:
+        raise ValueError(f'"{rig.name}" has none of the SMPL-X bones selected')
+    rest = rig_module.bone_rest_quaternions(rig, mapping)
+    pose = [tuple(rig.pose.bones[name].rotation_quaternion) if name is not None else (1.0, 0.0, 0.0, 0.0)
+            for name in mapping]
+    scale = rig_module.rig_scale(rig, mapping, rig_module.skeleton_layout(ft)[2])
+    pelvis = rig.pose.bones[mapping[pose_keys.PELVIS]]
+    return json.dumps(pose_keys.pose_key(joint_names, keyed, pose, rest, tuple(pelvis.location), scale))
+
+
+class FREETALKER_OT_key_pose(bpy.types.Operator):
+    """Keep the rig's pose at this frame (the selected bones in Pose Mode, else all): Generate with Keep My
+    Keys makes the motion hit it"""
+    bl_idname = "freetalker.key_pose"
+    bl_label = "Keep This Pose"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        rig = context.scene.freetalker.target
+        return rig is not None and rig.type == "ARMATURE"
+
+    def execute(self, context):
+        scene, rig = context.scene, context.scene.freetalker.target
+        for bone in rig.pose.bones:
+            if bone.rotation_mode != "QUATERNION":
+                self.report({"ERROR"}, f'bone "{bone.name}" uses {bone.rotation_mode} rotation; the rig keys quaternions')
+                return {"CANCELLED"}
+        try:
+            data = capture(context, rig, scene.frame_current)
+        except (ValueError, RuntimeError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        keys = scene.freetalker.pose_keys
+        existing = [k for k in keys if k.frame == scene.frame_current]
+        key = existing[0] if existing else keys.add()
+        key.frame, key.data = scene.frame_current, data
+        scene.freetalker.keep_keys = True
+        self.report({"INFO"}, f"pose kept at frame {key.frame}: {pose_keys.describe(data)}")
+        return {"FINISHED"}
+
+
+class FREETALKER_OT_pose_key_remove(bpy.types.Operator):
+    """Forget this pose key"""
+    bl_idname = "freetalker.pose_key_remove"
+    bl_label = "Remove Pose Key"
+    bl_options = {"REGISTER", "UNDO"}
+
+    frame: bpy.props.IntProperty(name="Frame")
+
+    def execute(self, context):
+        keys = context.scene.freetalker.pose_keys
+        for i, key in enumerate(keys):
+            if key.frame == self.frame:
+                keys.remove(i)
+                return {"FINISHED"}
+        return {"CANCELLED"}
+
+
+classes = (FREETALKER_OT_key_pose, FREETALKER_OT_pose_key_remove)
+register, unregister = bpy.utils.register_classes_factory(classes)
