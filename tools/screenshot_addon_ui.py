@@ -1,7 +1,7 @@
 """Real screenshots of the add-on's UI for the docs (docs/images/addon_*.png).
 
     xvfb-run -a -s "-screen 0 1600x900x24" blender --factory-startup -P tools/screenshot_addon_ui.py -- OUT.png \
-        [--view main|sequencer|bone-map]
+        [--view main|sequencer|bone-map|marks]
 
 Registers the add-on from this checkout (native module from $FT_BUILD_DIR/python, default build/) and
 saves a screenshot of the whole window. Views:
@@ -13,10 +13,14 @@ saves a screenshot of the whole window. Views:
   large area turned into the Video Sequencer framing the add-on's strips, segment 2's text strip
   active and the sidebar's FreeTalker tab showing its segment;
 - bone-map (docs/images/addon_bone_map.png): a small armature with Mixamo bone names as the Rig, its
-  Bone Map filled from the detected map (*From Detected Map*), the sidebar showing the Bone Map panel.
+  Bone Map filled from the detected map (*From Detected Map*), the sidebar showing the Bone Map panel;
+- marks (docs/images/addon_marks.png): a walk to an empty ("Podium mark") and a kept pose (Keep This
+  Pose at frame 180, then generated again), the walk segment's Walk to a Mark fields and the Generate
+  panel's Keep My Keys list in the sidebar.
 
 On 3.4 a sidebar's tab cannot be switched from Python: the built-in tabs are taken away so ours shows.
 """
+import math
 import os
 import shutil
 import subprocess
@@ -104,6 +108,36 @@ def sequencer_view(scene, window, area):
     show_sidebar_tab(area, "SEQUENCE_EDITOR", "FreeTalker")
     bpy.context.preferences.view.smooth_view = 0  # the view jumps, so the screenshot sees it framed
     bpy.app.timers.register(lambda: frame_strips(window, area, scene), first_interval=1.0)
+
+
+def marks_view(scene, window, area):
+    """Walk to a Mark and Keep My Keys (issue 19 §3–4): a walk to an empty, then a kept pose."""
+    with bpy.context.temp_override(window=window, area=area):
+        rig.create_rig(bpy.context)
+    figure = next(o for o in scene.objects if o.type == "ARMATURE")
+    scene.freetalker.target = figure
+    mark = bpy.data.objects.new("Podium mark", None)
+    mark.empty_display_type, mark.empty_display_size = "SINGLE_ARROW", 0.5
+    scene.collection.objects.link(mark)
+    mark.location, mark.rotation_euler = (1.0, -2.5, 0.0), (math.pi / 2, 0.0, 0.0)
+    for start, end, text, gamma in [(1, 121, "a person walks forward", 2.5), (121, 241, "a person waves", 1.0)]:
+        item = scene.freetalker.segments.add()
+        item.start_frame, item.end_frame, item.text, item.gamma = start, end, text, gamma
+    walk = scene.freetalker.segments[0]
+    walk.use_arrive, walk.arrive_target = True, mark
+    scene.freetalker.active_segment = 0
+    generate.generate_now(scene, steps=8, method="ddim")
+    scene.frame_set(180)  # keep a raised right arm at frame 180
+    figure.pose.bones["right_shoulder"].rotation_quaternion = (0.62, 0.0, 0.48, 0.62)
+    figure.pose.bones["right_elbow"].rotation_quaternion = (0.88, 0.0, -0.47, 0.0)
+    bpy.context.view_layer.update()
+    with bpy.context.temp_override(window=window, area=area):
+        bpy.ops.freetalker.key_pose()
+    generate.generate_now(scene, steps=8, method="ddim")
+    scene.frame_set(120)
+    frame_in_viewport(window, area, figure)
+    mark.select_set(True)
+    show_sidebar_tab(area, "VIEW_3D", "FreeTalker")
 
 
 def demo_timeline() -> str:
@@ -218,5 +252,5 @@ def shoot():
     bpy.ops.wm.quit_blender()
 
 
-VIEWS = {"main": main_view, "sequencer": sequencer_view, "bone-map": bone_map_view}
+VIEWS = {"main": main_view, "sequencer": sequencer_view, "bone-map": bone_map_view, "marks": marks_view}
 bpy.app.timers.register(open_scratch_file, first_interval=0.5)
