@@ -129,7 +129,7 @@ def marks_view(scene, window, area):
     generate.generate_now(scene, steps=8, method="ddim")
     scene.frame_set(180)  # keep a raised right arm at frame 180
     figure.pose.bones["right_shoulder"].rotation_quaternion = (0.62, 0.0, 0.48, 0.62)
-    figure.pose.bones["right_elbow"].rotation_quaternion = (0.88, 0.0, -0.47, 0.0)
+    figure.pose.bones["right_elbow"].rotation_quaternion = (0.8823, 0.0, -0.4706, 0.0)
     bpy.context.view_layer.update()
     with bpy.context.temp_override(window=window, area=area):
         bpy.ops.freetalker.key_pose()

@@ -99,3 +99,24 @@ def test_arrive_is_checked_when_the_timeline_is_read():
         ft.generate(walk(arrive=[1.0]), **STEPS)
     with pytest.raises(ValueError, match="'arrive_facing' given without 'arrive'"):
         ft.generate(walk(arrive_facing=90), **STEPS)
+
+
+def test_the_cli_reads_marks_and_keys_from_the_timeline(tmp_path):
+    import json
+    import os
+    import pathlib
+    import subprocess
+    cli = pathlib.Path(os.environ.get("FT_BUILD_DIR", pathlib.Path(__file__).resolve().parents[2] / "build")) / "bin" / "freetalker"
+    timeline = walk(arrive=[0.5, 2.0])
+    timeline["keys"] = [{"time": 2.0, "rotations": {"right_elbow": [0.8823, 0.0, -0.4706, 0.0]}}]
+    (tmp_path / "walk.json").write_text(json.dumps(timeline))
+    report = tmp_path / "out.json"
+    subprocess.run([str(cli), "generate", str(tmp_path / "walk.json"), "-o", str(report), "-o", str(tmp_path / "out.npz"),
+                    "--steps", "10", "--method", "ddim", "--threads", "2"], check=True, capture_output=True)
+    done = json.loads(report.read_text())
+    assert np.allclose(done["arrivals"][0]["reached"], [0.5, 2.0], atol=1e-3)
+    assert done["keys"][0]["model_frames"] == [40, 41]
+    z = np.load(tmp_path / "out.npz")
+    elbow = list(ft.smplx_skeleton().names).index("right_elbow")
+    q = ft.quat_from_axis_angle(z["poses"][60, 3 * elbow:3 * elbow + 3])  # the key's frame, 2.0 s at 30 fps
+    assert abs(np.dot(q, [0.8823, 0.0, -0.4706, 0.0])) > 1 - 1e-4

@@ -112,3 +112,13 @@ def test_bad_keys_are_refused_naming_the_key():
             ft.generate(talk(keys=[key]), **STEPS)
     with pytest.raises(ValueError, match="key 2: at 2.01 s is within one model frame"):
         ft.generate(talk(keys=[{"time": 2.0, "translation": [0, 0, 0]}, {"time": 2.01, "translation": [0, 0, 0]}]), **STEPS)
+
+
+def test_a_key_of_the_root_alone_moves_the_pelvis_there():
+    rest_pelvis = np.asarray(ft.smplx_skeleton().rest)[0]
+    free = ft.generate(talk(), **STEPS)
+    wanted = free["translation"][KEY_FRAME] + [0.4, 0.0, 0.3]  # 0.5 m from where the take stands
+    keyed = ft.generate(talk(keys=[{"frame": KEY_FRAME, "translation": [float(v) for v in wanted]}]), **STEPS)
+    assert np.linalg.norm(keyed["joints"][KEY_FRAME, 0] - (wanted + rest_pelvis)) < 0.02
+    assert np.linalg.norm(keyed["translation"][KEY_FRAME] - wanted) < 0.02
+    assert keyed["report"]["keys"][0]["joints"] == 0 and keyed["report"]["keys"][0]["root_waypoint"]
