@@ -1,7 +1,9 @@
 """Time to the first visible result in Blender: Generate pressed on the add-on's demo talk
 (assets/examples/addon_demo.json, 12 s, its speech made with espeak-ng) until the keys are on the rig,
 split into the native generation and the writing of the keys, for several presses in one session (the
-first press also loads the model and the text encoder; later ones reuse what is cached).
+first press also loads the model and the text encoder; later ones reuse the loaded model from the
+engine's pool, engine/model_pool.h), then the same number of presses with the pool emptied before
+each, for the difference in the same run.
 
     blender -b --factory-startup -P benchmarks/bench_addon_latency.py -- [--presses 3] [--steps 50] [--method ddpm]
     build/blender-venvs/bpy-5.0.1/bin/python benchmarks/bench_addon_latency.py -- --steps 10 --method ddim
@@ -23,7 +25,7 @@ sys.path.insert(0, os.path.join(ROOT, "addon"))
 sys.path.insert(0, os.path.join(os.environ.get("FT_BUILD_DIR", os.path.join(ROOT, "build")), "python"))
 
 import freetalker_blender  # noqa: E402
-from freetalker_blender.blender import cli, generate, rig  # noqa: E402
+from freetalker_blender.blender import cli, generate, native, rig  # noqa: E402
 
 SPEECH = "Good morning everyone. Today I want to show you how a speaker moves while talking."
 
@@ -53,8 +55,12 @@ def main():
     scene, folder = demo_scene()
     print(f"bench addon latency: Blender {bpy.app.version_string}, demo talk 12 s at 24 fps, {args.steps} "
           f"{args.method.upper()} steps, threads {args.threads or 'all'}")
-    print(f"{'press':>5} {'gather s':>9} {'generate s':>11} {'keys s':>7} {'first result s':>15}")
-    for press in range(1, args.presses + 1):
+    print(f"{'press':>5} {'model':>7} {'gather s':>9} {'generate s':>11} {'keys s':>7} {'first result s':>15}")
+    engine = native.load_engine()
+    for press in range(1, 2 * args.presses + 1):
+        cold = press > args.presses  # the same presses again with the model pool emptied before each
+        if cold:
+            engine.clear_model_pool()
         t0 = time.perf_counter()
         request = generate.gather(scene, steps=args.steps, method=args.method, threads=args.threads, seed=press)
         t1 = time.perf_counter()
@@ -62,7 +68,8 @@ def main():
         t2 = time.perf_counter()
         generate.apply(scene, request, result)
         t3 = time.perf_counter()
-        print(f"{press:>5} {t1 - t0:>9.2f} {t2 - t1:>11.2f} {t3 - t2:>7.2f} {t3 - t0:>15.2f}", flush=True)
+        model = "reused" if result["report"].get("model_reused") else "loaded"
+        print(f"{press:>5} {model:>7} {t1 - t0:>9.2f} {t2 - t1:>11.2f} {t3 - t2:>7.2f} {t3 - t0:>15.2f}", flush=True)
     shutil.rmtree(folder, ignore_errors=True)
 
 

@@ -10,6 +10,7 @@ void bind_generate(py::module_& m);
 void bind_regenerate(py::module_& m);
 void bind_text_encoder(py::module_& m);
 void bind_caption_neighbours(py::module_& m);
+void bind_model_pool(py::module_& m);
 
 PYBIND11_MODULE(_engine, m) {
   m.doc() = "FreeTalker diffusion engine (C++ on libtorch): generate motion from a timeline; text encoders";
@@ -18,4 +19,5 @@ PYBIND11_MODULE(_engine, m) {
   bind_regenerate(m);
   bind_text_encoder(m);
   bind_caption_neighbours(m);
+  bind_model_pool(m);
 }

@@ -123,6 +123,8 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     current seed, gamma and text for them). Every frame outside those segments and their 1-s transitions
     is bit-identical to the base; report["regenerated"] names the segments and the frame spans that
     changed. A base of another timeline layout raises ValueError naming the mismatch.
+
+    The loaded model is kept for the next call (report["model_reused"]; :func:`clear_model_pool`).
     """
     from . import _engine
 
@@ -132,6 +134,14 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
         raise ValueError("regenerating needs both base= (an earlier generate's dict) and regenerate= (segment indices)")
     segments = [regenerate] if isinstance(regenerate, int) else list(regenerate)
     return _engine.regenerate(timeline, base, segments, model=model, steps=steps, **options)
+
+
+def clear_model_pool():
+    """Forget the loaded models that generate keeps between calls (engine/model_pool.h): the next call
+    reads its .ftm again. A model file rewritten on disk is reloaded without this."""
+    from . import _engine
+
+    _engine.clear_model_pool()
 
 
 def CancelFlag():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import os
 import typing
-__all__: list[str] = ['CancelFlag', 'TextModel', 'generate', 'pretrained_text_embeddings', 'regenerate', 'text_embeddings']
+__all__: list[str] = ['CancelFlag', 'IDLE_MODELS', 'TextModel', 'clear_model_pool', 'generate', 'idle_models', 'pretrained_text_embeddings', 'regenerate', 'text_embeddings']
 class CancelFlag:
     """
     Set it to stop a running generate()
@@ -36,6 +36,10 @@ class TextModel:
     @property
     def encoder_type(self) -> str:
         ...
+def clear_model_pool() -> None:
+    """
+    Forget the loaded models kept between generations (the next generate reads its .ftm again).
+    """
 def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
     """
     Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,
@@ -43,6 +47,10 @@ def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 5
     where clips hand over), features (model frames at 20 fps, 659) float32, report).
     progress(stage, fraction) is called from the worker; set a CancelFlag to stop (KeyboardInterrupt).
     The GIL is released while it runs.
+    """
+def idle_models() -> int:
+    """
+    Loaded models waiting in the pool for the next generation.
     """
 def pretrained_text_embeddings(prompts: list[str], name: str = 'all-MiniLM-L6-v2') -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float32]]:
     """
@@ -59,3 +67,4 @@ def text_embeddings(model_path: str | os.PathLike, prompts: list[str]) -> numpy.
     """
     The model's text encoder applied to prompts: (N, text_dim) float32; "" (∅) gives a zero row.
     """
+IDLE_MODELS: int = 2

@@ -112,3 +112,13 @@ def test_cli_ctrl_c_stops_cleanly_and_writes_nothing(tmp_path, timeline):
     assert p.returncode == 130
     assert "nothing written" in buffered + rest
     assert not out.exists()
+
+
+def test_the_loaded_model_is_kept_for_the_next_generation(timeline):
+    ft.clear_model_pool()
+    first = ft.generate(timeline, model=TINY, steps=2, method="ddim", threads=1)
+    second = ft.generate(timeline, model=TINY, steps=2, method="ddim", threads=1)
+    assert not first["report"]["model_reused"] and second["report"]["model_reused"]
+    assert np.array_equal(first["rotations"], second["rotations"])  # the reused model gives the same motion
+    ft.clear_model_pool()
+    assert not ft.generate(timeline, model=TINY, steps=2, method="ddim", threads=1)["report"]["model_reused"]

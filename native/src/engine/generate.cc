@@ -9,6 +9,7 @@
 #include "freetalker/engine/conditions.h"
 #include "freetalker/engine/double_take.h"
 #include "freetalker/engine/inference_model.h"
+#include "freetalker/engine/model_pool.h"
 #include "freetalker/engine/threads.h"
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/skeleton.h"
@@ -191,7 +192,8 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   };
   StageSeconds seconds;
 
-  InferenceModel model = InferenceModel::load(config.model.empty() ? default_model_path() : config.model, config.device);
+  ModelLease lease = lease_model(config.model.empty() ? default_model_path() : config.model, config.device);
+  InferenceModel& model = *lease;
   const TimelinePlan plan = plan_for(timeline, model);
   if (stages.planned) stages.planned(plan);
 
@@ -219,6 +221,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
   if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
   if (!timeline.keys.empty() && !stages.sample) out.report["keys"] = keys.report;
+  out.report["model_reused"] = lease.reused();  // the pool's instance: no file read (model_pool.h)
   report("done", 1.0);
   return out;
 }
