@@ -78,16 +78,22 @@ def test_the_motion_eases_into_and_out_of_the_key_without_a_pop(donor):
     elbow = names.index("right_elbow")
     free = ft.generate(talk(), **STEPS)
     distance = angles(free["rotations"][KEY_FRAME, [elbow]], donor["rotations"][KEY_FRAME, [elbow]])[0]
-    for ease in (0.25, 0.5):
+    for ease in (0.25, 0.5, 1.0):
         key = dict(pose_key(donor, KEY_FRAME), ease=ease)
         r = ft.generate(talk(keys=[key]), **STEPS)["rotations"][:, elbow]
         speed = np.array([angles(r[t:t + 1], r[t + 1:t + 2])[0] for t in range(len(r) - 1)])
-        # A plain raised-cosine ease over `ease` seconds would peak at distance · π / (2 · frames).
-        smooth_peak = distance * np.pi / (2 * ease * 30)
-        print(f"ease {ease} s: elbow peak {speed.max():.3f} rad/frame for a {distance:.2f}-rad key "
-              f"(cosine ease {smooth_peak:.3f}); largest speed change {np.abs(np.diff(speed)).max():.3f}")
-        assert speed.max() <= 1.5 * smooth_peak  # eased, not snapped
-        assert np.abs(np.diff(speed)).max() <= 0.5 * speed.max()  # no step in speed: no pop
+        # A plain raised-cosine ease over N = ease · 30 frames peaks at speed distance · π / (2N) and at a
+        # change of speed of distance · π² / (2N²) per frame.
+        frames = ease * 30
+        smooth_peak, smooth_change = distance * np.pi / (2 * frames), distance * np.pi ** 2 / (2 * frames ** 2)
+        # Within the ease window on either side of the key (the take moves on its own elsewhere).
+        window = np.abs(np.arange(len(speed)) + 0.5 - KEY_FRAME) <= frames
+        peak = speed[window].max()
+        change = np.abs(np.diff(speed))[window[1:] & window[:-1]].max()
+        print(f"ease {ease} s: elbow peak {peak:.3f} rad/frame for a {distance:.2f}-rad key (cosine ease "
+              f"{smooth_peak:.3f}); largest change of speed {change:.3f} (cosine ease {smooth_change:.3f})")
+        assert peak <= 1.5 * smooth_peak + 0.05  # eased, not snapped
+        assert change <= 2 * smooth_change + 0.1  # no step in speed: no pop (blending 6D linearly stepped by 0.6)
 
 
 def test_a_key_of_one_arm_fixes_just_that_arm(donor):

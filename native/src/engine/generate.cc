@@ -82,6 +82,7 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   const auto started = Clock::now();
   ArrivalSteering& steering = *in.steering;
   io.steer = steering.hook();
+
   DoubleTakeHooks hooks = in.hooks;
   if (steering.needs_first_pass()) {  // targets in the talk's frame: find where their segments start
     const auto half = [&](double offset) {
@@ -100,7 +101,11 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   }
   io.emit = [&](int from, const torch::Tensor& steered) {
     const auto started = Clock::now();
-    const torch::Tensor rows = steering.finish_rows(from, steered);
+    torch::Tensor rows = steering.finish_rows(from, steered);
+    if (!in.keys->eased.empty()) {  // the keys' rotations eased in, on the final rows
+      rows = rows.clone();
+      ease_key_rotations(*in.keys, from, rows, in.model.bundle.mean, in.model.bundle.std);
+    }
     const torch::Tensor cpu = rows.to(torch::kCPU, torch::kFloat).contiguous();
     const Eigen::Map<const MatrixF> normalised(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1));
     decoder.push(normalised);

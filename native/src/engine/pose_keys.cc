@@ -15,6 +15,14 @@ namespace {
 
 using L = FeatureLayout;
 
+// How strongly the keyed rotations hold the x̂0 while sampling, relative to the falloff (the emitted
+// rows get the whole falloff by slerp). At 0, 0.5 and 1 the elbow of a 1.7-rad key eased over 0.5 s
+// peaked at 0.202, 0.217 and 0.267 rad a frame (a cosine ease: 0.180): a half share lets the model
+// lean towards the pose without snapping to it.
+constexpr double kRotationSamplingShare = 0.5;
+// The pelvis's children (left hip, right hip, spine1): their ric gives the pelvis its tilt.
+bool pelvis_child_ric(int column) { return column >= FeatureLayout::kRic && column < FeatureLayout::kRic + 9; }
+
 std::string key_name(const PoseKey& key) { return "key " + std::to_string(key.index + 1); }
 
 // The key's values of the channels it fixes, as (column, value) pairs in the model's (de-normalised) units.
@@ -88,6 +96,43 @@ void refuse_root_inside_marks(const Timeline& timeline, const PoseKey& key) {
 
 }  // namespace
 
+void ease_key_rotations(const KeyConstraint& keys, int from, torch::Tensor rows, const torch::Tensor& mean,
+                        const torch::Tensor& std) {
+  const int n = int(rows.size(0));
+  for (const EasedKey& key : keys.eased) {
+    const int lo = std::max(from, key.r0 - key.ease), hi = std::min(from + n - 1, key.r1 + key.ease);
+    if (lo > hi) continue;
+    // Columns kRic … kVelocities: the ric positions and the 6D rotations, de-normalised.
+    const int count = hi - lo + 1, first = L::kRic, width = L::kVelocities - L::kRic;
+    torch::Tensor span = rows.narrow(0, lo - from, count).narrow(1, first, width);
+    const torch::Tensor mu = mean.narrow(0, first, width).to(torch::kCPU, torch::kDouble);
+    const torch::Tensor sigma = std.narrow(0, first, width).to(torch::kCPU, torch::kDouble);
+    torch::Tensor values = (span.to(torch::kCPU, torch::kDouble) * sigma + mu).contiguous();
+    double* v = values.data_ptr<double>();
+    for (int r = lo; r <= hi; ++r) {
+      const double w = weight(r, key.r0, key.r1, key.ease);
+      for (const auto& [column, value] : key.positions) {
+        double& x = v[(r - lo) * width + column - first];
+        x = (1 - w) * x + w * value;
+      }
+      for (size_t i = 0; i < key.joints.size(); ++i) {
+        double* six = v + (r - lo) * width + L::kRotations - first + 6 * (key.joints[i] - 1);
+        const Vec6 predicted = Eigen::Map<const Vec6>(six);
+        Quat q;
+        try {
+          q = Quat(matrix_from_rot6d(predicted));
+        } catch (const Error&) {  // a degenerate early x̂0: take the key
+          q = key.rotations[i];
+        }
+        const Vec6 eased = rot6d_from_matrix(q.slerp(w, key.rotations[i]).toRotationMatrix());
+        Eigen::Map<Vec6> written(six);
+        written = eased;
+      }
+    }
+    span.copy_(((values - mu) / sigma).to(span.options()));
+  }
+}
+
 KeyConstraint key_constraint(const Timeline& timeline, const TimelinePlan& plan, const std::vector<TakeClip>& clips,
                              const torch::Tensor& mean, const torch::Tensor& std) {
   KeyConstraint out;
@@ -105,13 +150,25 @@ KeyConstraint key_constraint(const Timeline& timeline, const TimelinePlan& plan,
     const int r0 = std::clamp(int(std::floor(u + 1e-9)), 0, total - 1), r1 = std::clamp(int(std::ceil(u - 1e-9)), 0, total - 1);
     const KeyedChannels channels = keyed_channels(key, skeleton);
     const int ease = std::max(1, int(std::lround(key.ease * plan.config.model_fps)));
+    EasedKey eased{r0, r1, ease, {}, {}, {}};
+    for (size_t i = 0; i < key.joints.size(); ++i)
+      if (key.joints[i] > 0) eased.joints.push_back(key.joints[i]), eased.rotations.push_back(key.rotations[i]);
+    for (const auto& [column, value] : channels.values)
+      if (column >= L::kRic && column < L::kRotations && !pelvis_child_ric(column)) eased.positions.emplace_back(column, value);
+    if (!eased.joints.empty() || !eased.positions.empty()) out.eased.push_back(eased);
     for (int r = std::max(0, r0 - ease); r <= std::min(total - 1, r1 + ease); ++r) {
-      const double w = weight(r, r0, r1, ease);
-      for (const auto& [column, value] : channels.values)
+      const double falloff = weight(r, r0, r1, ease);
+      for (const auto& [column, value] : channels.values) {
+        const bool rotation = column >= L::kRotations && column < L::kVelocities;
+        const bool position = column >= L::kRic && column < L::kRotations && !pelvis_child_ric(column);
+        if (position) continue;  // blended on the emitted rows (ease_key_rotations)
+        const double w = rotation ? kRotationSamplingShare * falloff : falloff;
+        if (w <= 0) continue;
         if (w > mask(r, column)) {  // the nearer key wins where two keys' falloffs meet
           mask(r, column) = w;
           target(r, column) = (value - m[column]) / sd[column];
         }
+      }
     }
     // The ground position and heading at row 0 are the talk frame's origin by definition: a key there
     // keeps only its height, rotations and ric.

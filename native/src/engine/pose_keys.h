@@ -34,11 +34,30 @@ struct RootWaypoint {
   std::optional<double> heading;  // radians
 };
 
+// A key's joint rotations, eased in rotation space while sampling (see ease_key_rotations).
+struct EasedKey {
+  int r0 = 0, r1 = 0, ease = 0;          // rows kept exactly, and the falloff rows on either side
+  std::vector<int> joints;               // 1 … 54 (the pelvis's orientation goes through heading and ric)
+  std::vector<Quat> rotations;
+  std::vector<std::pair<int, double>> positions;  // ric columns beyond the pelvis's children, blended linearly
+};
+
 struct KeyConstraint {
   torch::Tensor target, mask;  // undefined when the timeline has no keys
   std::vector<RootWaypoint> waypoints;
+  std::vector<EasedKey> eased;
   nlohmann::json report = nlohmann::json::array();  // per key: time, model rows, joints, channels kept
 };
+
+// For DoubleTakeIo::steer: after every first-take step, the keyed joints' rotations of the clip's rows
+// [from, from + rows.size(0)) (normalised x̂0, edited in place) are slerped towards each key by the
+// falloff weight. Blending 6D vectors linearly instead (the keep mask's way) sweeps through the middle
+// of a large turn: a 2-rad elbow key eased over 0.25 s peaked at 0.66 rad a frame at 30 fps, 1.6× a
+// cosine ease. Applied to the emitted rows (the final motion), with the ric positions of the keyed
+// chains beyond the pelvis's children blended linearly alongside: constraining those while sampling
+// made the model turn the arm in jerks to match them (0.27 rad a frame against a 0.20 bell without).
+void ease_key_rotations(const KeyConstraint& keys, int from, torch::Tensor rows, const torch::Tensor& mean,
+                        const torch::Tensor& std);
 
 // Throws ft::Error naming the key when its root is keyed inside a segment that has an "arrive" mark.
 KeyConstraint key_constraint(const Timeline& timeline, const TimelinePlan& plan, const std::vector<TakeClip>& clips,
