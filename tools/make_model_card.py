@@ -2,7 +2,8 @@
 """Writes the default model's card (DESIGN §7: data, licence, steps, metrics) from its dataset, its
 training record and an eval.json, and merges it into the model with `freetalker card --merge`.
 
-    /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json
+    /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json \
+        [--speech-eval SPEECH_DIR/eval.json]   # freetalker eval --speech … --speech-only
 """
 import argparse
 import collections
@@ -41,6 +42,7 @@ def main():
     p.add_argument("model")
     p.add_argument("--data", required=True)
     p.add_argument("--eval", required=True)
+    p.add_argument("--speech-eval", help="eval.json of `freetalker eval --speech DIR --speech-only` (unseen speech)")
     p.add_argument("--cli", default=os.path.join(ROOT, os.environ.get("FT_BUILD_DIR", "build"), "bin", "freetalker"))
     a = p.parse_args()
     manifest = json.loads(str(np.load(a.model)["manifest"]))
@@ -56,7 +58,7 @@ def main():
     model = pick(report, "subjects", "model") or {}
     held = model.get("held_out", {})
     metrics = {
-        "eval_data": "the synthetic corpus' test split (freetalker eval, docs/EVALUATION.md)",
+        "eval_data": "the dataset's test split, every source (freetalker eval, docs/EVALUATION.md)",
         "held_out_clips": report.get("held_out_clips"),
         "acceleration_ratio_to_ground_truth": pick(held, "acceleration", "ratio"),
         "jerk_ratio_to_ground_truth": pick(held, "jerk", "ratio"),
@@ -71,6 +73,14 @@ def main():
         "seams_naive": pick(model, "seams", "naive_mean"),
         "sampling": report.get("sampling"),
     }
+    if a.speech_eval:
+        speech = json.load(open(a.speech_eval))["speech_realism"]
+        measured = speech["subjects"]["model"]
+        metrics["unseen_speech"] = {
+            "files": sorted({f["file"] for f in measured["files"]}), "seeds": speech.get("seeds"),
+            "seconds_per_file": speech.get("max_seconds"), "mean": measured["mean"],
+            "ratio_to_real_beat2": measured["ratio_to_reference"], "real_beat2": speech["reference"]["mean"],
+            "targets_met": measured["targets"]}
     card = {
         "name": "default",
         "description": "FreeTalker's bundled default model: a small MDM-style denoiser trained on CPU on the procedural "
@@ -80,15 +90,19 @@ def main():
                    "BEAT's transcripts; the CMU clips ask for attribution.",
         "data": {src: {"clips": clips[src], "minutes": round(minutes[src], 1), "weight": dataset.get("source_weights", {}).get(src),
                        "licence": LICENCES.get(src, "see its SOURCES.md")} for src in sorted(clips)},
-        "recipe": "tools/train_default_model.sh (synth --clips 4000 --seed 1 --speech-fraction 0.4; convert beat2, bvh; "
-                  "train --latent 256 --layers 4 --heads 4 --ff 512 --frames 120 --batch 16 --lr 3e-4 --seed 7)",
+        "recipe": "tools/train_default_model.sh (synth --clips 4000 --seed 1 --speech-fraction 0.4 --recording-chains; "
+                  "convert beat2, bvh (CMU), smartbody, 100style, animated_drawings; pair-speech smartbody --takes 2; "
+                  "train --latent 256 --layers 4 --heads 4 --ff 512 --frames 120 --batch 16 --loss mse --text-encoder "
+                  "minilm --stats windows --speech-normalization span: 4522 steps at lr 3e-4 (seed 7), then 1000 each "
+                  "at 1e-4, 5e-5 and 2e-5 (seeds 8, 9, 10))",
         "steps": training.get("step"),
         "training_hours": round(training.get("wall_seconds", 0) / 3600, 2),
         "training_device": training.get("device"),
         "final_loss": (training.get("losses") or [None])[-1],
         "metrics": metrics,
-        "limitations": "Trained for hours on 2 CPU cores, not days on GPUs; the real data is one minute of one speaker. "
-                       "See docs/MODEL.md for what it can and cannot do.",
+        "limitations": "Trained for two hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
+                       "one speaker (BEAT2) plus synthesised speech. On unseen speech it is smooth but its hands move at "
+                       "about a quarter of real speed; text prompts are followed rarely. See docs/MODEL.md.",
     }
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(card, f, indent=1)

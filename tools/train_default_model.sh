@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The recipe of the next default model (docs/MODEL.md, "The next model"; the shipped default.ftm was
-# made by this script as of commit f69eb78): corpus, training, evaluation, card.
+# The recipe of the default model (docs/MODEL.md; the shipped assets/models/default.ftm was made by this
+# script): corpus, training, evaluation, card.
 #
 #   tools/train_default_model.sh [WORK_DIR] [STEPS]        # FINE_STEPS=1000 by default
 #
 # WORK_DIR (default build-model/) gets the dataset (data/, ~1.8 GB), the model (default.ftm, the
 # checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
-# (default 4522) at lr 3e-4, then FINE_STEPS more at lr 1e-4; Ctrl-C saves a checkpoint at any time. Needs the build (./setup.sh) and
+# (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5; Ctrl-C saves a
+# checkpoint at any time. Needs the build (./setup.sh) and
 # ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
@@ -55,12 +56,23 @@ fi
   --batch 16 --lr 3e-4 --steps "$steps" --log-every 100 --checkpoint-every 500 --seed 7 --loss mse \
   --text-encoder minilm --stats windows --speech-normalization span \
   --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
-# Then FINE_STEPS more at lr 1e-4 (a resumed run takes the new rate): without this second phase the
-# motion flickers (docs/MODEL.md, "The next model": 14.9 % → 1.1 % fast frames on text after 1000 steps).
-"$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr 1e-4 --steps "$((steps + ${FINE_STEPS:-1000}))" \
-  --log-every 100 --checkpoint-every 500 --seed 8 --loss mse \
-  --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+# Then three phases of FINE_STEPS more at falling rates (a resumed run takes the new rate): without them
+# the motion flickers (docs/MODEL.md: 14.9 % → 1.1 % fast frames on text after 1000 steps at 1e-4; on
+# unseen speech jerk 6.3× → 4.0× real and fast frames 2.6 % → 1.3 % from 1e-4 to 2e-5).
+fine=${FINE_STEPS:-1000}
+phase=0
+for lr in 1e-4 5e-5 2e-5; do
+  phase=$((phase + 1))
+  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$((steps + phase * fine))" \
+    --log-every 100 --checkpoint-every 500 --seed "$((7 + phase))" --loss mse \
+    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+done
 
-"$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 60 --steps 50 --threads "${FT_THREADS:-0}"
-/usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json"
+"$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --text-gamma 1 --sweep-clips 2 \
+  --baselines none --threads "${FT_THREADS:-0}"
+"$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
+"$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval-speech" --speech "$work/unseen-speech" --speech-seconds 30 \
+  --speech-seeds 1 2 --speech-only --steps 50 --threads "${FT_THREADS:-0}"
+/usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json" \
+  --speech-eval "$work/eval-speech/eval.json"
 echo "train_default_model: model $work/default.ftm, evaluation $work/eval/eval.json"
