@@ -59,8 +59,7 @@ def test_a_walk_arrives_at_its_mark_in_the_segments_frame():
     assert np.linalg.norm(reached - [1.0, 2.5]) < 0.2, reached
     (arrival,) = m["report"]["arrivals"]
     assert arrival["segment"] == 0 and arrival["arrive_in"] == "segment" and arrival["passes"] == 1
-    assert np.allclose(arrival["reached"], [1.0, 2.5], atol=1e-3)
-    assert arrival["steered_while_sampling"]
+    assert arrival["rows_steered_while_sampling"] == 100 and arrival["missed_m"] < 1e-6  # all 5 s, in one clip
 
 
 def test_a_facing_is_reached_and_the_talk_frame_costs_a_second_pass():

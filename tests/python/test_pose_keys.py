@@ -128,3 +128,30 @@ def test_a_key_of_the_root_alone_moves_the_pelvis_there():
     assert np.linalg.norm(keyed["joints"][KEY_FRAME, 0] - (wanted + rest_pelvis)) < 0.02
     assert np.linalg.norm(keyed["translation"][KEY_FRAME] - wanted) < 0.02
     assert keyed["report"]["keys"][0]["joints"] == 0 and keyed["report"]["keys"][0]["root_waypoint"]
+
+
+def test_a_keyed_root_just_after_a_clip_handover_moves_there_smoothly():
+    """Clips hand over between segments; a key two model rows into the second clip is still reached
+    over a second of rows, not in one frame (the steering holds emitted rows back to correct them)."""
+    timeline = {"fps": 30, "seed": 3, "segments": [{"start": 0.0, "end": 5.0, "text": "a person waves"},
+                                                   {"start": 5.0, "end": 10.0, "text": "a person claps"}]}
+    free = ft.generate(timeline, **STEPS)
+    handover = free["report"]["clips"][1]["start_frame"] + 20  # the first row the second clip emits
+    row = handover + 2 + handover % 2  # an even row: an exact output frame at 30 fps
+    frame = row * 3 // 2
+    wanted = free["translation"][frame] + [0.3, 0.0, 0.2]
+    timeline["keys"] = [{"frame": frame, "translation": [float(v) for v in wanted]}]
+    keyed = ft.generate(timeline, **STEPS)
+    rest_pelvis = np.asarray(ft.smplx_skeleton().rest)[0]
+    assert np.linalg.norm(keyed["joints"][frame, 0] - (wanted + rest_pelvis)) < 0.02
+    steps = np.linalg.norm(np.diff(keyed["joints"][:, 0, [0, 2]], axis=0), axis=1)
+    free_steps = np.linalg.norm(np.diff(free["joints"][:, 0, [0, 2]], axis=0), axis=1)
+    print(f"largest pelvis step per frame: keyed {steps.max():.3f} m, free {free_steps.max():.3f} m")
+    assert steps.max() < free_steps.max() + 0.03  # 0.36 m moved over ≥ 1 s, not in a jump
+    assert keyed["report"]["arrivals"][0]["rows_corrected_at_the_end"] >= 20
+
+
+def test_keys_one_model_frame_apart_are_accepted():
+    timeline = {"fps": 20, "seed": 1, "segments": [{"start": 0.0, "end": 4.0, "text": "a person waves"}],
+                "keys": [{"frame": f, "rotations": {"right_elbow": [1.0, 0.0, 0.0, 0.0]}} for f in (2, 3, 40, 41)]}
+    assert len(ft.load_timeline(timeline)["keys"]) == 4

@@ -112,6 +112,12 @@ def load_segments(scene, timeline: dict):
         item.seed = int(s.seed or 0)
         props.set_arrival(item, s.arrive)
     settings.seed = int(timeline["seed"])
+    # The timeline's own keys replace any the opened .blend kept (they belong to another talk).
+    settings.pose_keys.clear()
+    for frame, data in timeline_rules.stored_keys(timeline, compat.scene_fps(scene), scene.frame_start):
+        key = settings.pose_keys.add()
+        key.frame, key.data = frame, data
+    settings.keep_keys = True
 
 
 def segments_from_strips(scene):

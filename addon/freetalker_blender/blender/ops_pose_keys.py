@@ -33,6 +33,11 @@ def capture(context, rig, frame: int) -> str:
     keyed = _keyed_joints(rig, mapping, context)
     if not keyed:
         raise ValueError(f'"{rig.name}" has none of the SMPL-X bones selected')
+    for j in keyed:
+        bone = rig.pose.bones[mapping[j]]
+        if bone.rotation_mode != "QUATERNION":
+            raise ValueError(f'bone "{bone.name}" uses {bone.rotation_mode} rotation; Keep This Pose reads quaternions '
+                             "(the rig's generated takes use them)")
     rest = rig_module.bone_rest_quaternions(rig, mapping)
     pose = [tuple(rig.pose.bones[name].rotation_quaternion) if name is not None else (1.0, 0.0, 0.0, 0.0)
             for name in mapping]
@@ -55,13 +60,9 @@ class FREETALKER_OT_key_pose(bpy.types.Operator):
 
     def execute(self, context):
         scene, rig = context.scene, context.scene.freetalker.target
-        for bone in rig.pose.bones:
-            if bone.rotation_mode != "QUATERNION":
-                self.report({"ERROR"}, f'bone "{bone.name}" uses {bone.rotation_mode} rotation; the rig keys quaternions')
-                return {"CANCELLED"}
         try:
             data = capture(context, rig, scene.frame_current)
-        except (ValueError, RuntimeError) as e:
+        except (ValueError, RuntimeError, retarget.TargetError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         keys = scene.freetalker.pose_keys

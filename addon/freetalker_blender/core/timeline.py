@@ -76,3 +76,15 @@ def segments_from_seconds(timeline: dict, fps: float, origin_frame: int = 0):
                            float(entry.get("gamma", 1.0)), entry.get("seed"),
                            {k: entry[k] for k in ARRIVAL_KEYS if k in entry} or None))
     return out
+
+
+def stored_keys(timeline: dict, fps: float, origin_frame: int = 0) -> list:
+    """A loaded timeline's "keys" → [(scene frame, the key's JSON without its time)], as the add-on stores
+    kept poses (core/pose_keys.timeline_keys is the way back)."""
+    import json
+
+    out = []
+    for key in timeline.get("keys", []):
+        data = {k: key[k] for k in ("rotations", "translation", "ease") if k in key}
+        out.append((origin_frame + seconds_to_frame(key["time"], fps), json.dumps(data)))
+    return out

@@ -37,6 +37,14 @@ void put_root(torch::Tensor rows, const RootChannels& path, const torch::Tensor&
 
 nlohmann::json pair(double x, double z) { return nlohmann::json::array({x, z}); }
 
+// Rows of the target the first take steers: those in its clip, from the first of them.
+template <typename T>
+int sampling_rows(const std::vector<TakeClip>& clips, const T& t) {
+  if (t.clip < 0) return 0;
+  const TakeClip& c = clips[size_t(t.clip)];
+  return std::max(0, std::min(t.end, c.start + c.length) - std::max(t.begin, c.start));
+}
+
 }  // namespace
 
 ArrivalSteering::ArrivalSteering(const Timeline& timeline, const TimelinePlan& plan, const std::vector<TakeClip>& clips,
@@ -59,6 +67,7 @@ ArrivalSteering::ArrivalSteering(const Timeline& timeline, const TimelinePlan& p
       throw Error(timeline.source + ": " + segment_label(s.index) + ": 'arrive' needs a segment of at least 0.1 s (2 model frames), got " +
                   seconds_label(s.duration()) + " s");
     t.clip = steered_clip(clips, t.begin, t.end);
+    t.sampling_rows = sampling_rows(clips, t);
     t.start_known = !t.asked.in_talk_frame;
     targets_.push_back(t);
   }
@@ -72,6 +81,7 @@ ArrivalSteering::ArrivalSteering(const Timeline& timeline, const TimelinePlan& p
     t.asked.in_talk_frame = true;
     if (w.heading) t.asked.facing_degrees = *w.heading * kDegrees;
     t.clip = steered_clip(clips, t.begin, t.end);
+    t.sampling_rows = sampling_rows(clips, t);
     t.start_known = t.begin == 0;  // the talk frame's origin
     targets_.push_back(t);
   }
@@ -110,36 +120,51 @@ void ArrivalSteering::steer_clip(int from, torch::Tensor rows) const {
   }
 }
 
-torch::Tensor ArrivalSteering::finish_rows(int from, const torch::Tensor& rows) {
-  if (!active()) return rows;
+std::pair<int, torch::Tensor> ArrivalSteering::finish_rows(int from, const torch::Tensor& rows) {
+  if (!active()) return {from, rows};
   if (from != history_.rows())
     throw Error("ArrivalSteering: rows emitted out of order (got row " + std::to_string(from) + ", expected " +
                 std::to_string(history_.rows()) + ")");
   const int n = int(rows.size(0));
   history_.conservativeResize(from + n, 3);
   history_.middleRows(from, n) = to_root(rows, mean_, std_);
-  bool changed = false;
+  held_ = held_.defined() ? torch::cat({held_, rows}) : rows.clone();
   for (Target& t : targets_) {
     if (t.done || t.end - 1 >= from + n) continue;
     t.done = true;
     RootChannels path = history_.middleRows(t.begin, t.end - t.begin);
-    const int fixed = std::max(0, from - t.begin);
+    const int fixed = std::max(0, released_ - t.begin);  // rows before released_ are decoded already
     const RootPose actual_start = integrate_root(history_.topRows(t.begin + 1));
     if (t.asked.in_talk_frame) t.start = actual_start;
     const RootPose start = t.asked.in_talk_frame ? actual_start : RootPose{};
     ArrivalGoal goal{t.asked.x, t.asked.z, std::nullopt};
     if (t.asked.facing_degrees) goal.heading = *t.asked.facing_degrees / kDegrees;
-    if (fixed < path.rows() - 1) {
+    t.free_rows = std::max(0, int(path.rows()) - 1 - fixed);
+    if (t.free_rows > 0) {
       t.correction = steer_root(path, fixed, start, goal);
       history_.middleRows(t.begin, path.rows()) = path;
-      changed = true;
     }
     t.reached = integrate_root(path, start);
+    t.missed_metres = std::hypot(goal.x - t.reached.x, goal.z - t.reached.z);
   }
-  if (!changed) return rows;
-  torch::Tensor out = rows.clone();
-  put_root(out, history_.middleRows(from, n), mean_, std_);
-  return out;
+  // Hold the last kHeldRows back: a target ending early in the next rows still has them to move.
+  const int release = std::max(released_, from + n - kHeldRows);
+  return release_to(release);
+}
+
+std::pair<int, torch::Tensor> ArrivalSteering::flush() {
+  if (!active()) return {int(history_.rows()), torch::Tensor()};
+  return release_to(int(history_.rows()));
+}
+
+std::pair<int, torch::Tensor> ArrivalSteering::release_to(int end) {
+  const int from = released_, count = end - released_;
+  if (count <= 0) return {from, torch::Tensor()};
+  torch::Tensor out = held_.narrow(0, 0, count).clone();
+  put_root(out, history_.middleRows(from, count), mean_, std_);
+  held_ = held_.narrow(0, count, held_.size(0) - count);
+  released_ = end;
+  return {from, out};
 }
 
 void ArrivalSteering::learn_start_poses() {
@@ -150,6 +175,8 @@ void ArrivalSteering::learn_start_poses() {
     t.reached = {};
   }
   history_.resize(0, 3);
+  held_ = torch::Tensor();
+  released_ = 0;
   passes_ = 2;
 }
 
@@ -164,7 +191,9 @@ nlohmann::json ArrivalSteering::report() const {
                             {"reached_facing", t.reached.heading * kDegrees},
                             {"correction_m", t.correction.metres},
                             {"correction_degrees", t.correction.radians * kDegrees},
-                            {"steered_while_sampling", t.clip >= 0},
+                            {"missed_m", t.missed_metres},
+                            {"rows_steered_while_sampling", t.sampling_rows},
+                            {"rows_corrected_at_the_end", t.free_rows},
                             {"passes", passes_}};
     if (t.asked.facing_degrees) entry["arrive_facing"] = *t.asked.facing_degrees;
     out.push_back(entry);

@@ -41,8 +41,12 @@ class ArrivalSteering {
   bool needs_first_pass() const;
   // For DoubleTakeIo::steer (empty when inactive).
   std::function<void(int, torch::Tensor)> hook() const;
-  // Emitted normalised rows [from, from + n), in order from row 0: the same rows with exact arrivals.
-  torch::Tensor finish_rows(int from, const torch::Tensor& rows);
+  // Emitted normalised rows [from, from + n), in order from row 0, in; rows ready to decode, with exact
+  // arrivals, out: (their first row, the rows; possibly none). The last kHeldRows are held back, so a
+  // target that ends just after a clip hands over still has a second of rows to be corrected over
+  // (without it a key 1 row into a clip moved the root in one frame). flush() releases the rest.
+  std::pair<int, torch::Tensor> finish_rows(int from, const torch::Tensor& rows);
+  std::pair<int, torch::Tensor> flush();
   // After a first pass: each talk-frame target's start pose from it; forgets the pass's rows.
   void learn_start_poses();
   nlohmann::json report() const;
@@ -58,8 +62,12 @@ class ArrivalSteering {
     RootPose start;         // the body's pose at row begin in the talk's frame (talk-frame targets)
     RootPose reached;       // in the target's frame, once emitted
     SteeringCorrection correction;
+    double missed_metres = 0;  // what the end could not be moved (no free row left)
+    int sampling_rows = 0, free_rows = 0;
     bool done = false;
   };
+  static constexpr int kHeldRows = 20;  // 1 s at 20 fps
+  std::pair<int, torch::Tensor> release_to(int end);
   ArrivalGoal goal_in_body_frame(const Target& t) const;
   void steer_clip(int from, torch::Tensor rows) const;
 
@@ -67,6 +75,8 @@ class ArrivalSteering {
   const std::vector<TakeClip>& clips_;
   torch::Tensor mean_, std_;   // columns 0–2, CPU double
   RootChannels history_;       // emitted rows' root channels, de-normalised
+  torch::Tensor held_;         // rows [released_, history_.rows()) as emitted (normalised), not yet released
+  int released_ = 0;
   int passes_ = 1;
 };
 

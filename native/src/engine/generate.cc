@@ -99,9 +99,9 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     steering.learn_start_poses();
     if (in.hooks.progress) hooks.progress = half(0.5);
   }
-  io.emit = [&](int from, const torch::Tensor& steered) {
+  const auto decode = [&](int from, torch::Tensor rows) {
+    if (!rows.defined() || rows.size(0) == 0) return;
     const auto started = Clock::now();
-    torch::Tensor rows = steering.finish_rows(from, steered);
     if (!in.keys->eased.empty()) {  // the keys' rotations eased in, on the final rows
       rows = rows.clone();
       ease_key_rotations(*in.keys, from, rows, in.model.bundle.mean, in.model.bundle.std);
@@ -115,8 +115,14 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     else if (in.sink->features) in.sink->features(from, features);
     in.seconds.decoding += seconds_since(started);
   };
+  io.emit = [&](int from, const torch::Tensor& rows) {
+    auto [ready_from, ready] = steering.finish_rows(from, rows);
+    decode(ready_from, ready);
+  };
   double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io, in.take,
               hooks);
+  auto [rest_from, rest] = steering.flush();
+  decode(rest_from, rest);
   in.seconds.sampling = seconds_since(started) - in.seconds.decoding;
   out.fps = in.timeline.fps;
   decoder.finish(out.clip, out.positions);

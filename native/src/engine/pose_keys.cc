@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "freetalker/base/error.h"
 #include "freetalker/motion/motion_features.h"
@@ -78,20 +79,23 @@ double weight(int r, int r0, int r1, int ease) {
   return d > ease ? 0.0 : 0.5 * (1 + std::cos(M_PI * d / (ease + 1)));
 }
 
-// The clip the waypoint is steered in: the one holding `row` whose start is latest (its own rows).
-int clip_holding(const std::vector<TakeClip>& clips, int row) {
+// The clip the waypoint is steered in: the one that emits `row` (clip c > 0 emits from its row h on, the
+// rows before are the previous clip's handshake).
+int clip_holding(const std::vector<TakeClip>& clips, int row, int h) {
   int found = 0;
   for (int c = 0; c < int(clips.size()); ++c)
-    if (clips[size_t(c)].start <= row && row < clips[size_t(c)].start + clips[size_t(c)].length) found = c;
+    if (clips[size_t(c)].start + (c > 0 ? h : 0) <= row && row < clips[size_t(c)].start + clips[size_t(c)].length) found = c;
   return found;
 }
 
-void refuse_root_inside_marks(const Timeline& timeline, const PoseKey& key) {
-  const int s = timeline.segment_at(key.seconds);
-  if (key.translation && s >= 0 && timeline.segments[size_t(s)].arrive)
-    throw Error(timeline.source + ": " + key_name(key) + ": keys the root at " + seconds_label(key.seconds) + " s inside " +
-                segment_label(timeline.segments[size_t(s)].index) +
-                ", which has a mark ('arrive'): the root cannot follow both; drop the key's translation or the mark");
+// A keyed root on a row a marked segment steers (its rows up to its arrival) would move that arrival.
+void refuse_root_inside_marks(const Timeline& timeline, const PoseKey& key, int r0, const std::function<int(double)>& model_row) {
+  if (!key.translation) return;
+  for (const TimelineSegment& seg : timeline.segments)
+    if (seg.arrive && model_row(seg.start) <= r0 && r0 <= model_row(seg.end) - 1)
+      throw Error(timeline.source + ": " + key_name(key) + ": keys the root at " + seconds_label(key.seconds) + " s, inside " +
+                  segment_label(seg.index) + ", which has a mark ('arrive'): the root cannot follow both; drop the key's "
+                  "translation or the mark");
 }
 
 }  // namespace
@@ -145,9 +149,9 @@ KeyConstraint key_constraint(const Timeline& timeline, const TimelinePlan& plan,
   const auto model_row = [&](double seconds) { return std::clamp(int(std::lround(seconds * plan.config.model_fps)), 0, total); };
   int previous_waypoint = 0;
   for (const PoseKey& key : timeline.keys) {
-    refuse_root_inside_marks(timeline, key);
     const double u = key.seconds * plan.config.model_fps;
     const int r0 = std::clamp(int(std::floor(u + 1e-9)), 0, total - 1), r1 = std::clamp(int(std::ceil(u - 1e-9)), 0, total - 1);
+    refuse_root_inside_marks(timeline, key, r0, model_row);
     const KeyedChannels channels = keyed_channels(key, skeleton);
     const int ease = std::max(1, int(std::lround(key.ease * plan.config.model_fps)));
     EasedKey eased{r0, r1, ease, {}, {}, {}};
@@ -175,8 +179,8 @@ KeyConstraint key_constraint(const Timeline& timeline, const TimelinePlan& plan,
     const bool waypoint = key.translation && r0 >= 2;
     if (waypoint) {
       const Vec3 root = *key.translation + skeleton.rest_position(0);
-      const int c = clip_holding(clips, r0);
-      int from = std::max(previous_waypoint, clips[size_t(c)].start + (c > 0 ? h : 0));
+      const int c = clip_holding(clips, r0, h);
+      int from = std::max(previous_waypoint, clips[size_t(c)].start);
       for (const TimelineSegment& seg : timeline.segments)  // never into a marked segment's own steered rows
         if (seg.arrive && model_row(seg.end) - 1 <= r0) from = std::max(from, model_row(seg.end) - 1);
       out.waypoints.push_back({key.index, std::min(from, r0 - 1), r0, root.x(), root.z(), channels.heading});

@@ -255,6 +255,10 @@ GeneratedMotion regenerate(const Timeline& timeline, const GenerateConfig& confi
   };
   GeneratedMotion out = generate_stages::generate_with(timeline, config, stages, progress, cancel);
   out.report["regenerated"] = regeneration_report(timeline, positions, spans, lo, hi);
+  const bool marked = std::any_of(timeline.segments.begin(), timeline.segments.end(), [](const TimelineSegment& s) { return bool(s.arrive); });
+  if (!timeline.keys.empty() || marked)
+    out.report["notes"].push_back("regenerate keeps the base's path and poses: the timeline's keys and marks ('arrive') are "
+                                  "not applied to the regenerated segments");
   return out;
 }
 

@@ -259,7 +259,7 @@ std::vector<PoseKey> read_keys(const json& keys, const Timeline& timeline) {
   }
   std::stable_sort(out.begin(), out.end(), [](const PoseKey& a, const PoseKey& b) { return a.seconds < b.seconds; });
   for (std::size_t i = 1; i < out.size(); ++i)
-    if (out[i].seconds - out[i - 1].seconds < 1.0 / 20)
+    if (out[i].seconds - out[i - 1].seconds < 1.0 / 20 - 1e-9)  // keys one model frame apart are fine
       fail(timeline.source + ": " + key_label(out[i].index), "at " + seconds_label(out[i].seconds) + " s is within one model frame (0.05 s) of " +
                                                                 key_label(out[i - 1].index) + ": merge them");
   return out;

@@ -1,6 +1,8 @@
 """Walk to a mark (issue 19 §4) in the add-on: a segment's mark — an object in the scene or a typed
 point — brings the rig's pelvis over it by the segment's end (within 0.2 m), facing the object's front
-when asked, on the SMPL-X rig and on a retargeted character; headless timelines carry their marks."""
+when asked, on the SMPL-X rig and on a retargeted character; headless timelines carry their marks and
+their keys."""
+import json
 import math
 
 import bpy
@@ -76,9 +78,14 @@ def test_a_retargeted_character_walks_to_the_mark_too(fresh_scene):
 def test_headless_timelines_keep_their_marks(fresh_scene):
     marks = [{"arrive": [1.0, 2.0], "arrive_in": "segment"},
              {"arrive": [0.0, 4.0], "arrive_in": "talk", "arrive_facing": 90.0}]
+    fresh_scene.freetalker.pose_keys.add().frame = 5  # a kept pose of the .blend's own talk: replaced
     loaded = native.load().load_timeline({"fps": 24, "segments": [
-        {"start": 0, "end": 4, "text": "walks forward", **marks[0]}, {"start": 4, "end": 8, "text": "turns", **marks[1]}]})
+        {"start": 0, "end": 4, "text": "walks forward", **marks[0]}, {"start": 4, "end": 8, "text": "turns", **marks[1]}],
+        "keys": [{"time": 2.0, "rotations": {"right_elbow": [0.8823, 0.0, -0.4706, 0.0]}, "ease": 0.75}]})
     cli.load_segments(fresh_scene, loaded)
+    (key,) = fresh_scene.freetalker.pose_keys  # the timeline's keys, in scene frames
+    assert key.frame == fresh_scene.frame_start + 48 and json.loads(key.data)["ease"] == 0.75
+    assert "right_elbow" in json.loads(key.data)["rotations"]
     got = [s.arrive for s in props.core_segments(fresh_scene.freetalker)]
     assert got[0] == marks[0] and got[1]["arrive"] == marks[1]["arrive"] and got[1]["arrive_in"] == "talk"
     assert abs(got[1]["arrive_facing"] - 90.0) < 1e-4  # through a float property
