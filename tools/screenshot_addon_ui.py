@@ -1,6 +1,6 @@
 """Real screenshots of the add-on's UI for the docs (docs/images/addon_*.png).
 
-    xvfb-run -a -s "-screen 0 1600x900x24" blender --factory-startup -P tools/screenshot_addon_ui.py -- OUT.png \
+    xvfb-run -a -s "-screen 0 1600x1100x24" blender --factory-startup -P tools/screenshot_addon_ui.py -- OUT.png \
         [--view main|sequencer|bone-map|marks]
 
 Registers the add-on from this checkout (native module from $FT_BUILD_DIR/python, default build/) and

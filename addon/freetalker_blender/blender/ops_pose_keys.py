@@ -1,5 +1,6 @@
 """Keep My Keys (issue 19 §3): Keep This Pose stores the SMPL-X rig's current pose (the selected bones,
-or all of them) at the current frame as a pose key; Generate with Keep My Keys on inpaints the motion
+or all of them) at the current frame as a pose key, and From My Keyframes stores one per frame the
+animator keyed in the rig's own action; Generate with Keep My Keys on inpaints the motion
 around the stored keys, so each is hit at its frame with no pop (engine/pose_keys.h). The keys live in
 the scene (saved in the .blend, undoable), apart from the takes, so a new take never overwrites them."""
 from __future__ import annotations
@@ -21,8 +22,9 @@ def _keyed_joints(rig, mapping, context) -> list:
     return keyed
 
 
-def capture(context, rig, frame: int) -> str:
-    """The rig's current pose as a stored key's JSON; ValueError with a readable message when it cannot be."""
+def capture(context, rig, frame: int, bones=None) -> str:
+    """The rig's current pose as a stored key's JSON (of `bones` when given, else the selection or all);
+    ValueError with a readable message when it cannot be."""
     ft = native.load()
     joint_names = list(ft.smplx_skeleton().names)
     binding = retarget.bind(rig, joint_names, ft)
@@ -30,9 +32,10 @@ def capture(context, rig, frame: int) -> str:
         raise ValueError(f'Keep This Pose works on the SMPL-X rig; "{rig.name}" is retargeted through the '
                          f"{binding.map_name} bone map")
     mapping = binding.bones
-    keyed = _keyed_joints(rig, mapping, context)
+    keyed = _keyed_joints(rig, mapping, context) if bones is None else \
+        [j for j, name in enumerate(mapping) if name is not None and name in bones]
     if not keyed:
-        raise ValueError(f'"{rig.name}" has none of the SMPL-X bones selected')
+        raise ValueError(f'"{rig.name}" has none of the SMPL-X bones ' + ("selected" if bones is None else "keyed there"))
     for j in keyed:
         bone = rig.pose.bones[mapping[j]]
         if bone.rotation_mode != "QUATERNION":
@@ -74,6 +77,53 @@ class FREETALKER_OT_key_pose(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def _blocking_action(rig):
+    """The rig's active action when it is the animator's own (not a FreeTalker take), else None."""
+    action = compat.current_action(rig)
+    return action if action is not None and action.get("freetalker") is None else None
+
+
+class FREETALKER_OT_keys_from_action(bpy.types.Operator):
+    """Keep the poses of the rig's own keyframes (its active action, when it is not a FreeTalker take):
+    one pose key per keyed frame, holding the bones keyed there"""
+    bl_idname = "freetalker.keys_from_action"
+    bl_label = "From My Keyframes"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        rig = context.scene.freetalker.target
+        return rig is not None and rig.type == "ARMATURE" and _blocking_action(rig) is not None
+
+    def execute(self, context):
+        scene, rig = context.scene, context.scene.freetalker.target
+        action = _blocking_action(rig)
+        curves = [(c.data_path, [p.co[0] for p in c.keyframe_points])
+                  for c in compat.action_fcurves(action, compat.current_slot(rig))]
+        by_frame = pose_keys.keyed_bones_by_frame(curves)
+        if not by_frame:
+            self.report({"ERROR"}, f'"{action.name}" keys no bone of "{rig.name}"')
+            return {"CANCELLED"}
+        current, kept = scene.frame_current, []
+        try:
+            for frame, bones in by_frame.items():
+                scene.frame_set(frame)  # the action evaluated there: the keyed pose
+                kept.append((frame, capture(context, rig, frame, bones)))
+        except (ValueError, RuntimeError, retarget.TargetError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        finally:
+            scene.frame_set(current)
+        keys = scene.freetalker.pose_keys
+        for frame, data in kept:
+            existing = [k for k in keys if k.frame == frame]
+            key = existing[0] if existing else keys.add()
+            key.frame, key.data = frame, data
+        scene.freetalker.keep_keys = True
+        self.report({"INFO"}, f'kept {len(kept)} pose(s) from "{action.name}" (frames {", ".join(str(f) for f, _ in kept)})')
+        return {"FINISHED"}
+
+
 class FREETALKER_OT_pose_key_remove(bpy.types.Operator):
     """Forget this pose key"""
     bl_idname = "freetalker.pose_key_remove"
@@ -91,5 +141,5 @@ class FREETALKER_OT_pose_key_remove(bpy.types.Operator):
         return {"CANCELLED"}
 
 
-classes = (FREETALKER_OT_key_pose, FREETALKER_OT_pose_key_remove)
+classes = (FREETALKER_OT_key_pose, FREETALKER_OT_keys_from_action, FREETALKER_OT_pose_key_remove)
 register, unregister = bpy.utils.register_classes_factory(classes)

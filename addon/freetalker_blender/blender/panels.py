@@ -217,6 +217,7 @@ def _draw_pose_keys(layout, settings):
     row = box.row(align=True)
     row.prop(settings, "keep_keys")
     row.operator("freetalker.key_pose", icon="KEYINGSET")
+    box.operator("freetalker.keys_from_action", icon="ACTION")
     for key in sorted(settings.pose_keys, key=lambda k: k.frame):
         row = box.row(align=True)
         row.label(text=f"Frame {key.frame}: {pose_keys.describe(key.data)}", icon="DECORATE_KEYFRAME")

@@ -9,6 +9,7 @@ always brings both.
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 
@@ -43,3 +44,20 @@ def describe(data: str) -> str:
     key = json.loads(data)
     bones = len(key.get("rotations", {}))
     return f"{bones} bone{'s' if bones != 1 else ''}" + (" + root" if "translation" in key else "")
+
+
+_BONE_CHANNEL = re.compile(r'^pose\.bones\["((?:[^"\\]|\\.)*)"\]\.(rotation_quaternion|rotation_euler|rotation_axis_angle|location)$')
+
+
+def keyed_bones_by_frame(curves) -> dict:
+    """[(data_path, [keyframe frames])] of an action's F-curves → {frame: {bone names keyed there}}: the
+    frames an animator keyed, and which bones (rotation or location channels) each key holds."""
+    frames = {}
+    for path, keyed in curves:
+        match = _BONE_CHANNEL.match(path)
+        if match is None:
+            continue
+        bone = match.group(1).replace('\\"', '"')
+        for frame in keyed:
+            frames.setdefault(int(round(frame)), set()).add(bone)
+    return dict(sorted(frames.items()))

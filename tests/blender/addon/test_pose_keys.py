@@ -73,3 +73,26 @@ def test_keys_of_the_selected_bones_fix_only_those(fresh_scene):
     fresh_scene.frame_set(KEY_FRAME)
     angle = rig.pose.bones["right_elbow"].rotation_quaternion.rotation_difference(Quaternion(wanted["right_elbow"])).angle
     assert min(angle, 2 * np.pi - angle) > 0.1
+
+
+def test_the_animators_own_keyframes_become_kept_poses(fresh_scene):
+    """Keyframes inserted on the rig (its own action, not a take) → one kept pose per keyed frame, with
+    the bones keyed there; the next take hits them."""
+    bpy.ops.freetalker.add_rig()
+    fresh_scene.frame_start = 1
+    add_segment(fresh_scene, 1, 97, text="a person waves with the right hand")
+    rig = fresh_scene.freetalker.target
+    assert not bpy.ops.freetalker.keys_from_action.poll()  # no action of the animator's yet
+    raise_arm(rig)
+    for bone in ("right_shoulder", "right_elbow"):
+        rig.pose.bones[bone].keyframe_insert("rotation_quaternion", frame=KEY_FRAME)
+    rig.pose.bones["right_elbow"].keyframe_insert("rotation_quaternion", frame=20)
+    wanted = tuple(rig.pose.bones["right_elbow"].rotation_quaternion)
+    assert bpy.ops.freetalker.keys_from_action() == {"FINISHED"}
+    kept = {k.frame: sorted(json.loads(k.data)["rotations"]) for k in fresh_scene.freetalker.pose_keys}
+    assert kept == {20: ["right_elbow"], KEY_FRAME: ["right_elbow", "right_shoulder"]}
+    generate.generate_now(fresh_scene, **WALK)
+    assert not bpy.ops.freetalker.keys_from_action.poll()  # the rig now plays the take
+    fresh_scene.frame_set(KEY_FRAME)
+    angle = rig.pose.bones["right_elbow"].rotation_quaternion.rotation_difference(Quaternion(wanted)).angle
+    assert min(angle, 2 * np.pi - angle) < 0.01
