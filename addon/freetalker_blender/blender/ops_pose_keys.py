@@ -49,6 +49,19 @@ def capture(context, rig, frame: int, bones=None) -> str:
     return json.dumps(pose_keys.pose_key(joint_names, keyed, pose, rest, tuple(pelvis.location), scale))
 
 
+def _target_rig(context):
+    rig = context.scene.freetalker.target
+    return rig if rig is not None and rig.type == "ARMATURE" else None
+
+
+def _store(settings, frame: int, data: str):
+    """One kept pose per frame: a new one replaces the frame's earlier one; Keep My Keys goes on."""
+    existing = [k for k in settings.pose_keys if k.frame == frame]
+    key = existing[0] if existing else settings.pose_keys.add()
+    key.frame, key.data = frame, data
+    settings.keep_keys = True
+
+
 class FREETALKER_OT_key_pose(bpy.types.Operator):
     """Keep the rig's pose at this frame (the selected bones in Pose Mode, else all): Generate with Keep My
     Keys makes the motion hit it"""
@@ -58,22 +71,17 @@ class FREETALKER_OT_key_pose(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        rig = context.scene.freetalker.target
-        return rig is not None and rig.type == "ARMATURE"
+        return _target_rig(context) is not None
 
     def execute(self, context):
-        scene, rig = context.scene, context.scene.freetalker.target
+        scene, rig = context.scene, _target_rig(context)
         try:
             data = capture(context, rig, scene.frame_current)
         except (ValueError, RuntimeError, retarget.TargetError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        keys = scene.freetalker.pose_keys
-        existing = [k for k in keys if k.frame == scene.frame_current]
-        key = existing[0] if existing else keys.add()
-        key.frame, key.data = scene.frame_current, data
-        scene.freetalker.keep_keys = True
-        self.report({"INFO"}, f"pose kept at frame {key.frame}: {pose_keys.describe(data)}")
+        _store(scene.freetalker, scene.frame_current, data)
+        self.report({"INFO"}, f"pose kept at frame {scene.frame_current}: {pose_keys.describe(data)}")
         return {"FINISHED"}
 
 
@@ -92,11 +100,11 @@ class FREETALKER_OT_keys_from_action(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        rig = context.scene.freetalker.target
-        return rig is not None and rig.type == "ARMATURE" and _blocking_action(rig) is not None
+        rig = _target_rig(context)
+        return rig is not None and _blocking_action(rig) is not None
 
     def execute(self, context):
-        scene, rig = context.scene, context.scene.freetalker.target
+        scene, rig = context.scene, _target_rig(context)
         action = _blocking_action(rig)
         curves = [(c.data_path, [p.co[0] for p in c.keyframe_points])
                   for c in compat.action_fcurves(action, compat.current_slot(rig))]
@@ -114,12 +122,8 @@ class FREETALKER_OT_keys_from_action(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             scene.frame_set(current)
-        keys = scene.freetalker.pose_keys
         for frame, data in kept:
-            existing = [k for k in keys if k.frame == frame]
-            key = existing[0] if existing else keys.add()
-            key.frame, key.data = frame, data
-        scene.freetalker.keep_keys = True
+            _store(scene.freetalker, frame, data)
         self.report({"INFO"}, f'kept {len(kept)} pose(s) from "{action.name}" (frames {", ".join(str(f) for f, _ in kept)})')
         return {"FINISHED"}
 
