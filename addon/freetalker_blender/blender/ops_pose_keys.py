@@ -6,6 +6,7 @@ the scene (saved in the .blend, undoable), apart from the takes, so a new take n
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 
 import bpy
 
@@ -22,9 +23,17 @@ def _keyed_joints(rig, mapping, context) -> list:
     return keyed
 
 
-def capture(context, rig, frame: int, bones=None) -> str:
-    """The rig's current pose as a stored key's JSON (of `bones` when given, else the selection or all);
-    ValueError with a readable message when it cannot be."""
+@dataclass
+class RigReading:
+    """What reading poses off the SMPL-X rig needs, worked out once per operator run."""
+    joint_names: list
+    mapping: list      # SMPL-X joint → bone name (None where the rig has none)
+    rest: object       # (J, 4) bone rest orientations
+    scale: float       # rig units per metre
+
+
+def rig_reading(rig) -> RigReading:
+    """ValueError (or retarget.TargetError) when `rig` cannot be read as SMPL-X."""
     ft = native.load()
     joint_names = list(ft.smplx_skeleton().names)
     binding = retarget.bind(rig, joint_names, ft)
@@ -32,6 +41,14 @@ def capture(context, rig, frame: int, bones=None) -> str:
         raise ValueError(f'Keep This Pose works on the SMPL-X rig; "{rig.name}" is retargeted through the '
                          f"{binding.map_name} bone map")
     mapping = binding.bones
+    return RigReading(joint_names, mapping, rig_module.bone_rest_quaternions(rig, mapping),
+                      rig_module.rig_scale(rig, mapping, rig_module.skeleton_layout(ft)[2]))
+
+
+def capture(context, rig, reading: RigReading, bones=None) -> str:
+    """The rig's current pose as a stored key's JSON (of `bones` when given, else the selection or all);
+    ValueError with a readable message when it cannot be."""
+    mapping = reading.mapping
     keyed = _keyed_joints(rig, mapping, context) if bones is None else \
         [j for j, name in enumerate(mapping) if name is not None and name in bones]
     if not keyed:
@@ -41,12 +58,11 @@ def capture(context, rig, frame: int, bones=None) -> str:
         if bone.rotation_mode != "QUATERNION":
             raise ValueError(f'bone "{bone.name}" uses {bone.rotation_mode} rotation; Keep This Pose reads quaternions '
                              "(the rig's generated takes use them)")
-    rest = rig_module.bone_rest_quaternions(rig, mapping)
     pose = [tuple(rig.pose.bones[name].rotation_quaternion) if name is not None else (1.0, 0.0, 0.0, 0.0)
             for name in mapping]
-    scale = rig_module.rig_scale(rig, mapping, rig_module.skeleton_layout(ft)[2])
     pelvis = rig.pose.bones[mapping[pose_keys.PELVIS]]
-    return json.dumps(pose_keys.pose_key(joint_names, keyed, pose, rest, tuple(pelvis.location), scale))
+    return json.dumps(pose_keys.pose_key(reading.joint_names, keyed, pose, reading.rest, tuple(pelvis.location),
+                                         reading.scale))
 
 
 def _target_rig(context):
@@ -76,7 +92,7 @@ class FREETALKER_OT_key_pose(bpy.types.Operator):
     def execute(self, context):
         scene, rig = context.scene, _target_rig(context)
         try:
-            data = capture(context, rig, scene.frame_current)
+            data = capture(context, rig, rig_reading(rig))
         except (ValueError, RuntimeError, retarget.TargetError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
@@ -114,9 +130,10 @@ class FREETALKER_OT_keys_from_action(bpy.types.Operator):
             return {"CANCELLED"}
         current, kept = scene.frame_current, []
         try:
+            reading = rig_reading(rig)
             for frame, bones in by_frame.items():
                 scene.frame_set(frame)  # the action evaluated there: the keyed pose
-                kept.append((frame, capture(context, rig, frame, bones)))
+                kept.append((frame, capture(context, rig, reading, bones)))
         except (ValueError, RuntimeError, retarget.TargetError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}

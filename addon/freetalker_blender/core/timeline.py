@@ -6,6 +6,7 @@ errors name them by the same positions as the UI list.
 """
 from __future__ import annotations
 
+import json
 import math
 
 # The timeline keys of a segment's mark (docs/TIMELINE.md, "Walking to a mark").
@@ -81,8 +82,6 @@ def segments_from_seconds(timeline: dict, fps: float, origin_frame: int = 0):
 def stored_keys(timeline: dict, fps: float, origin_frame: int = 0) -> list:
     """A loaded timeline's "keys" → [(scene frame, the key's JSON without its time)], as the add-on stores
     kept poses (core/pose_keys.timeline_keys is the way back)."""
-    import json
-
     out = []
     for key in timeline.get("keys", []):
         data = {k: key[k] for k in ("rotations", "translation", "ease") if k in key}

@@ -62,13 +62,6 @@ RootChannels root_channels(const Eigen::Ref<const MatrixF>& features) {
   return path;
 }
 
-void put_root_channels(Eigen::Ref<MatrixF> features, const RootChannels& path) {
-  if (features.rows() != path.rows()) throw Error("put_root_channels: row counts differ");
-  features.col(L::kRootYawVelocity) = path.col(0).cast<float>();
-  features.col(L::kRootVelocity) = path.col(1).cast<float>();
-  features.col(L::kRootVelocity + 1) = path.col(2).cast<float>();
-}
-
 RootPose integrate_root(const RootChannels& path, const RootPose& start) {
   RootPose pose = start;
   for (Eigen::Index t = 1; t < path.rows(); ++t) {

@@ -186,6 +186,12 @@ TimelineSegment read_segment(const json& entry, int index, double fps, const std
   return segment;
 }
 
+// The joint names keys are read and written with (the bundled file, read once).
+const Skeleton& smplx_skeleton() {
+  static const Skeleton skeleton = Skeleton::smplx_neutral();
+  return skeleton;
+}
+
 std::string key_label(int index) { return "key " + std::to_string(index + 1); }
 
 double key_time(const json& entry, double fps, const std::string& where) {
@@ -216,7 +222,7 @@ PoseKey read_key(const json& entry, int index, double fps, const std::string& so
   PoseKey key;
   key.index = index;
   key.seconds = key_time(entry, fps, where);
-  static const Skeleton skeleton = Skeleton::smplx_neutral();
+  const Skeleton& skeleton = smplx_skeleton();
   if (entry.contains("rotations")) {
     const json& rotations = entry["rotations"];
     if (!rotations.is_object()) fail(where, "'rotations' must be an object {\"joint\": [w, x, y, z]}, got " + shown(rotations));
@@ -359,7 +365,7 @@ json timeline_to_json(const Timeline& t) {
   std::vector<const PoseKey*> keys;
   for (const auto& key : t.keys) keys.push_back(&key);
   std::stable_sort(keys.begin(), keys.end(), [](const PoseKey* a, const PoseKey* b) { return a->index < b->index; });
-  static const Skeleton skeleton = Skeleton::smplx_neutral();
+  const Skeleton& skeleton = smplx_skeleton();
   out["keys"] = json::array();
   for (const PoseKey* key : keys) {
     json entry = {{"time", key->seconds}, {"ease", key->ease}};

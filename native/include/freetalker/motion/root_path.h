@@ -5,7 +5,6 @@
 //   ft::RootPose end = ft::integrate_root(path);          // where row n − 1 stands, from row 0 at the origin
 //   ft::ArrivalGoal goal{3.0, 0.5, M_PI / 2};             // x, z (metres), heading (radians) at row n − 1
 //   ft::SteeringCorrection c = ft::steer_root(path, 0, {}, goal);   // now integrate_root(path) == goal
-//   ft::put_root_channels(features.middleRows(begin, n), path);
 //
 // decode_features moves the root from row t − 1 to row t by heading += yaw[t − 1], ground +=
 // R_y(heading)·(vx[t − 1], 0, vz[t − 1]); so the pose at row n − 1 depends on rows 0 … n − 2. Steering
@@ -39,9 +38,8 @@ struct SteeringCorrection {
   double radians = 0;  // how far the end's heading turned
 };
 
-// Columns 0–2 of feature rows (de-normalised), and back.
+// Columns 0–2 of feature rows (de-normalised).
 RootChannels root_channels(const Eigen::Ref<const MatrixF>& features);
-void put_root_channels(Eigen::Ref<MatrixF> features, const RootChannels& path);
 
 // The pose at the path's last row, starting from `start` at row 0.
 RootPose integrate_root(const RootChannels& path, const RootPose& start = {});
