@@ -16,38 +16,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${1:-$repo/build-model}"
 steps="${2:-4522}"
 ft="$repo/${FT_BUILD_DIR:-build}/bin/freetalker"
-shared="$repo/../shared/data"
 mkdir -p "$work"
 data="$work/data"
 
-if [[ ! -f "$data/dataset.json" ]]; then
-  # 4000 procedural clips (60 % text-labelled stage actions, 40 % espeak-ng speech with beat gestures,
-  # each speech clip heard through a random recording chain), then the real clips: BEAT2's minute of
-  # paired speech and gesture, CMU's captioned BVH takes, SmartBody's labelled conversational gestures
-  # (captioned from their labels) and the same gestures again with synthetic speech placed on their
-  # strokes (`pair-speech`), 100STYLE's styled walks and AnimatedDrawings' wave / dab / zombie with the
-  # captions of assets/captions/real_clips.csv. HDM05 stays out: its CC BY-SA terms do not fit the
-  # model's CC BY-NC licence (docs/MODEL.md).
-  "$ft" synth --out "$data" --clips 4000 --seed 1 --speech-fraction 0.4 --recording-chains
-  "$ft" convert beat2 "$shared/beat2" --out "$data" --append
-  "$ft" convert bvh "$shared"/cmu/*.bvh --captions "$shared/cmu/descriptions.csv" --out "$data" --append
-  "$ft" convert smartbody "$shared/smartbody" --out "$data" --append
-  "$ft" pair-speech "$data" --source smartbody --takes 2 --seed 1
-  "$ft" convert bvh "$shared"/100style/*.bvh --map 100style --captions "$repo/assets/captions/real_clips.csv" \
-    --source 100style --out "$data" --append
-  "$ft" convert bvh "$shared"/animated-drawings/*.bvh --map animated_drawings \
-    --captions "$repo/assets/captions/real_clips.csv" --source animated_drawings --out "$data" --append
-  # Share of training windows per source: the real clips get half of them.
-  /usr/bin/python3 - "$data/dataset.json" <<'EOF'
-import json, os, sys
-path = sys.argv[1]
-d = json.load(open(path))
-d["source_weights"] = {"synthetic_text": 0.28, "synthetic_speech": 0.20, "beat2": 0.17, "smartbody": 0.08,
-                       "smartbody_speech": 0.12, "bvh": 0.04, "100style": 0.06, "animated_drawings": 0.05}
-json.dump(d, open(path + ".tmp", "w"), indent=1)
-os.replace(path + ".tmp", path)
-EOF
-fi
+"$repo/tools/make_default_dataset.sh" "$data"
 
 # MSE (the official code's loss; Huber's L1 tail picks one mode per frame, docs/MODEL.md diagnosis),
 # window-weighted motion statistics and per-window speech standardisation (the trainer's defaults), the

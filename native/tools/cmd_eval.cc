@@ -1,6 +1,6 @@
 // freetalker eval MODEL --data DIR [--out DIR] [--split test] [--clips N] [--steps N] [--method ddpm|ddim]
 //   [--baselines untrained,nearest] [--prompts FILE] [--seed S] [--batch B] [--threads N] [--no-plots] [-q]
-//   [--compare OTHER.ftm] [--speech DIR [--speech-seconds S] [--speech-seeds 0,1] [--speech-only]]
+//   [--compare OTHER.ftm [--compare-steps N] [--compare-method ddpm|ddim]] [--speech DIR [--speech-seconds S] [--speech-seeds 0,1] [--speech-only]]
 // DESIGN §15 metrics of a model and two baselines on a dataset's held-out split (evaluation.h): prints a
 // table, writes OUT/eval.json and PNG plots. Ctrl-C stops cleanly (nothing written), exit code 130.
 #ifdef FT_HAVE_ENGINE
@@ -119,6 +119,8 @@ void add_eval_command(CLI::App& app) {
     EvalSamplingConfig sampling;
     SpeechRealismConfig speech;
     std::string compare;
+    int compare_steps = 0;            // 0: the same as --steps
+    std::string compare_method;       // empty: the same as --method
     bool no_plots = false, quiet = false, speech_only = false;
   };
   auto opt = std::make_shared<Options>();
@@ -130,6 +132,12 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--clips", opt->config.clips_per_source, "held-out clips per source (0 = all)")->capture_default_str();
   sub->add_option("--steps", opt->sampling.steps, "respaced sampling steps")->capture_default_str();
   sub->add_option("--method", opt->sampling.method, "ddpm or ddim")->capture_default_str();
+  sub->add_option("--speech-guidance", opt->sampling.speech_guidance,
+                  "strength of what speech adds (1 = off, > 1 stronger gestures; docs/CONDITIONS.md)")
+      ->capture_default_str();
+  sub->add_option("--speech-guidance-from", opt->sampling.speech_guidance_from,
+                  "speech guidance only at network timesteps ≥ this (0 = every step)")
+      ->capture_default_str();
   sub->add_option("--batch", opt->sampling.max_batch, "clips per batched forward")->capture_default_str();
   sub->add_option("--threads", opt->sampling.threads, "CPU threads (0 = all cores)")->capture_default_str();
   sub->add_option("--seed", opt->config.seed, "seed of the held-out choice and the sampling noise")->capture_default_str();
@@ -141,6 +149,9 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--seam-segments", opt->config.seam_segments, "text segments of the seam timeline (0 = off)")->capture_default_str();
   sub->add_option("--compare", opt->compare, "a second model measured in the same run (named by its file stem)")
       ->check(CLI::ExistingFile);
+  sub->add_option("--compare-steps", opt->compare_steps,
+                  "sampling steps of the --compare model (default: --steps), e.g. a distilled student's 10 against 50");
+  sub->add_option("--compare-method", opt->compare_method, "ddpm or ddim for the --compare model (default: --method)");
   sub->add_option("--speech", opt->speech.speech_dir,
                   "folder of unseen speech (*.wav): audio-only motion measured against the dataset's beat2 clips")
       ->check(CLI::ExistingDirectory);
@@ -157,8 +168,12 @@ void add_eval_command(CLI::App& app) {
     if (opt->speech_only && opt->speech.speech_dir.empty()) throw Error("eval: --speech-only needs --speech DIR");
     std::vector<EvalSubject> subjects;
     subjects.push_back(model_subject("model", opt->model, opt->sampling));
+    EvalSamplingConfig compare_sampling = opt->sampling;
+    if (opt->compare_steps > 0) compare_sampling.steps = opt->compare_steps;
+    if (!opt->compare_method.empty()) compare_sampling.method = opt->compare_method;
+    compare_sampling.validate();
     if (!opt->compare.empty())
-      subjects.push_back(model_subject(std::filesystem::path(opt->compare).stem().string(), opt->compare, opt->sampling));
+      subjects.push_back(model_subject(std::filesystem::path(opt->compare).stem().string(), opt->compare, compare_sampling));
     const std::vector<EvalSubject> models = subjects;   // the speech stage measures models, not baselines
     std::stringstream list(opt->baselines);
     for (std::string name; std::getline(list, name, ',');) {
@@ -181,7 +196,11 @@ void add_eval_command(CLI::App& app) {
     }
     if (!opt->quiet) std::fprintf(stderr, "\n");
     report["model"] = opt->model;
-    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"batch", opt->sampling.max_batch}};
+    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"batch", opt->sampling.max_batch},
+                          {"speech_guidance", opt->sampling.speech_guidance},
+                          {"speech_guidance_from", opt->sampling.speech_guidance_from}};
+    if (!opt->compare.empty())
+      report["compare_sampling"] = {{"steps", compare_sampling.steps}, {"method", compare_sampling.method}};
     report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::filesystem::create_directories(out);
     const std::string json_path = (std::filesystem::path(out) / "eval.json").string();

@@ -2,7 +2,7 @@
 //   [--latent D --layers L --heads H --ff F --frames N] [--checkpoint-every K] [--seed S]
 //   [--device auto|cpu|cuda] [--threads N] [--text-drop P]
 //   [--text-encoder auto|builtin|minilm|clip|precomputed|none] [--text-embed D --text-hidden H --text-buckets B]
-//   [--clip-tower T.pt --clip-bpe V.txt.gz]
+//   [--clip-tower T.pt --clip-bpe V.txt.gz] [--distill-from TEACHER.ftm --distill-steps N --distill-substeps R]
 // Only in builds with the libtorch engine (FT_HAVE_ENGINE). Ctrl-C saves a checkpoint; running the
 // same command again resumes from it.
 #ifdef FT_HAVE_ENGINE
@@ -106,12 +106,22 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
+  sub->add_option("--distill-from", c.distill_from,
+                  "few-step distillation: the teacher .ftm; --model is the student (a copy of the teacher when new)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--distill-steps", c.distill_steps, "distillation: the DDIM steps the student is made for")
+      ->capture_default_str();
+  sub->add_option("--distill-substeps", c.distill_substeps, "distillation: teacher DDIM steps per student step")
+      ->capture_default_str();
   sub->callback([opt] {
     TrainerConfig config = opt->config;
     config.loss = opt->loss == "mse" ? TrainingLoss::mse : TrainingLoss::huber;
     const bool resuming = std::filesystem::exists(config.model);
     config.window = opt->window;  // 0: the model's frame count (a resumed model keeps the one it was built with)
-    if (resuming)
+    if (!resuming && !config.distill_from.empty())
+      std::fprintf(stderr, "distilling %s into a new student %s for %d DDIM steps (%d teacher steps each)\n",
+                   config.distill_from.c_str(), config.model.c_str(), config.distill_steps, config.distill_substeps);
+    else if (resuming)
       std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames "
                            "are ignored)\n", config.model.c_str());
 

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..core import (bone_map, keyframe_arrays, pose_keys, resample, rig_pose, segments as segment_rules, timeline,
-                    vocabulary)
+from ..core import (bone_map, keyframe_arrays, pose_keys, resample, rig_pose, sampling_presets,
+                    segments as segment_rules, timeline, vocabulary)
 from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips, takes,
                timeline_sync)
 
@@ -166,14 +166,24 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
     base = None
     if regenerate is not None:
         base = _take_to_regenerate(rig, regenerate, len(segments))
+    sampling = _sampling(settings, model_path, steps, method)
     return Request(
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
-        timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=model_path,
-        steps=int(steps if steps is not None else props.steps(settings)),
-        method=(method or settings.method).lower(),
+        timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
+        steps=sampling.steps, method=sampling.method,
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
         rig_name=rig.name, warnings=warnings)
+
+
+def _sampling(settings, model_path: str, steps, method) -> "sampling_presets.Sampling":
+    """The Steps preset's model, steps and sampler; steps or a method given by the caller (the headless
+    CLI's --steps / --method) run the resolved model as asked."""
+    if steps is None and method is None:
+        return sampling_presets.choose(settings.steps_preset, model_path, settings.method.lower(), settings.custom_steps,
+                                       native.load().default_model_path())
+    return sampling_presets.Sampling(model_path, int(steps if steps is not None else props.steps(settings)),
+                                     (method or settings.method).lower(), False)
 
 
 def _take_to_regenerate(rig, position: int, count: int) -> dict:

@@ -8,7 +8,7 @@ import os
 
 import bpy
 
-from ..core import pose_keys, segments as segment_rules
+from ..core import pose_keys, sampling_presets, segments as segment_rules
 from . import compat, generate, native, ops_generate, ops_takes, sequencer_strips
 
 
@@ -179,6 +179,12 @@ class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
             layout.label(text=str(e), icon="ERROR")
             return
         layout.label(text=f"Model: {os.path.basename(model)} (add-on preferences)", icon="FILE")
+        if settings.steps_preset == "DRAFT":
+            draft = sampling_presets.choose("DRAFT", model, settings.method.lower(), settings.custom_steps,
+                                            native.load().default_model_path())
+            how = "its own setting" if draft.distilled else "the chosen sampler"
+            layout.label(text=f"Draft: {os.path.basename(draft.model)}, {draft.steps} {draft.method.upper()} steps "
+                              f"({how})", icon="INFO")
 
 
 class FREETALKER_PT_generate(_Panel, bpy.types.Panel):

@@ -5,10 +5,11 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
                        StringProperty)
 
+from ..core.sampling_presets import DRAFT_STEPS, FINAL_STEPS
 from ..core.segments import Segment
 from . import compat
 
-STEP_PRESETS = {"DRAFT": 50, "FINAL": 1000}
+STEP_PRESETS = {"DRAFT": DRAFT_STEPS, "FINAL": FINAL_STEPS}
 
 
 class FREETALKER_PG_segment(bpy.types.PropertyGroup):
@@ -64,7 +65,8 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
                                         "retargeted through a bone map (Mixamo, Rigify, Unreal, BVH, your own)")
     steps_preset: EnumProperty(
         name="Steps", default="DRAFT",
-        items=(("DRAFT", "Draft (50)", "50 denoising steps: quick previews"),
+        items=(("DRAFT", "Draft", "Quick previews: with the default model, the bundled draft model distilled from it, at "
+                                  "its few steps; a distilled model at its own setting; any other model at 50 steps"),
                ("FINAL", "Final (1000)", "All 1000 steps: the faithful setting for final renders"),
                ("CUSTOM", "Custom", "Choose the number of steps")))
     custom_steps: IntProperty(name="Custom steps", default=100, min=1, max=1000)

@@ -62,7 +62,14 @@ def lists_training_captions(model_path: str) -> bool:
 
 
 def model_card(model_path: str) -> dict:
+    """The model's card ({} for a missing or unreadable file), cached like the vocabulary."""
     try:
-        return read_manifest(model_path).get("card", {})
-    except ValueError:
+        key = ("card", model_path, os.path.getmtime(model_path))
+    except OSError:
         return {}
+    if key not in _cache:
+        try:
+            _cache[key] = read_manifest(model_path).get("card", {})
+        except ValueError:
+            _cache[key] = {}
+    return _cache[key]

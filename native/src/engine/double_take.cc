@@ -228,7 +228,7 @@ void TakeRun::first_take(int window, int lo, int n) {
     };
   SamplerConfig sampler = config_.sampler;
   sampler.start_fraction = 1.0;
-  const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma}), {n, plan_.frames, D_},
+  const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma, config_.speech_guidance, config_.speech_guidance_from}), {n, plan_.frames, D_},
                                        schedule_, sampler, s);
   for (int j = 0; j < n; ++j) first_[size_t(lo + j)] = sampled[j].narrow(0, 0, clips_[size_t(lo + j)].length).clone();
   boundary_tail_ = std::move(tails);
@@ -268,7 +268,8 @@ void TakeRun::second_take(int lo, int n) {
   sampler2.start_fraction = config_.second_take_fraction;
   // Speech-only guidance, as the official second take (text zeroed, scale 0).
   const GuidedConditions speech{torch::zeros({count, model_.text_dim}, options_), std::vector<bool>(size_t(count), false),
-                                pair_audio, std::vector<double>(size_t(count), 0.0)};
+                                pair_audio, std::vector<double>(size_t(count), 0.0), config_.speech_guidance,
+                                config_.speech_guidance_from};
   const torch::Tensor second = sample(guided_predictor(net_, speech), {count, sandwich, D_}, schedule_, sampler2, s2);
   for (int j = 0; j < count; ++j)
     regenerated_[size_t(p0 + j)] = second[j].narrow(0, plan_.width[size_t(p0 + j)] - b, 2 * b + h).clone();
@@ -299,6 +300,7 @@ void DoubleTakeConfig::validate() const {
   if (blend < 0) bad("blend", "must be ≥ 0");
   if (!(second_take_fraction > 0 && second_take_fraction <= 1)) bad("second_take_fraction", "must be in (0, 1]");
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
+  if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) bad("speech_guidance", "must be a finite number ≥ 0");
   sampler.validate();
 }
 

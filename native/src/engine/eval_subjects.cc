@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -62,7 +63,10 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     }
     SampleHooks hooks;
     hooks.noise = per_item_noise(seeds);   // a request's motion does not depend on its batch
-    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, batch_conditions(m, batch, frames)),
+    GuidedConditions conditions = batch_conditions(m, batch, frames);
+    conditions.speech_scale = config.speech_guidance;
+    conditions.speech_from = config.speech_guidance_from;
+    const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, conditions),
                                     {int64_t(count), frames, net.motion_dim}, schedule, m.sampler(config.steps, config.method), hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
@@ -82,6 +86,8 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
     g.model = m->temporary.empty() ? m->model.path : m->temporary;
     g.steps = config.steps;
     g.method = config.method;
+    g.speech_guidance = config.speech_guidance;
+    g.speech_guidance_from = config.speech_guidance_from;
     g.max_batch = config.max_batch;
     g.threads = config.threads;
     g.handshakes = handshakes;
@@ -101,6 +107,7 @@ std::shared_ptr<LoadedModel> load(const std::string& path) {
 void EvalSamplingConfig::validate() const {
   if (steps < 1 || steps > 1000) throw Error("eval: 'steps' must be in [1, 1000]");
   if (method != "ddpm" && method != "ddim") throw Error("eval: 'method' must be ddpm or ddim, got '" + method + "'");
+  if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) throw Error("eval: 'speech_guidance' must be a finite number ≥ 0");
   if (max_batch < 1) throw Error("eval: 'max_batch' must be ≥ 1");
   if (threads < 0) throw Error("eval: 'threads' must be 0 (all cores) or positive");
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
@@ -25,6 +26,7 @@ void GenerateConfig::validate() const {
   if (steps < 1 || steps > 1000) bad("steps", "must be in [1, 1000], got " + std::to_string(steps));
   if (method != "ddpm" && method != "ddim") bad("method", "must be ddpm or ddim, got '" + method + "'");
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
+  if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) bad("speech_guidance", "must be a finite number ≥ 0");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
   if (device != "cpu" && device != "cuda" && device != "auto") bad("device", "must be cpu, cuda or auto");
 }
@@ -58,6 +60,8 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   take.second_take = config.second_take && config.handshakes;
   take.handshakes = config.handshakes;
   take.sampler = model.sampler(config.steps, config.method);
+  take.speech_guidance = config.speech_guidance;
+  take.speech_guidance_from = config.speech_guidance_from;
   return take;
 }
 
@@ -138,11 +142,27 @@ void label_frames(const Timeline& timeline, const TimelinePlan& plan, GeneratedM
   for (int f = 0; f < frames; ++f) out.frame_segment[size_t(f)] = timeline.segment_at((f + 0.5) / timeline.fps);
 }
 
-// The plan's notes, and one when more threads were asked for than the machine has.
-std::vector<std::string> notes_with_threads(std::vector<std::string> notes, int asked) {
-  if (asked > hardware_threads())
-    notes.push_back("threads: " + std::to_string(asked) + " asked for, capped at this machine's " +
+// A distilled model (train/distillation.h) is made for one sampling setting; say so when run at another.
+void note_distilled_sampling(const nlohmann::json& card, const GenerateConfig& config, std::vector<std::string>& notes) {
+  const auto distilled = card.find("distillation");
+  if (distilled == card.end() || !distilled->is_object() || !distilled->contains("sampling")) return;
+  const nlohmann::json& made_for = (*distilled)["sampling"];
+  const int steps = made_for.value("steps", 0);
+  const std::string method = made_for.value("method", std::string("ddim"));
+  if (steps == config.steps && method == config.method) return;
+  notes.push_back("sampling: this model was distilled for " + std::to_string(steps) + " " + method +
+                  " steps; it ran at " + std::to_string(config.steps) + " " + config.method +
+                  " steps, where its motion is not what it was made for");
+}
+
+// The plan's notes, one when more threads were asked for than the machine has, and one when a
+// distilled model runs at another setting than its own.
+std::vector<std::string> notes_for(const TimelinePlan& plan, const GenerateConfig& config, const nlohmann::json& card) {
+  std::vector<std::string> notes = plan.notes;
+  if (config.threads > hardware_threads())
+    notes.push_back("threads: " + std::to_string(config.threads) + " asked for, capped at this machine's " +
                     std::to_string(hardware_threads()));
+  note_distilled_sampling(card, config, notes);
   return notes;
 }
 
@@ -176,11 +196,12 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"seed", seed},
           {"steps", take.sampler.steps},
           {"method", config.method},
+          {"speech_guidance", {{"scale", config.speech_guidance}, {"from_timestep", config.speech_guidance_from}}},
           {"second_take", config.second_take},
           {"segments", conditions.segment_report},
           {"clips", clips},
           {"transitions", transition_report(plan, take)},
-          {"notes", notes_with_threads(plan.notes, config.threads)},
+          {"notes", notes_for(plan, config, model.bundle.card)},
           {"seconds", {{"conditions", seconds.conditions}, {"sampling", seconds.sampling},
                        {"decoding", seconds.decoding}, {"total", total_seconds}}}};
 }

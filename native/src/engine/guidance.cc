@@ -20,6 +20,14 @@ bool needs_text_branch(const GuidedConditions& c, std::size_t i) {
 bool needs_null_branch(const GuidedConditions& c, std::size_t i) {
   return !c.has_text[i] || c.gamma[i] != 1.0;
 }
+// Speech guidance needs the item's primary branch on silence; an item without speech has no difference.
+std::vector<bool> items_with_speech(const GuidedConditions& c) {
+  std::vector<bool> speech(c.has_text.size(), false);
+  if (c.speech_scale == 1.0) return speech;
+  const torch::Tensor any = c.audio.abs().flatten(1).amax(1).gt(0).to(torch::kCPU);
+  for (std::size_t i = 0; i < speech.size(); ++i) speech[i] = any[static_cast<int64_t>(i)].item<bool>();
+  return speech;
+}
 
 void validate(const GuidedConditions& c) {
   if (!c.text.defined() || c.text.dim() != 2) throw Error("guidance: text must be [B, text_dim]");
@@ -37,24 +45,38 @@ void validate(const GuidedConditions& c) {
     if (!std::isfinite(c.gamma[i]))
       throw Error("guidance: gamma of item " + std::to_string(i) + " is not finite");
   }
+  if (!std::isfinite(c.speech_scale)) throw Error("guidance: speech_scale is not finite");
 }
 
 // Row layout of the batched forward, fixed for the whole chain: rows 0..B−1 are the items' primary
-// branch (text when γ ≠ 0, else ∅), followed by one ∅ row per item that mixes both branches. When no
-// item mixes, the forward is exactly net(x_t, t, text-or-∅, audio), so γ ∈ {0, 1} are bit-exact.
+// branch (text when γ ≠ 0, else ∅), followed by one ∅ row per item that mixes both branches, then one
+// silent row (primary text, zero speech) per item under speech guidance. When no item mixes and s = 1,
+// the forward is exactly net(x_t, t, text-or-∅, audio), so γ ∈ {0, 1} are bit-exact.
 struct GuidancePlan {
   int64_t batch = 0;
   std::vector<int64_t> mixed_items;  // items whose ∅ row follows the primary rows
   torch::Tensor mixed_index;         // the same, as an int64 tensor on the conditions' device
   torch::Tensor mixed_gamma;         // [M, 1, 1] in the conditions' dtype
-  torch::Tensor text_rows;           // [B + M, text_dim]
-  torch::Tensor audio_rows;          // [B + M, N, audio_dim]
+  std::vector<int64_t> silent_items; // items whose silent row follows the ∅ rows
+  torch::Tensor silent_index;
+  double speech_scale = 1.0;
+  int speech_from = 0;
+  torch::Tensor text_rows;           // [B + M + S, text_dim]
+  torch::Tensor audio_rows;          // [B + M + S, N, audio_dim]
+  int64_t extra_rows() const { return static_cast<int64_t>(mixed_items.size() + silent_items.size()); }
 };
+
+torch::Tensor index_tensor(const std::vector<int64_t>& items, const torch::Device& device) {
+  return torch::tensor(items, torch::TensorOptions().dtype(torch::kInt64)).to(device);
+}
 
 std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c) {
   validate(c);
   auto plan = std::make_shared<GuidancePlan>();
   plan->batch = c.text.size(0);
+  plan->speech_scale = c.speech_scale;
+  plan->speech_from = c.speech_from;
+  const std::vector<bool> speech = items_with_speech(c);
   std::vector<double> gammas;
   std::vector<torch::Tensor> primary_text;
   for (std::size_t i = 0; i < c.has_text.size(); ++i) {
@@ -64,22 +86,28 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c) {
       plan->mixed_items.push_back(item);
       gammas.push_back(c.gamma[i]);
     }
+    if (speech[i]) plan->silent_items.push_back(item);
   }
   const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
+  const auto silent = static_cast<int64_t>(plan->silent_items.size());
   torch::Tensor text = torch::stack(primary_text);
-  if (mixed == 0) {
-    plan->text_rows = text;
-    plan->audio_rows = c.audio;
-    return plan;
-  }
+  std::vector<torch::Tensor> text_rows{text}, audio_rows{c.audio};
   const auto device = c.text.device();
-  plan->mixed_index =
-      torch::tensor(plan->mixed_items, torch::TensorOptions().dtype(torch::kInt64)).to(device);
-  plan->mixed_gamma = torch::tensor(gammas, torch::TensorOptions().dtype(torch::kFloat64))
-                          .to(c.audio.options())
-                          .view({mixed, 1, 1});
-  plan->text_rows = torch::cat({text, torch::zeros({mixed, c.text.size(1)}, c.text.options())});
-  plan->audio_rows = torch::cat({c.audio, c.audio.index_select(0, plan->mixed_index)});
+  if (mixed > 0) {
+    plan->mixed_index = index_tensor(plan->mixed_items, device);
+    plan->mixed_gamma = torch::tensor(gammas, torch::TensorOptions().dtype(torch::kFloat64))
+                            .to(c.audio.options())
+                            .view({mixed, 1, 1});
+    text_rows.push_back(torch::zeros({mixed, c.text.size(1)}, c.text.options()));
+    audio_rows.push_back(c.audio.index_select(0, plan->mixed_index));
+  }
+  if (silent > 0) {
+    plan->silent_index = index_tensor(plan->silent_items, device);
+    text_rows.push_back(text.index_select(0, plan->silent_index));
+    audio_rows.push_back(torch::zeros({silent, c.audio.size(1), c.audio.size(2)}, c.audio.options()));
+  }
+  plan->text_rows = torch::cat(text_rows);
+  plan->audio_rows = torch::cat(audio_rows);
   return plan;
 }
 
@@ -91,6 +119,7 @@ int64_t guided_forward_rows(const GuidedConditions& conditions) {
   for (std::size_t i = 0; i < conditions.has_text.size(); ++i) {
     rows += 1 + (needs_text_branch(conditions, i) && needs_null_branch(conditions, i) ? 1 : 0);
   }
+  for (const bool speech : items_with_speech(conditions)) rows += speech ? 1 : 0;
   return rows;
 }
 
@@ -105,18 +134,37 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     }
     if (t.dim() != 1 || t.size(0) != plan->batch) throw Error("guidance: t must be [B]");
     torch::NoGradGuard no_grad;
-    if (plan->mixed_items.empty()) return net->forward(x_t, t, plan->text_rows, plan->audio_rows);
+    if (plan->extra_rows() == 0) return net->forward(x_t, t, plan->text_rows, plan->audio_rows);
 
-    const torch::Tensor index = plan->mixed_index.to(x_t.device());
-    const torch::Tensor x_rows = torch::cat({x_t, x_t.index_select(0, index)});
-    const torch::Tensor t_rows = torch::cat({t, t.index_select(0, index.to(t.device()))});
-    const torch::Tensor out = net->forward(x_rows, t_rows, plan->text_rows, plan->audio_rows);
+    // Outside the speech guidance's interval its silent rows are left out of the forward.
+    const bool speech_now = !plan->silent_items.empty() && t.max().item<int64_t>() >= plan->speech_from;
+    std::vector<torch::Tensor> x_rows{x_t}, t_rows{t};
+    for (const torch::Tensor* index : {&plan->mixed_index, &plan->silent_index}) {
+      if (!index->defined() || (index == &plan->silent_index && !speech_now)) continue;
+      x_rows.push_back(x_t.index_select(0, index->to(x_t.device())));
+      t_rows.push_back(t.index_select(0, index->to(t.device())));
+    }
+    const int64_t rows = plan->batch + static_cast<int64_t>(plan->mixed_items.size()) +
+                         (speech_now ? static_cast<int64_t>(plan->silent_items.size()) : 0);
+    const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), plan->text_rows.narrow(0, 0, rows),
+                                           plan->audio_rows.narrow(0, 0, rows));
 
-    torch::Tensor x0 = out.narrow(0, 0, plan->batch).clone();
-    const torch::Tensor with_text = x0.index_select(0, index);
-    const torch::Tensor without_text = out.narrow(0, plan->batch, index.size(0));
-    const torch::Tensor gamma = plan->mixed_gamma.to(out.options());
-    x0.index_copy_(0, index, gamma * with_text + (1.0 - gamma) * without_text);
+    const torch::Tensor primary = out.narrow(0, 0, plan->batch);
+    torch::Tensor x0 = primary.clone();
+    const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
+    if (mixed > 0) {
+      const torch::Tensor index = plan->mixed_index.to(out.device());
+      const torch::Tensor with_text = primary.index_select(0, index);
+      const torch::Tensor without_text = out.narrow(0, plan->batch, mixed);
+      const torch::Tensor gamma = plan->mixed_gamma.to(out.options());
+      x0.index_copy_(0, index, gamma * with_text + (1.0 - gamma) * without_text);
+    }
+    if (speech_now) {
+      const torch::Tensor index = plan->silent_index.to(out.device());
+      const torch::Tensor on_silence = out.narrow(0, plan->batch + mixed, index.size(0));
+      const torch::Tensor speech_part = primary.index_select(0, index) - on_silence;
+      x0.index_add_(0, index, (plan->speech_scale - 1.0) * speech_part);
+    }
     return x0;
   };
 }

@@ -18,6 +18,7 @@
 #include "freetalker/engine/schedule.h"
 #include "freetalker/engine/threads.h"
 #include "freetalker/train/caption_embeddings.h"
+#include "distillation.h"
 
 namespace ft {
 namespace {
@@ -34,7 +35,7 @@ torch::Device resolve_device(const std::string& requested) {
 }
 
 nlohmann::json config_json(const TrainerConfig& c) {
-  return {{"dataset", c.dataset},         {"steps", c.steps},
+  nlohmann::json j = {{"dataset", c.dataset},         {"steps", c.steps},
           {"batch", c.batch},             {"window", c.window},
           {"learning_rate", c.learning_rate}, {"weight_decay", c.weight_decay},
           {"text_drop", c.text_drop},     {"loss", loss_name(c.loss)},
@@ -42,6 +43,9 @@ nlohmann::json config_json(const TrainerConfig& c) {
           {"seed", c.seed},               {"device", c.device},
           {"threads", c.threads},         {"text_encoder", c.text_encoder},
           {"stats", c.stats},             {"speech_normalization", c.speech_normalization}};
+  if (!c.distill_from.empty())
+    j["distill"] = {{"teacher", c.distill_from}, {"steps", c.distill_steps}, {"substeps", c.distill_substeps}};
+  return j;
 }
 
 std::vector<float> to_floats(const torch::Tensor& tensor) {
@@ -181,6 +185,16 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
   StartingPoint start;
   start.resumed = std::filesystem::exists(config.model);
   ModelBundle& model = start.model;
+  if (!start.resumed && !config.distill_from.empty()) {
+    // A new student is its teacher's copy: weights, stats, text encoder and speech view; its own
+    // training record starts at step 0. It counts as resumed for the text encoder (the teacher's).
+    model = load_model(config.distill_from);
+    require_compatible(model, data, config);
+    model.denoiser->train();
+    model.training = nlohmann::json::object();
+    start.resumed = true;
+    return start;
+  }
   if (start.resumed) {
     model = load_model(config.model);
     require_compatible(model, data, config);
@@ -236,8 +250,10 @@ TextEncoder text_encoder_for(const TrainerConfig& config, const TrainingDataset&
                   " values per prompt but dataset '" + config.dataset + "' has text_dim " + std::to_string(model.config.text_dim));
     return tower;
   }
-  if (resumed && stored == "clip")
-    return TextEncoder::from_bundle(model, std::filesystem::path(config.model).parent_path().string());
+  if (resumed && stored == "clip") {
+    const std::string& file = std::filesystem::exists(config.model) ? config.model : config.distill_from;
+    return TextEncoder::from_bundle(model, std::filesystem::path(file).parent_path().string());
+  }
   return TextEncoder::none(model.config.text_dim);
 }
 
@@ -250,10 +266,11 @@ std::optional<TextEncoder> frozen_text_encoder(const TrainerConfig& config) {
       throw Error("trainer: text_encoder 'clip' needs clip_tower and clip_bpe (the CLIP text tower, tools/export_clip.py)");
     return TextEncoder::clip(config.clip_tower, config.clip_bpe);
   }
-  if (config.text_encoder == "auto" && std::filesystem::exists(config.model)) {
-    const ModelBundle stored = load_model(config.model);
+  const std::string& existing = std::filesystem::exists(config.model) ? config.model : config.distill_from;
+  if (config.text_encoder == "auto" && !existing.empty() && std::filesystem::exists(existing)) {
+    const ModelBundle stored = load_model(existing);
     if (stored.text_encoder.value("type", std::string()) == "minilm")
-      return TextEncoder::from_bundle(stored, std::filesystem::path(config.model).parent_path().string());
+      return TextEncoder::from_bundle(stored, std::filesystem::path(existing).parent_path().string());
   }
   return std::nullopt;
 }
@@ -417,6 +434,12 @@ void TrainerConfig::validate() const {
   if (stats != "windows" && stats != "rows") bad("stats", "must be windows or rows, got '" + stats + "'");
   if (speech_normalization != "span" && speech_normalization != "none")
     bad("speech_normalization", "must be span or none, got '" + speech_normalization + "'");
+  if (!distill_from.empty()) {
+    if (distill_from == model) bad("distill_from", "must be another file than the student ('model')");
+    if (!std::filesystem::exists(distill_from)) bad("distill_from", "names no file: '" + distill_from + "'");
+    if (distill_steps < 2) bad("distill_steps", "must be at least 2, got " + std::to_string(distill_steps));
+    if (distill_substeps < 2) bad("distill_substeps", "must be at least 2, got " + std::to_string(distill_substeps));
+  }
   builtin_text.validate();
   denoiser.validate();
 }
@@ -452,6 +475,16 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   torch::optim::AdamW optimizer(prepare_for_training(net, text_encoder, device),
                                 torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
   const NoiseScales scales = noise_scales(model.config.diffusion_steps, device);
+  std::optional<DistillationTeacher> teacher;
+  if (!config.distill_from.empty()) {
+    if (text_mode == TextMode::builtin)
+      throw Error(config.model + ": cannot distil a model with a builtin text encoder (it trains with the "
+                                 "denoiser; distillation needs a frozen one: minilm, clip or precomputed)");
+    teacher = load_distillation_teacher(config.distill_from, config.distill_steps, config.distill_substeps, model, device);
+    model.card["distillation"] = {{"teacher", std::filesystem::path(config.distill_from).filename().string()},
+                                  {"sampling", {{"method", "ddim"}, {"steps", config.distill_steps}}},
+                                  {"substeps", config.distill_substeps}};
+  }
 
   // A resumed run must not replay the batches and noise of the steps before its checkpoint.
   const std::uint64_t seed = mix_seed(config.seed, static_cast<std::uint64_t>(step));
@@ -484,7 +517,10 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
       break;
     }
     const Batch batch = make_batch(data, rng, run, text_mode, model.audio);
-    const torch::Tensor loss = denoising_loss(net, text_encoder, batch, text_mode, scales, config, device, data.motion_dim);
+    const torch::Tensor loss =
+        teacher ? distillation_loss(net, *teacher, batch.motion.to(device), batch.text.to(device), batch.audio.to(device),
+                                    batch.mask.to(device).unsqueeze(-1))
+                : denoising_loss(net, text_encoder, batch, text_mode, scales, config, device, data.motion_dim);
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();

@@ -148,4 +148,46 @@ TEST(Guidance, RejectsInconsistentConditions) {
   expect_error([&] { predict(b.x_t, b.t.narrow(0, 0, 1)); }, "t must be");
 }
 
+// Speech guidance: x̂0 + (s − 1)·(D(c, a) − D(c, 0)) with c each item's primary text, for items with
+// speech; items on silence and s = 1 are untouched, and the silent rows are left out below speech_from.
+TEST(Guidance, SpeechGuidanceAmplifiesWhatSpeechAddsToEachItemsOwnBranch) {
+  auto net = small_net();
+  Batch b = random_batch(net, 3);
+  b.audio[2].zero_();  // item 2 has no speech: nothing to amplify
+  ft::GuidedConditions c = conditions(b, {true, false, true}, {1.0, 1.0, 0.5});
+  c.speech_scale = 2.5;
+  EXPECT_EQ(ft::guided_forward_rows(c), 3 + 1 + 2);  // item 2's ∅ row; silent rows for items 0 and 1
+  const torch::Tensor got = ft::guided_predictor(net, c)(b.x_t, b.t);
+
+  const torch::Tensor with_text = forward(net, b, b.text), without_text = forward(net, b, torch::zeros_like(b.text));
+  Batch silent = b;
+  silent.audio = torch::zeros_like(b.audio);
+  const torch::Tensor text_on_silence = forward(net, silent, b.text);
+  const torch::Tensor null_on_silence = forward(net, silent, torch::zeros_like(b.text));
+  EXPECT_TRUE(torch::allclose(got[0], with_text[0] + 1.5 * (with_text[0] - text_on_silence[0]), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(got[1], without_text[1] + 1.5 * (without_text[1] - null_on_silence[1]), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(got[2], 0.5 * with_text[2] + 0.5 * without_text[2], 1e-5, 1e-5));
+
+  ft::GuidedConditions off = conditions(b, {true, false, true}, {1.0, 1.0, 0.5});
+  off.speech_scale = 1.0;
+  EXPECT_EQ(ft::guided_forward_rows(off), 4);
+}
+
+TEST(Guidance, SpeechGuidanceOnlyFromItsTimestepOn) {
+  auto net = small_net();
+  Batch b = random_batch(net, 2);
+  ft::GuidedConditions c = conditions(b, {false, false}, {0.0, 0.0});
+  c.speech_scale = 3.0;
+  c.speech_from = 500;
+  const auto predict = ft::guided_predictor(net, c);
+  const torch::Tensor low = torch::full({2}, 499, torch::kInt64), high = torch::full({2}, 500, torch::kInt64);
+  Batch at_low = b, at_high = b;
+  at_low.t = low;
+  at_high.t = high;
+  EXPECT_TRUE(torch::equal(predict(b.x_t, low), forward(net, at_low, torch::zeros_like(b.text))));
+  EXPECT_FALSE(torch::allclose(predict(b.x_t, high), forward(net, at_high, torch::zeros_like(b.text))));
+  c.speech_scale = std::numeric_limits<double>::quiet_NaN();
+  expect_error([&] { ft::guided_predictor(net, c); }, "speech_scale is not finite");
+}
+
 }  // namespace

@@ -55,6 +55,8 @@ struct DoubleTakeConfig {
   bool second_take = true;         // false = first take only (for comparisons)
   bool handshakes = true;          // false (with second_take false) = independent clips: the naive baseline
   SamplerConfig sampler;           // steps, method, device; sampler.seed is unused (clips carry seeds)
+  double speech_guidance = 1.0;    // GuidedConditions::speech_scale of both takes (1 = off)
+  int speech_guidance_from = 0;    // GuidedConditions::speech_from
   void validate() const;           // throws ft::Error naming the bad field
 };
 

@@ -22,6 +22,8 @@ namespace ft {
 struct EvalSamplingConfig {
   int steps = 50;               // respaced steps
   std::string method = "ddpm";  // ddpm | ddim
+  double speech_guidance = 1.0; // GuidedConditions::speech_scale (1 = off)
+  int speech_guidance_from = 0; // GuidedConditions::speech_from
   int max_batch = 8;
   int threads = 0;              // 0 = all cores
   void validate() const;        // throws ft::Error naming the bad field

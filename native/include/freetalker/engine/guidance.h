@@ -1,6 +1,12 @@
 // Text guidance, paper eq. (2) (DESIGN §8): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]) as an x̂0
 // predictor for sampler.h. Items with text run both branches inside ONE batched forward, items without
 // text run one branch; γ = 0 equals the audio-only prediction exactly.
+// Speech guidance (issue 16's lever for gestures that are too small): with speech_scale s ≠ 1, items
+// with speech also run their primary branch on silence, and x̂0 += (s − 1)·(D(x, t, [c, a]) −
+// D(x, t, [c, 0])), c the item's primary text (its text when γ ≠ 0, else ∅). Silence (all-zero speech
+// rows) is what the model is trained on for clips without speech. s = 1 adds nothing and no rows.
+// speech_from limits it to the noisier steps (network timestep t ≥ speech_from): the gestures' size is
+// decided there, and amplifying the last, fine steps only amplifies jitter (a guidance interval).
 //
 //   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item (conditions.h builds them)
 //   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
@@ -21,6 +27,8 @@ struct GuidedConditions {
   std::vector<bool> has_text;   // per item; false → ∅ and a single branch
   torch::Tensor audio;          // [B, N, audio_dim] (zeros where there is no speech)
   std::vector<double> gamma;    // per item; 0 = speech only, 1 = text fully, > 1 extrapolates
+  double speech_scale = 1.0;    // s: 1 = the plain prediction, > 1 strengthens what the speech adds
+  int speech_from = 0;          // speech guidance only at network timesteps ≥ this (0 = every step)
 };
 
 // The predictor runs `net` under torch::NoGradGuard but does not change its mode: call net->eval()
@@ -29,7 +37,8 @@ struct GuidedConditions {
 X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
 
 // How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
-// item with text and γ ∉ {0, 1}. (γ = 1 needs only the text branch, γ = 0 only the ∅ branch.)
+// item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch, γ = 0 only the ∅ branch), plus one
+// silent row for each item with speech when speech_scale ≠ 1.
 int64_t guided_forward_rows(const GuidedConditions& conditions);
 
 }  // namespace ft

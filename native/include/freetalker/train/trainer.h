@@ -7,6 +7,7 @@
 // same file every `checkpoint_every` steps and when cancelled (Ctrl-C saves), CPU or CUDA.
 // A new model takes its feature sizes (motion/audio/text dims) from the dataset and its network shape
 // from cfg.denoiser, and stores the dataset's mean/std; a resumed one must match the dataset's dims.
+// A distilled student (distill_from) records its teacher and step grid in card.distillation.
 // model.training records step, losses (one per log interval), log_every, the config, wall_seconds and
 // the device. Same config + dataset + thread count on the CPU → identical weights.
 //
@@ -60,6 +61,14 @@ struct TrainerConfig {
   std::string speech_normalization = "span";
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
+  // Few-step distillation (issue 20): when set, `model` is a student that starts as a copy of this
+  // teacher (.ftm) and learns to take in one DDIM step what the teacher takes in `distill_substeps`, on
+  // the grid of `distill_steps` DDIM steps (`generate --steps N --method ddim`). The loss is then the
+  // distillation MSE, whatever `loss` says; the text encoder must be frozen (minilm, clip, precomputed)
+  // or none. Run it again on a student to go further, or make a student of a student (progressive).
+  std::string distill_from;
+  int distill_steps = 10;
+  int distill_substeps = 2;
   void validate() const;
 };
 

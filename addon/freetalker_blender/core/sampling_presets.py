@@ -1,0 +1,62 @@
+"""The Steps presets as the model, steps and sampler a Generate runs with (docs/ADDON.md, "Draft and Final").
+
+Draft is for quick previews. A distilled model (`freetalker train --distill-from`, docs/TRAINING.md) is
+made for one setting, written in its card (`card.distillation.sampling`), and Draft runs it there. With
+the bundled default model, Draft runs the bundled draft model (`draft.ftm` beside it, distilled from
+it) at its own setting: the same motion in a fifth of the time. Any other model runs 50 steps of the
+chosen sampler. Final is all 1000 steps of the chosen model; Custom, the steps typed in.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .vocabulary import model_card
+
+DRAFT_STEPS = 50      # Draft for a model that is not distilled
+FINAL_STEPS = 1000    # the full chain
+DRAFT_MODEL_FILE = "draft.ftm"   # beside the bundled default model
+
+
+@dataclass(frozen=True)
+class Sampling:
+    model: str
+    steps: int
+    method: str        # "ddpm" | "ddim"
+    distilled: bool    # the model runs at the setting it was distilled for
+
+
+def distilled_setting(model_path: str):
+    """(steps, method) a distilled model was made for, or None (not distilled, unreadable file)."""
+    sampling = (model_card(model_path).get("distillation") or {}).get("sampling") or {}
+    steps, method = sampling.get("steps"), sampling.get("method", "ddim")
+    if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
+        return None
+    return steps, method
+
+
+def bundled_draft_model(default_model_path: str):
+    """The bundled draft model when it is there and distilled from the bundled default, else None."""
+    draft = os.path.join(os.path.dirname(default_model_path), DRAFT_MODEL_FILE)
+    if not os.path.isfile(draft) or distilled_setting(draft) is None:
+        return None
+    teacher = model_card(draft)["distillation"].get("teacher")
+    return draft if teacher == os.path.basename(default_model_path) else None
+
+
+def choose(preset: str, model_path: str, method: str, custom_steps: int, default_model_path: str) -> Sampling:
+    """What a Generate with `preset` ("DRAFT" | "FINAL" | "CUSTOM") runs: `model_path` is the model the
+    add-on resolved (preferences, else the bundled default), `method` the Sampler setting."""
+    if preset == "FINAL":
+        return Sampling(model_path, FINAL_STEPS, method, False)
+    if preset != "DRAFT":
+        return Sampling(model_path, int(custom_steps), method, False)
+    own = distilled_setting(model_path)
+    if own is not None:
+        return Sampling(model_path, own[0], own[1], True)
+    if os.path.abspath(model_path) == os.path.abspath(default_model_path):
+        draft = bundled_draft_model(default_model_path)
+        if draft is not None:
+            steps, draft_method = distilled_setting(draft)
+            return Sampling(draft, steps, draft_method, True)
+    return Sampling(model_path, DRAFT_STEPS, method, False)

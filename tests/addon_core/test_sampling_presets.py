@@ -1,0 +1,84 @@
+"""The Steps presets (core/sampling_presets.py): which model, steps and sampler a Generate runs with.
+
+The model files here are the bundled tiny model with their card rewritten the way `freetalker train
+--distill-from` writes a student's (card.distillation); only the card decides the choice."""
+import io
+import json
+import os
+import shutil
+import zipfile
+
+import numpy as np
+
+from freetalker_blender.core import sampling_presets
+
+TINY_MODEL = os.path.join(os.path.dirname(__file__), "..", "..", "assets", "models", "tiny-random.ftm")
+
+
+def model_with_card(path, distillation=None):
+    """A copy of the tiny model at `path`, its card's distillation block set (None: left out)."""
+    with zipfile.ZipFile(TINY_MODEL) as source:
+        members = {name: source.read(name) for name in source.namelist()}
+    manifest = json.loads(str(np.load(io.BytesIO(members["manifest.npy"]), allow_pickle=False)))
+    manifest.setdefault("card", {}).pop("distillation", None)
+    if distillation is not None:
+        manifest["card"]["distillation"] = distillation
+    buffer = io.BytesIO()
+    np.save(buffer, np.array(json.dumps(manifest)))
+    members["manifest.npy"] = buffer.getvalue()
+    with zipfile.ZipFile(path, "w") as target:
+        for name, data in members.items():
+            target.writestr(name, data)
+    return str(path)
+
+
+def student_of(teacher_name, steps=10):
+    return {"teacher": teacher_name, "sampling": {"method": "ddim", "steps": steps}, "substeps": 4}
+
+
+def test_draft_with_the_default_model_runs_the_bundled_draft_model_at_its_steps(tmp_path):
+    default = model_with_card(tmp_path / "default.ftm")
+    draft = model_with_card(tmp_path / "draft.ftm", student_of("default.ftm", steps=8))
+    chosen = sampling_presets.choose("DRAFT", default, "ddpm", 100, default)
+    assert chosen == sampling_presets.Sampling(draft, 8, "ddim", True)
+    # Final and Custom keep the default model and the chosen sampler.
+    assert sampling_presets.choose("FINAL", default, "ddpm", 100, default) == \
+        sampling_presets.Sampling(default, 1000, "ddpm", False)
+    assert sampling_presets.choose("CUSTOM", default, "ddim", 37, default) == \
+        sampling_presets.Sampling(default, 37, "ddim", False)
+
+
+def test_a_draft_model_distilled_from_another_teacher_is_not_used(tmp_path):
+    default = model_with_card(tmp_path / "default.ftm")
+    model_with_card(tmp_path / "draft.ftm", student_of("someone-else.ftm"))
+    assert sampling_presets.choose("DRAFT", default, "ddpm", 100, default) == \
+        sampling_presets.Sampling(default, 50, "ddpm", False)
+
+
+def test_without_a_draft_model_draft_is_50_steps_of_the_chosen_sampler(tmp_path):
+    default = model_with_card(tmp_path / "default.ftm")
+    assert sampling_presets.choose("DRAFT", default, "ddim", 100, default) == \
+        sampling_presets.Sampling(default, 50, "ddim", False)
+    shutil.copy(TINY_MODEL, tmp_path / "draft.ftm")  # a draft.ftm that is not distilled: ignored too
+    assert sampling_presets.choose("DRAFT", default, "ddpm", 100, default).model == default
+
+
+def test_a_chosen_distilled_model_runs_at_its_own_setting_and_others_ignore_the_draft(tmp_path):
+    default = model_with_card(tmp_path / "default.ftm")
+    model_with_card(tmp_path / "draft.ftm", student_of("default.ftm"))
+    mine = model_with_card(tmp_path / "mine-fast.ftm", student_of("mine.ftm", steps=6))
+    assert sampling_presets.choose("DRAFT", mine, "ddpm", 100, default) == \
+        sampling_presets.Sampling(mine, 6, "ddim", True)
+    other = model_with_card(tmp_path / "mine.ftm")
+    assert sampling_presets.choose("DRAFT", other, "ddpm", 100, default) == \
+        sampling_presets.Sampling(other, 50, "ddpm", False)
+
+
+def test_unreadable_or_malformed_cards_fall_back_to_50_steps(tmp_path):
+    default = model_with_card(tmp_path / "default.ftm")
+    broken = tmp_path / "broken.ftm"
+    broken.write_text("not a model")
+    assert sampling_presets.distilled_setting(str(broken)) is None
+    odd = model_with_card(tmp_path / "odd.ftm", {"teacher": "default.ftm", "sampling": {"steps": "ten"}})
+    assert sampling_presets.distilled_setting(odd) is None
+    assert sampling_presets.choose("DRAFT", odd, "ddpm", 100, default).steps == 50

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The recipe of the draft model (docs/MODEL.md, "The draft model"; issue 20): the default model distilled
+# into a student that takes 10 DDIM steps, each learnt from 4 of the teacher's.
+#
+#   tools/distill_draft_model.sh [WORK_DIR] [STEPS]      # default build-model/ and 1500 steps
+#
+# WORK_DIR gets the dataset (data/, tools/make_default_dataset.sh; shared with the default model's
+# recipe), the student (draft.ftm, its own checkpoint: run the script again to resume) and the
+# evaluation (eval-draft/, eval-draft-speech/): the student at 10 DDIM steps against the teacher at its
+# Draft setting (50 DDPM steps) in the same runs. FT_THREADS (default 0 = all cores) and FT_DEVICE
+# (auto) pass on to `freetalker train`. The shipped assets/models/draft.ftm was made by this script.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+work="${1:-$repo/build-model}"
+steps="${2:-1500}"
+ft="$repo/${FT_BUILD_DIR:-build}/bin/freetalker"
+teacher="${TEACHER:-$repo/assets/models/default.ftm}"
+mkdir -p "$work"
+data="$work/data"
+"$repo/tools/make_default_dataset.sh" "$data"
+
+"$ft" train "$data" --model "$work/draft.ftm" --distill-from "$teacher" --distill-steps 10 --distill-substeps 4 \
+  --batch 16 --lr 1e-4 --steps "$steps" --log-every 50 --checkpoint-every 250 --seed 21 \
+  --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+
+# The student at its 10 DDIM steps against the teacher at 50 DDPM (the add-on's Draft before it).
+cp "$teacher" "$work/default-50.ftm"
+"$ft" eval "$work/default-50.ftm" --data "$data" --out "$work/eval-draft" --compare "$work/draft.ftm" \
+  --compare-steps 10 --compare-method ddim --clips 30 --steps 50 --text-gamma 1 --sweep-clips 0 --seam-segments 8 \
+  --baselines none --threads "${FT_THREADS:-0}"
+"$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
+"$ft" eval "$work/default-50.ftm" --data "$data" --out "$work/eval-draft-speech" --compare "$work/draft.ftm" \
+  --compare-steps 10 --compare-method ddim --speech "$work/unseen-speech" --speech-seconds 30 --speech-seeds 1 2 \
+  --speech-only --steps 50 --threads "${FT_THREADS:-0}"
+echo "distill_draft_model: student $work/draft.ftm, evaluations $work/eval-draft/ and $work/eval-draft-speech/"
