@@ -31,15 +31,17 @@ torch::Tensor ddim_step(const DistillationTeacher& teacher, const torch::Tensor&
   return scale(teacher.sqrt_alpha_bar, to) * x0_hat + scale(teacher.sqrt_one_minus, to) * eps;
 }
 
-// The teacher's walk from x_t at t to s in `substeps` equal parts (rounded to whole timesteps).
-torch::Tensor teacher_walk(DistillationTeacher& teacher, torch::Tensor x, const torch::Tensor& t,
-                           const torch::Tensor& s, const torch::Tensor& text, const torch::Tensor& audio) {
+// The teacher's walk from x_t at t to s in `substeps` equal parts (rounded to whole timesteps), its
+// first x̂0 already predicted.
+torch::Tensor teacher_walk(DistillationTeacher& teacher, torch::Tensor x, const torch::Tensor& first_x0,
+                           const torch::Tensor& t, const torch::Tensor& s, const torch::Tensor& text,
+                           const torch::Tensor& audio) {
   const int64_t parts = teacher.substeps;
   torch::Tensor from = t;
   for (int64_t j = 1; j <= parts; ++j) {
     // round(t − j·(t − s)/parts), exact at j = parts
     const torch::Tensor to = j == parts ? s : (t * (parts - j) + s * j + parts / 2).div(parts, "floor");
-    const torch::Tensor x0_hat = teacher.net->forward(x, from, text, audio);
+    const torch::Tensor x0_hat = j == 1 ? first_x0 : teacher.net->forward(x, from, text, audio);
     x = ddim_step(teacher, x, x0_hat, from, to);
     from = to;
   }
@@ -91,10 +93,11 @@ torch::Tensor distillation_loss(Denoiser& student, DistillationTeacher& teacher,
                                 const torch::Tensor& text, const torch::Tensor& audio, const torch::Tensor& mask) {
   const auto batch = x0.size(0);
   const auto long_options = torch::TensorOptions().dtype(torch::kLong).device(x0.device());
-  // Student step k ∈ [1, steps − 1] goes from grid[k] to grid[k − 1]; k = 0 returns x̂0 and is not a step.
-  const torch::Tensor k = torch::randint(1, teacher.student_steps, {batch}, long_options);
+  // Student step k ∈ [1, steps − 1] goes from grid[k] to grid[k − 1]. k = 0 (t = 0) returns x̂0 itself:
+  // its target is the teacher's own x̂0 there, so the shared weights do not drift on the output step.
+  const torch::Tensor k = torch::randint(0, teacher.student_steps, {batch}, long_options);
   const torch::Tensor t = teacher.grid.index_select(0, k);
-  const torch::Tensor s = teacher.grid.index_select(0, k - 1);
+  const torch::Tensor s = teacher.grid.index_select(0, (k - 1).clamp_min(0));
   const auto scale = [](const torch::Tensor& table, const torch::Tensor& at) {
     return table.index_select(0, at).view({-1, 1, 1});
   };
@@ -104,9 +107,15 @@ torch::Tensor distillation_loss(Denoiser& student, DistillationTeacher& teacher,
   torch::Tensor target;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor x_s = teacher_walk(teacher, x_t, t, s, text, audio);
+    const torch::Tensor first_x0 = teacher.net->forward(x_t, t, text, audio);
+    const torch::Tensor x_s = teacher_walk(teacher, x_t, first_x0, t, s, text, audio);
+    // For k = 0 (t = s = 0) the walk stands still and the step's denominator is 0: those rows take
+    // the teacher's x̂0 instead, through a denominator of 1 so nothing divides by zero.
+    const torch::Tensor last = k.eq(0).view({-1, 1, 1});
     const torch::Tensor c = scale(teacher.sqrt_one_minus, s) / scale(teacher.sqrt_one_minus, t);
-    target = (x_s - c * x_t) / (scale(teacher.sqrt_alpha_bar, s) - c * scale(teacher.sqrt_alpha_bar, t));
+    const torch::Tensor denominator = scale(teacher.sqrt_alpha_bar, s) - c * scale(teacher.sqrt_alpha_bar, t);
+    const torch::Tensor stepped = (x_s - c * x_t) / torch::where(last, torch::ones_like(denominator), denominator);
+    target = torch::where(last, first_x0, stepped);
   }
   const torch::Tensor x0_hat = student->forward(x_t, t, text, audio);
   const torch::Tensor per_value = (x0_hat - target).square();

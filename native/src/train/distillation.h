@@ -40,9 +40,9 @@ struct DistillationTeacher {
 DistillationTeacher load_distillation_teacher(const std::string& path, int student_steps, int substeps,
                                               const ModelBundle& student, const torch::Device& device);
 
-// One batch's distillation loss: each window noised to a random student step t (never the last step,
-// t = 0, which returns x̂0 itself), the teacher's target x̂0* computed without gradients, the masked MSE
-// of the student's x̂0 against it. x0, audio: [B, N, ·]; text [B, text_dim]; mask [B, N, 1].
+// One batch's distillation loss: each window noised to a random student step t, the teacher's target
+// x̂0* computed without gradients (at the last step, t = 0, where the sampler returns x̂0 itself, the
+// teacher's own x̂0), the masked MSE of the student's x̂0 against it. x0, audio: [B, N, ·]; text [B, text_dim]; mask [B, N, 1].
 torch::Tensor distillation_loss(Denoiser& student, DistillationTeacher& teacher, const torch::Tensor& x0,
                                 const torch::Tensor& text, const torch::Tensor& audio, const torch::Tensor& mask);
 

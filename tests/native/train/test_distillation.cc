@@ -69,9 +69,10 @@ TEST(Distillation, ThreeStepStudentLandsWhereTheTeachersLongChainDoes) {
   const double student_error = (ddim_samples(student, 3) - reference).abs().mean().item<double>();
   std::printf("[ distill ] mean abs distance to the teacher's 50-step samples: teacher at 3 steps %.4f, "
               "student at 3 steps %.4f\n", teacher_error, student_error);
-  // Measured 0.052 against 0.073 (seeded, so the same here); a student that learnt nothing useful
-  // stays at the teacher's 3-step error or drifts above it (lr 1e-3: 0.127).
-  EXPECT_LT(student_error, 0.85 * teacher_error);
+  // Measured 0.041 against 0.073 (seeded). A student that learnt nothing useful stays at the teacher's
+  // 3-step error or drifts above it (lr 1e-3: 0.127); one not trained on the last step, t = 0, where
+  // the sampler returns x̂0 itself, reached only 0.052.
+  EXPECT_LT(student_error, 0.75 * teacher_error);
 
   const ft::ModelBundle stored = ft::load_model(student);
   EXPECT_EQ(stored.card["distillation"]["teacher"], "teacher.ftm");
