@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The recipe of the draft model (docs/MODEL.md, "The draft model"; issue 20): the default model distilled
-# into a student that takes 10 DDIM steps, each learnt from 4 of the teacher's.
+# into a student that takes 10 DDIM steps, each learnt from 4 of the teacher's. Not shipped yet: its
+# motion follows text like the 50-step default but is rougher (docs/MODEL.md). Copied to
+# assets/models/draft.ftm, the add-on's Draft preset would use it with the default model.
 #
-#   tools/distill_draft_model.sh [WORK_DIR] [STEPS]      # default build-model/ and 1500 steps
+#   tools/distill_draft_model.sh [WORK_DIR] [STEPS]      # default build-model/ and 1500 (+ FINE_STEPS = 500)
 #
 # WORK_DIR gets the dataset (data/, tools/make_default_dataset.sh; shared with the default model's
 # recipe), the student (draft.ftm, its own checkpoint: run the script again to resume) and the
 # evaluation (eval-draft/, eval-draft-speech/): the student at 10 DDIM steps against the teacher at its
 # Draft setting (50 DDPM steps) in the same runs. FT_THREADS (default 0 = all cores) and FT_DEVICE
-# (auto) pass on to `freetalker train`. The shipped assets/models/draft.ftm was made by this script.
+# (auto) pass on to `freetalker train`.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${1:-$repo/build-model}"
@@ -19,9 +21,14 @@ mkdir -p "$work"
 data="$work/data"
 "$repo/tools/make_default_dataset.sh" "$data"
 
-"$ft" train "$data" --model "$work/draft.ftm" --distill-from "$teacher" --distill-steps 10 --distill-substeps 4 \
-  --batch 16 --lr 1e-4 --steps "$steps" --log-every 50 --checkpoint-every 250 --seed 21 \
-  --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+# STEPS at lr 1e-4, then FINE_STEPS (500) at 2e-5: the lower rate smooths the student as it does the
+# default model (docs/MODEL.md, "The draft model": jerk 2.77 → 2.44 × the ground truth's).
+for phase in 1 2; do
+  if ((phase == 1)); then lr=1e-4; until="$steps"; else lr=2e-5; until=$((steps + ${FINE_STEPS:-500})); fi
+  "$ft" train "$data" --model "$work/draft.ftm" --distill-from "$teacher" --distill-steps 10 --distill-substeps 4 \
+    --batch 16 --lr "$lr" --steps "$until" --log-every 50 --checkpoint-every 250 --seed "$((20 + phase))" \
+    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+done
 
 # The student at its 10 DDIM steps against the teacher at 50 DDPM (the add-on's Draft before it).
 cp "$teacher" "$work/default-50.ftm"

@@ -1,0 +1,59 @@
+"""The Steps presets in a real Blender: Draft runs a distilled model at the setting its card names (the
+tiny model with a student's card, as `freetalker train --distill-from` writes it), the take records it,
+and a model that is not distilled gets 50 steps of the chosen sampler; Final is 1000 steps."""
+import io
+import json
+import os
+import zipfile
+
+import bpy
+import numpy as np
+
+from conftest import TINY_MODEL, add_segment
+from freetalker_blender.blender import generate
+
+
+def distilled_copy(path, steps):
+    """The tiny model with card.distillation = {teacher, sampling: {ddim, steps}, substeps}."""
+    with zipfile.ZipFile(TINY_MODEL) as source:
+        members = {name: source.read(name) for name in source.namelist()}
+    manifest = json.loads(str(np.load(io.BytesIO(members["manifest.npy"]), allow_pickle=False)))
+    manifest.setdefault("card", {})["distillation"] = {"teacher": "tiny-random.ftm", "substeps": 4,
+                                                       "sampling": {"method": "ddim", "steps": steps}}
+    buffer = io.BytesIO()
+    np.save(buffer, np.array(json.dumps(manifest)))
+    members["manifest.npy"] = buffer.getvalue()
+    with zipfile.ZipFile(path, "w") as target:
+        for name, data in members.items():
+            target.writestr(name, data)
+    return str(path)
+
+
+def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
+    bpy.ops.freetalker.add_rig()
+    fresh_scene.frame_start = 1
+    add_segment(fresh_scene, 1, 49, text="a person waves")   # 2 s at 24 fps
+    settings = fresh_scene.freetalker
+    settings.steps_preset, settings.method = "DRAFT", "DDPM"   # the sampler setting does not apply to it
+    student = distilled_copy(tmp_path / "student.ftm", steps=3)
+
+    request = generate.gather(fresh_scene, model=student)
+    assert (request.model, request.steps, request.method) == (student, 3, "ddim")
+    action = generate.generate_now(fresh_scene, model=student, threads=1)
+    info = json.loads(action["freetalker"])   # what the take records about how it was made
+    assert (info["steps"], info["method"]) == (3, "ddim")
+    assert not any("distilled" in note for note in info["notes"]), info["notes"]  # it ran at its own setting
+
+    # Asked for other steps (the headless CLI's --steps), it runs them and the report says so.
+    action = generate.generate_now(fresh_scene, model=student, steps=5, threads=1)
+    notes = json.loads(action["freetalker"])["notes"]
+    assert any("distilled for 3 ddim steps" in note for note in notes), notes
+
+    mine = generate.gather(fresh_scene, model=TINY_MODEL)   # not distilled: 50 steps of the chosen sampler
+    assert (mine.model, mine.steps, mine.method) == (TINY_MODEL, 50, "ddpm")
+    settings.steps_preset = "FINAL"
+    final = generate.gather(fresh_scene, model=student)
+    assert (final.steps, final.method) == (1000, "ddpm")
+    settings.steps_preset = "DRAFT"   # the bundled default: no draft.ftm beside it is shipped (docs/MODEL.md)
+    default = generate.gather(fresh_scene)
+    assert (os.path.basename(default.model), default.steps, default.method) == ("default.ftm", 50, "ddpm")
