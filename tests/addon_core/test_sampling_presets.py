@@ -2,38 +2,11 @@
 
 The model files here are the bundled tiny model with their card rewritten the way `freetalker train
 --distill-from` writes a student's (card.distillation); only the card decides the choice."""
-import io
-import json
 import os
 import shutil
-import zipfile
-
-import numpy as np
 
 from freetalker_blender.core import sampling_presets
-
-TINY_MODEL = os.path.join(os.path.dirname(__file__), "..", "..", "assets", "models", "tiny-random.ftm")
-
-
-def model_with_card(path, distillation=None):
-    """A copy of the tiny model at `path`, its card's distillation block set (None: left out)."""
-    with zipfile.ZipFile(TINY_MODEL) as source:
-        members = {name: source.read(name) for name in source.namelist()}
-    manifest = json.loads(str(np.load(io.BytesIO(members["manifest.npy"]), allow_pickle=False)))
-    manifest.setdefault("card", {}).pop("distillation", None)
-    if distillation is not None:
-        manifest["card"]["distillation"] = distillation
-    buffer = io.BytesIO()
-    np.save(buffer, np.array(json.dumps(manifest)))
-    members["manifest.npy"] = buffer.getvalue()
-    with zipfile.ZipFile(path, "w") as target:
-        for name, data in members.items():
-            target.writestr(name, data)
-    return str(path)
-
-
-def student_of(teacher_name, steps=10):
-    return {"teacher": teacher_name, "sampling": {"method": "ddim", "steps": steps}, "substeps": 4}
+from model_cards import TINY_MODEL, student_card as student_of, tiny_model_with_distillation as model_with_card
 
 
 def test_draft_with_the_default_model_runs_the_bundled_draft_model_at_its_steps(tmp_path):

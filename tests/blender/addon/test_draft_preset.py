@@ -1,32 +1,17 @@
 """The Steps presets in a real Blender: Draft runs a distilled model at the setting its card names (the
 tiny model with a student's card, as `freetalker train --distill-from` writes it), the take records it,
 and a model that is not distilled gets 50 steps of the chosen sampler; Final is 1000 steps."""
-import io
 import json
 import os
-import zipfile
+import sys
 
 import bpy
-import numpy as np
 
-from conftest import TINY_MODEL, add_segment
+from conftest import ROOT, TINY_MODEL, add_segment
 from freetalker_blender.blender import generate
 
-
-def distilled_copy(path, steps):
-    """The tiny model with card.distillation = {teacher, sampling: {ddim, steps}, substeps}."""
-    with zipfile.ZipFile(TINY_MODEL) as source:
-        members = {name: source.read(name) for name in source.namelist()}
-    manifest = json.loads(str(np.load(io.BytesIO(members["manifest.npy"]), allow_pickle=False)))
-    manifest.setdefault("card", {})["distillation"] = {"teacher": "tiny-random.ftm", "substeps": 4,
-                                                       "sampling": {"method": "ddim", "steps": steps}}
-    buffer = io.BytesIO()
-    np.save(buffer, np.array(json.dumps(manifest)))
-    members["manifest.npy"] = buffer.getvalue()
-    with zipfile.ZipFile(path, "w") as target:
-        for name, data in members.items():
-            target.writestr(name, data)
-    return str(path)
+sys.path.insert(0, os.path.join(ROOT, "tests", "addon_core"))
+from model_cards import student_card, tiny_model_with_distillation  # noqa: E402
 
 
 def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
@@ -35,7 +20,7 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
     add_segment(fresh_scene, 1, 49, text="a person waves")   # 2 s at 24 fps
     settings = fresh_scene.freetalker
     settings.steps_preset, settings.method = "DRAFT", "DDPM"   # the sampler setting does not apply to it
-    student = distilled_copy(tmp_path / "student.ftm", steps=3)
+    student = tiny_model_with_distillation(tmp_path / "student.ftm", student_card("tiny-random.ftm", steps=3))
 
     request = generate.gather(fresh_scene, model=student)
     assert (request.model, request.steps, request.method) == (student, 3, "ddim")

@@ -89,25 +89,18 @@ TEST(Distillation, BadTeachersAndStepCountsAreRefusedByName) {
   teacher.steps = 5;
   ft::train(teacher);
 
-  const auto message_of = [](const ft::TrainerConfig& config) {
-    try {
-      ft::train(config);
-    } catch (const ft::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
+  using ft_test::expect_error;
   ft::TrainerConfig missing = student_config(dir);
   missing.distill_from = (dir / "nope.ftm").string();
-  EXPECT_NE(message_of(missing).find("distill_from"), std::string::npos) << message_of(missing);
+  expect_error([&] { ft::train(missing); }, "'distill_from' names no file");
 
   ft::TrainerConfig one_step = student_config(dir);
   one_step.distill_steps = 1;
-  EXPECT_NE(message_of(one_step).find("distill_steps"), std::string::npos);
+  expect_error([&] { ft::train(one_step); }, "'distill_steps' must be at least 2");
 
   ft::TrainerConfig too_fine = student_config(dir);  // 60 steps of 100 leave < 8 timesteps per step
   too_fine.distill_steps = 60;
-  EXPECT_NE(message_of(too_fine).find("fewer than 8 timesteps"), std::string::npos) << message_of(too_fine);
+  expect_error([&] { ft::train(too_fine); }, "leave fewer than 8 timesteps");
 
   // A student whose stats differ from the teacher's (an existing model resumed as the student).
   ft::ModelBundle other = ft::load_model(teacher.model);
@@ -116,9 +109,7 @@ TEST(Distillation, BadTeachersAndStepCountsAreRefusedByName) {
   ft::TrainerConfig mismatched = student_config(dir);
   mismatched.model = (dir / "other.ftm").string();
   mismatched.steps = 10;
-  const std::string why = message_of(mismatched);
-  EXPECT_NE(why.find("teacher.ftm"), std::string::npos) << why;
-  EXPECT_NE(why.find("motion statistics"), std::string::npos) << why;
+  expect_error([&] { ft::train(mismatched); }, "teacher.ftm: cannot distil from this teacher: its motion statistics");
   EXPECT_FALSE(fs::exists(dir / "student.ftm"));  // nothing written by a refused run
 }
 
