@@ -457,6 +457,9 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   const std::vector<std::string> captions = distinct_captions(data);
   StartingPoint start = resume_or_create(config, data);
   ModelBundle& model = start.model;
+  if (config.distill_from.empty() && model.card.contains("distillation"))
+    throw Error(config.model + ": is a distilled student (its card names its teacher and steps): resume it with "
+                               "--distill-from and its teacher; plain training would leave a card that no longer holds");
   int step = start.step;
   std::vector<double>& losses = start.losses;
   const TextMode text_mode = choose_text_mode(config, data, model, start.resumed);

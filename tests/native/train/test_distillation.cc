@@ -80,6 +80,12 @@ TEST(Distillation, ThreeStepStudentLandsWhereTheTeachersLongChainDoes) {
   EXPECT_EQ(stored.card["distillation"]["sampling"]["method"], "ddim");
   EXPECT_EQ(stored.training["config"]["distill"]["substeps"], 8);
   EXPECT_TRUE(torch::equal(stored.mean, ft::load_model(teacher).mean));  // the teacher's normalisation
+
+  ft::TrainerConfig plain = student_config(dir);  // resumed without its teacher: refused, file kept
+  plain.distill_from.clear();
+  plain.steps = 310;
+  ft_test::expect_error([&] { ft::train(plain); }, "is a distilled student");
+  EXPECT_EQ(ft::load_model(student).training["step"], 300);
 }
 
 TEST(Distillation, BadTeachersAndStepCountsAreRefusedByName) {
