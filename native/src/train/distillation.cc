@@ -20,12 +20,12 @@ void require_same(const std::string& path, const char* what, long long teacher, 
                 " but the student's is " + std::to_string(student));
 }
 
+// A schedule table's value at each window's timestep ([B] int64), shaped to scale [B, N, D].
+torch::Tensor scale(const torch::Tensor& table, const torch::Tensor& t) { return table.index_select(0, t).view({-1, 1, 1}); }
+
 // One DDIM (η = 0) step of every window from its timestep `from` to `to` ([B] int64 each), given x̂0.
 torch::Tensor ddim_step(const DistillationTeacher& teacher, const torch::Tensor& x, const torch::Tensor& x0_hat,
                         const torch::Tensor& from, const torch::Tensor& to) {
-  const auto scale = [](const torch::Tensor& table, const torch::Tensor& t) {
-    return table.index_select(0, t).view({-1, 1, 1});
-  };
   const torch::Tensor eps =
       (x - scale(teacher.sqrt_alpha_bar, from) * x0_hat) / scale(teacher.sqrt_one_minus, from);
   return scale(teacher.sqrt_alpha_bar, to) * x0_hat + scale(teacher.sqrt_one_minus, to) * eps;
@@ -98,9 +98,6 @@ torch::Tensor distillation_loss(Denoiser& student, DistillationTeacher& teacher,
   const torch::Tensor k = torch::randint(0, teacher.student_steps, {batch}, long_options);
   const torch::Tensor t = teacher.grid.index_select(0, k);
   const torch::Tensor s = teacher.grid.index_select(0, (k - 1).clamp_min(0));
-  const auto scale = [](const torch::Tensor& table, const torch::Tensor& at) {
-    return table.index_select(0, at).view({-1, 1, 1});
-  };
   const torch::Tensor x_t =
       scale(teacher.sqrt_alpha_bar, t) * x0 + scale(teacher.sqrt_one_minus, t) * torch::randn_like(x0);
 
