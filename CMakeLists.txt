@@ -51,6 +51,8 @@ find_package(ZLIB REQUIRED)
 if(FT_WITH_TORCH)
   # Debian's libtorch-dev; the torch-free core below does not link it.
   find_package(Torch REQUIRED)
+  # Sampling splits a batch over the cores in an OpenMP team (engine/threads.h); the same libgomp as torch's.
+  find_package(OpenMP COMPONENTS CXX)
 endif()
 
 # Where the core looks for assets/ when no path is given (overridable at run time by FREETALKER_ASSETS).

@@ -22,6 +22,7 @@
 #include "freetalker/conditions/audio_decode.h"
 #include "freetalker/engine/generate.h"
 #include "freetalker/engine/model_file.h"
+#include "freetalker/engine/model_pool.h"
 #include "freetalker/engine/text_encoder.h"
 #include "freetalker/engine/threads.h"
 #include "freetalker/eval/seam_metrics.h"
@@ -146,7 +147,7 @@ void add_bench_generate_command(CLI::App& bench) {
   struct Options {
     std::string layout = "demo", audio, model, method = "ddpm";
     double minutes = 1;
-    int steps = 50, threads = 0, batch = 8;
+    int steps = 50, threads = 0, batch = 8, repeats = 3;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = bench.add_subcommand("generate", "Wall time and peak memory of generate() on a benchmark timeline");
@@ -160,6 +161,9 @@ void add_bench_generate_command(CLI::App& bench) {
   sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights)");
   sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
   sub->add_option("--batch", opt->batch, "clips per batched forward")->capture_default_str();
+  sub->add_option("--repeats", opt->repeats, "runs of each thread count; the fastest of each is printed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   sub->callback([opt] {
     const std::filesystem::path audio = std::filesystem::absolute(opt->audio);
     std::filesystem::path scratch;
@@ -180,18 +184,30 @@ void add_bench_generate_command(CLI::App& bench) {
       out = generate(timeline, config);
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    GeneratedMotion m;
-    const double seconds = timed(opt->threads, m);
+    // Both timed runs find the model loaded, as a second Generate press does; otherwise the first run alone
+    // would pay for reading the file and starting the text encoder, and the speed-up would read low.
+    { const ModelLease preload = lease_model(model, config.device); }
+    // The threaded run and the one-core run alternate, best of each: the machines are noisy.
     const int used = opt->threads <= 0 || opt->threads > hardware_threads() ? hardware_threads() : opt->threads;
-    GeneratedMotion single;
-    const double one_thread = used > 1 ? timed(1, single) : seconds;  // the same run on one core, for the speed-up
+    GeneratedMotion m, single;
+    double seconds = 1e300, one_thread = 1e300;
+    for (int r = 0; r < opt->repeats; ++r) {
+      GeneratedMotion run;
+      if (const double s = timed(opt->threads, run); s < seconds) seconds = s, m = std::move(run);
+      if (used == 1) continue;
+      if (const double s = timed(1, run); s < one_thread) one_thread = s, single = std::move(run);
+    }
+    if (used == 1) one_thread = seconds;
     if (!scratch.empty()) std::filesystem::remove_all(scratch);
     const double output_mib = (m.clip.rotations.size() + m.clip.translation.size() + m.positions.size()) * 8.0 / 1048576.0;
     std::printf("bench generate: layout %s, %.1f s of motion (%d frames at %g fps, %zu clips), %d %s steps, batch %d\n",
                 opt->layout.c_str(), m.clip.frames() / m.fps, m.clip.frames(), m.fps, m.report["clips"].size(), opt->steps,
                 opt->method.c_str(), opt->batch);
-    std::printf("  wall %.1f s (conditions %.1f s, sampling %.1f s); peak RSS %.0f MiB (%.0f MiB before; output %.1f MiB)\n",
-                seconds, double(m.report["seconds"]["conditions"]), double(m.report["seconds"]["sampling"]), peak_rss_mib(),
+    const auto& stage = m.report["seconds"];
+    std::printf("  wall %.1f s, best of %d (conditions %.2f s, sampling %.2f s, decoding %.2f s, the rest %.2f s); "
+                "peak RSS %.0f MiB (%.0f MiB before; output %.1f MiB)\n",
+                seconds, opt->repeats, double(stage["conditions"]), double(stage["sampling"]), double(stage["decoding"]),
+                seconds - double(stage["conditions"]) - double(stage["sampling"]) - double(stage["decoding"]), peak_rss_mib(),
                 rss_before, output_mib);
     if (used > 1)
       std::printf("  %d threads: %.2f× the speed of 1 thread (%.1f s), sampling %.2f×\n", used, one_thread / seconds,

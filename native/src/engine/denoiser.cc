@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "freetalker/base/error.h"
+#include "freetalker/engine/threads.h"
 
 namespace ft {
 namespace {
@@ -164,6 +165,20 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
     fail("timestep " + std::to_string(t_min < 0 ? t_min : t_max) + " is outside [0, " +
          std::to_string(config_.diffusion_steps) + ")");
 
+  const bool inference = !is_training() && !torch::GradMode::is_enabled();
+  if (!inference || !x_t.device().is_cpu() || row_parts(batch) == 1) return predict(x_t, t, text, audio);
+  // Sampling on CPU: the rows are independent, so each core takes a slice of them (threads.h).
+  std::vector<torch::Tensor> slices(row_parts(batch));
+  run_row_parts(batch, [&](int part, int64_t from, int64_t count) {
+    slices[part] = predict(x_t.narrow(0, from, count), t.narrow(0, from, count), text.narrow(0, from, count),
+                           audio.narrow(0, from, count));
+  });
+  return torch::cat(slices, 0);
+}
+
+torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
+                                    const torch::Tensor& audio) {
+  const int64_t frames = x_t.size(1);
   const torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
   const torch::Tensor text_token = text_in_->forward(text);
   const torch::Tensor first = token_in_->forward(torch::cat({text_token, time_token}, -1)).unsqueeze(1);

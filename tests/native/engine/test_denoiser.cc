@@ -7,6 +7,7 @@
 #include "engine/tiny_model.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/denoiser.h"
+#include "freetalker/engine/threads.h"
 #include "test_support.h"
 
 namespace {
@@ -119,6 +120,25 @@ TEST(Denoiser, FusedInferencePathMatchesTheModulePath) {
   }
   EXPECT_LT((fused - reference).abs().max().item<double>(), 1e-4);
   EXPECT_GT(reference.abs().max().item<double>(), 0.1);
+}
+
+// Sampling on 2 cores splits a batch's rows between them (threads.h); the motion must not depend on it.
+TEST(Denoiser, SamplingSplitOverCoresGivesTheOneCoreResult) {
+  if (ft::hardware_threads() < 2) GTEST_SKIP() << "one core: nothing to split";
+  ft::Denoiser net = tiny_net();
+  const Inputs in = random_inputs(net->config(), 5, 12, 6);
+  torch::Tensor one_core, two_cores;
+  {
+    const ft::ThreadCountScope scope(1);
+    one_core = run(net, in);
+  }
+  {
+    const ft::ThreadCountScope scope(2);
+    ASSERT_EQ(ft::row_parts(5), 2);
+    two_cores = run(net, in);
+  }
+  EXPECT_LT((two_cores - one_core).abs().max().item<double>(), 1e-5);
+  EXPECT_GT(one_core.abs().max().item<double>(), 0.1);
 }
 
 TEST(Denoiser, BatchItemsDoNotInteract) {

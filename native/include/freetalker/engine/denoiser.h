@@ -46,6 +46,9 @@ class DenoiserImpl : public torch::nn::Module {
   int64_t parameter_count() const;
 
  private:
+  // forward without the checks, on rows the caller has validated (forward splits sampling over cores)
+  torch::Tensor predict(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
+                        const torch::Tensor& audio);
   torch::Tensor encode_for_inference(const torch::Tensor& tokens) const;  // eval + no-grad fast path
   DenoiserConfig config_;
   torch::nn::Linear motion_in_{nullptr}, audio_in_{nullptr}, text_in_{nullptr}, token_in_{nullptr};

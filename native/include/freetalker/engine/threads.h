@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "freetalker/base/seeds.h"  // mix_seed, long declared here
 
@@ -25,6 +26,22 @@ int hardware_threads();
 // (extra threads only spin against each other: --threads 10000 took 104 s for a 1.3-s generation).
 // Returns the number of torch threads set.
 int configure_threads(int threads);
+
+// What the last configure_threads (or the end of a ThreadCountScope) set; 1 before any call. Sampling
+// splits a batch's rows over this many cores (engine/row_parallel.h).
+int configured_threads();
+
+// Inference split by rows (issue 20): one forward over B rows runs as row_parts(B) forwards at once, a
+// contiguous slice of rows each on its own core, in the caller's grad and inference mode. Meanwhile
+// OpenBLAS runs single-threaded, so each slice's GEMMs stay on its core: on 2 cores this keeps both busy
+// through the attention, norms and activations, which ATen's single-threaded pool runs on one.
+//
+//   std::vector<torch::Tensor> out(ft::row_parts(rows));
+//   ft::run_row_parts(rows, [&](int part, int64_t from, int64_t count) { out[part] = f(from, count); });
+//
+// A part's exception is rethrown once every part has finished.
+int row_parts(int64_t rows);  // min(rows, configured_threads()), at least 1
+void run_row_parts(int64_t rows, const std::function<void(int part, int64_t from, int64_t count)>& part);
 
 // configure_threads for a scope: the intra-op thread count is process-wide, so long calls (training,
 // generate) restore the caller's when they end — Python and the add-on run other work in the process.
@@ -39,6 +56,7 @@ class ThreadCountScope {
  private:
   int previous_;
   int previous_blas_;  // 0: no OpenBLAS to restore
+  int previous_configured_;
   int used_;
 };
 
