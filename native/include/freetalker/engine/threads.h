@@ -3,8 +3,9 @@
 //   ft::configure_threads(0);   // all cores for OpenBLAS's GEMMs, ATen's own pool single-threaded
 //   { ft::ThreadCountScope scope(2); ... }   // the same, restoring the caller's counts at scope exit
 //
-// Why: Debian's libtorch calls OpenBLAS (the OpenMP build), and when both torch and OpenBLAS spread
-// work over OpenMP threads on a small machine, their threads spin-wait on each other (measured on a
+// Why: Debian's libtorch calls OpenBLAS (the pthread build, which its libblas.so.3 alternative picks),
+// and when both torch's OpenMP pool and OpenBLAS's threads spread work on a small machine, they
+// spin-wait on each other (measured on a
 // 2-core box: 3.5 s per guided sampling step with both threaded, 0.28 s with one of them at 1). Which
 // one gets the cores matters too: the GEMMs are most of the work, and ATen's pool does not reach
 // inside them. On 2 cores (`freetalker bench generate`, demo layout, 20 DDIM steps, the shipped model):
