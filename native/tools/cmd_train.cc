@@ -48,6 +48,7 @@ void add_train_command(CLI::App& app) {
     TrainerConfig config;
     std::string loss = "huber";
     int window = 0;  // 0 = the model's frame count
+    bool text_frames = false;
   };
   auto opt = std::make_shared<Options>();
   TrainerConfig& c = opt->config;
@@ -71,6 +72,8 @@ void add_train_command(CLI::App& app) {
   sub->add_option("--heads", d.heads, "new model: attention heads")->capture_default_str();
   sub->add_option("--ff", d.ff_dim, "new model: feed-forward width")->capture_default_str();
   sub->add_option("--frames", d.max_frames, "new model: most frames per clip (20 fps)")->capture_default_str();
+  sub->add_flag("--text-frames", opt->text_frames,
+                "new model: the text embedding also goes to every frame token, not only token 0 (docs/MODEL.md)");
   sub->add_option("--window", opt->window, "frames per training window (0 = the model's frame count)")
       ->capture_default_str();
   sub->add_option("--checkpoint-every", c.checkpoint_every, "steps between checkpoints (0 = only at the end)")
@@ -118,12 +121,13 @@ void add_train_command(CLI::App& app) {
     config.loss = opt->loss == "mse" ? TrainingLoss::mse : TrainingLoss::huber;
     const bool resuming = std::filesystem::exists(config.model);
     config.window = opt->window;  // 0: the model's frame count (a resumed model keeps the one it was built with)
+    config.denoiser.text_frames = opt->text_frames ? 1 : 0;
     if (!resuming && !config.distill_from.empty())
       std::fprintf(stderr, "distilling %s into a new student %s for %d DDIM steps (%d teacher steps each)\n",
                    config.distill_from.c_str(), config.model.c_str(), config.distill_steps, config.distill_substeps);
     else if (resuming)
       std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames "
-                           "are ignored)\n", config.model.c_str());
+                           "/--text-frames are ignored)\n", config.model.c_str());
 
     TrainingReport report;
     {

@@ -60,6 +60,7 @@ void DenoiserConfig::validate() const {
   require_in_range("ff_dim", ff_dim, 1, kMaxFeedForwardDim);
   require_in_range("max_frames", max_frames, 1, kMaxFrames);
   require_in_range("diffusion_steps", diffusion_steps, 1, kMaxDiffusionSteps);
+  require_in_range("text_frames", text_frames, 0, 1);
   if (latent_dim % heads != 0)
     throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " is not divisible by 'heads' = " +
                 std::to_string(heads));
@@ -74,14 +75,16 @@ int64_t DenoiserConfig::parameter_count() const {
   const int64_t d = latent_dim;
   const int64_t per_layer = linear(d, 3 * d) + linear(d, d) + linear(d, ff_dim) + linear(ff_dim, d) + 4 * d;
   return linear(motion_dim, d) + linear(audio_dim, d) + linear(text_dim, d) + linear(2 * d, d) +
-         2 * linear(d, d) + layers * per_layer + linear(d, motion_dim);
+         2 * linear(d, d) + layers * per_layer + linear(d, motion_dim) + (text_frames ? linear(text_dim, d) : 0);
 }
 
 nlohmann::json DenoiserConfig::to_json() const {
-  return {{"motion_dim", motion_dim}, {"audio_dim", audio_dim},   {"text_dim", text_dim},
+  nlohmann::json j = {{"motion_dim", motion_dim}, {"audio_dim", audio_dim},   {"text_dim", text_dim},
           {"latent_dim", latent_dim}, {"layers", layers},         {"heads", heads},
           {"ff_dim", ff_dim},         {"max_frames", max_frames}, {"dropout", dropout},
           {"diffusion_steps", diffusion_steps}};
+  if (text_frames) j["text_frames"] = text_frames;  // absent: the files of models without it stay as they were
+  return j;
 }
 
 DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
@@ -91,7 +94,7 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"motion_dim", &config.motion_dim}, {"audio_dim", &config.audio_dim}, {"text_dim", &config.text_dim},
       {"latent_dim", &config.latent_dim}, {"layers", &config.layers},       {"heads", &config.heads},
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
-      {"diffusion_steps", &config.diffusion_steps}};
+      {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
   for (const auto& [key, value] : j.items()) {
     if (key == "dropout") {
       if (!value.is_number()) throw Error("denoiser config: 'dropout' must be a number");
@@ -130,6 +133,12 @@ DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
   // training separates them because each layer sees different inputs.
   encoder_ = register_module("encoder", torch::nn::TransformerEncoder(
                                             torch::nn::TransformerEncoderOptions(layer_options, config_.layers)));
+  if (config_.text_frames) {
+    text_frames_in_ = register_module("text_frames_in", torch::nn::Linear(config_.text_dim, d));
+    torch::NoGradGuard no_grad;
+    text_frames_in_->weight.zero_();
+    text_frames_in_->bias.zero_();
+  }
   motion_out_ = register_module("motion_out", torch::nn::Linear(d, config_.motion_dim));
   position_dropout_ = register_module("position_dropout", torch::nn::Dropout(config_.dropout));
   // One table serves frame positions (rows 0..N) and timestep embeddings (rows t), like the official pe.
@@ -182,8 +191,13 @@ torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tenso
   const torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
   const torch::Tensor text_token = text_in_->forward(text);
   const torch::Tensor first = token_in_->forward(torch::cat({text_token, time_token}, -1)).unsqueeze(1);
-  const torch::Tensor frame_tokens =
-      token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
+  torch::Tensor frame_tokens = token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
+  if (config_.text_frames) {
+    // Sentence embeddings are unit length (values of rms 1/√dim): scaled to unit rms, the path's
+    // weights learn at the pace of the other inputs' under Adam, whose steps do not scale with inputs.
+    const double unit_rms = std::sqrt(static_cast<double>(config_.text_dim));
+    frame_tokens = frame_tokens + text_frames_in_->forward(text * unit_rms).unsqueeze(1);
+  }
   torch::Tensor tokens = torch::cat({first, frame_tokens}, 1) + positions_.slice(0, 0, frames + 1).unsqueeze(0);
   tokens = position_dropout_->forward(tokens);
   // No padding mask, as in the official model.

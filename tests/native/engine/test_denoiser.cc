@@ -53,7 +53,9 @@ TEST(Denoiser, AnalyticParameterCountMatchesTheModule) {
   ft::DenoiserConfig odd = tiny_config();
   odd.motion_dim = 7, odd.audio_dim = 5, odd.text_dim = 3, odd.latent_dim = 12, odd.heads = 3, odd.ff_dim = 9;
   odd.layers = 3;
-  for (const ft::DenoiserConfig& config : {tiny_config(), odd}) {
+  ft::DenoiserConfig with_text_frames = odd;
+  with_text_frames.text_frames = 1;
+  for (const ft::DenoiserConfig& config : {tiny_config(), odd, with_text_frames}) {
     ft::Denoiser net(config);
     EXPECT_EQ(net->parameter_count(), config.parameter_count());
   }
@@ -176,6 +178,39 @@ TEST(Denoiser, TextReachesEveryFrameThroughAttention) {
   no_text.text = torch::zeros_like(in.text);
   const torch::Tensor per_frame = (run(net, in) - run(net, no_text)).abs().amax(-1)[0];
   for (int f = 0; f < 8; ++f) EXPECT_GT(per_frame[f].item<double>(), 1e-7) << "frame " << f;
+}
+
+// The per-frame text path (config.text_frames) starts at zero, so a model grown with it computes what
+// the model without it did; once trained, text reaches each frame token directly.
+TEST(Denoiser, TheTextFramesPathStartsSilentAndThenCarriesTextToEveryFrame) {
+  ft::Denoiser plain = tiny_net(8);
+  ft::DenoiserConfig config = tiny_config();
+  config.text_frames = 1;
+  ft::Denoiser grown(config);
+  grown->eval();
+  auto grown_params = grown->named_parameters();
+  {
+    torch::NoGradGuard no_grad;
+    for (const auto& item : plain->named_parameters()) grown_params[item.key()].copy_(item.value());
+  }
+  const Inputs in = random_inputs(config, 2, 8, 9);
+  EXPECT_TRUE(torch::equal(run(grown, in), run(plain, in)));
+
+  {
+    torch::NoGradGuard no_grad;
+    grown_params["text_frames_in.weight"].normal_(0, 0.1);
+  }
+  Inputs other_text = in;
+  other_text.text = torch::randn_like(in.text);
+  const torch::Tensor changed = (run(grown, in) - run(grown, other_text)).abs().amax(-1);
+  const torch::Tensor through_attention = (run(plain, in) - run(plain, other_text)).abs().amax(-1);
+  for (int f = 0; f < 8; ++f) EXPECT_GT(changed[0][f].item<double>(), through_attention[0][f].item<double>()) << "frame " << f;
+
+  EXPECT_FALSE(tiny_config().to_json().contains("text_frames"));  // files without it stay as they were
+  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).text_frames, 1);
+  nlohmann::json bad = config.to_json();
+  bad["text_frames"] = 2;
+  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'text_frames' = 2 must be in [0, 1]");
 }
 
 TEST(Denoiser, BadInputsThrowClearErrors) {

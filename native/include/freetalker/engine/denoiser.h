@@ -28,6 +28,10 @@ struct DenoiserConfig {
   int max_frames = 180;
   double dropout = 0.1;
   int diffusion_steps = 1000;
+  // 1: the text embedding, scaled to unit rms, is also projected and added to every frame token (a
+  // zero-initialised path, so a model grown from one without it starts as that model); 0: text reaches
+  // the frames only through token 0 and attention, as in the official model. In the file only when 1.
+  int text_frames = 0;
 
   void validate() const;  // throws ft::Error naming the bad field
   // What DenoiserImpl::parameter_count() will be, without allocating the module (so an untrusted
@@ -54,6 +58,7 @@ class DenoiserImpl : public torch::nn::Module {
   torch::nn::Linear motion_in_{nullptr}, audio_in_{nullptr}, text_in_{nullptr}, token_in_{nullptr};
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::TransformerEncoder encoder_{nullptr};
+  torch::nn::Linear text_frames_in_{nullptr};  // only with config.text_frames
   torch::nn::Linear motion_out_{nullptr};
   torch::nn::Dropout position_dropout_{nullptr};
   torch::Tensor positions_;  // [max(max_frames + 1, diffusion_steps), latent] sinusoidal table (buffer)
