@@ -126,8 +126,8 @@ void add_train_command(CLI::App& app) {
       std::fprintf(stderr, "distilling %s into a new student %s for %d DDIM steps (%d teacher steps each)\n",
                    config.distill_from.c_str(), config.model.c_str(), config.distill_steps, config.distill_substeps);
     else if (resuming)
-      std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames "
-                           "/--text-frames are ignored)\n", config.model.c_str());
+      std::fprintf(stderr, "resuming %s (its stored network shape is used; --latent/--layers/--heads/--ff/--frames/"
+                           "--text-frames are ignored)\n", config.model.c_str());
 
     TrainingReport report;
     {

@@ -80,9 +80,9 @@ int64_t DenoiserConfig::parameter_count() const {
 
 nlohmann::json DenoiserConfig::to_json() const {
   nlohmann::json j = {{"motion_dim", motion_dim}, {"audio_dim", audio_dim},   {"text_dim", text_dim},
-          {"latent_dim", latent_dim}, {"layers", layers},         {"heads", heads},
-          {"ff_dim", ff_dim},         {"max_frames", max_frames}, {"dropout", dropout},
-          {"diffusion_steps", diffusion_steps}};
+                      {"latent_dim", latent_dim}, {"layers", layers},         {"heads", heads},
+                      {"ff_dim", ff_dim},         {"max_frames", max_frames}, {"dropout", dropout},
+                      {"diffusion_steps", diffusion_steps}};
   if (text_frames) j["text_frames"] = text_frames;  // absent: the files of models without it stay as they were
   return j;
 }

@@ -29,7 +29,7 @@ int hardware_threads();
 int configure_threads(int threads);
 
 // What the last configure_threads (or the end of a ThreadCountScope) set; 1 before any call. Sampling
-// splits a batch's rows over this many cores (engine/row_parallel.h).
+// splits a batch's rows over this many cores (run_row_parts below).
 int configured_threads();
 
 // Inference split by rows (issue 20): one forward over B rows runs as row_parts(B) forwards at once, a
