@@ -70,3 +70,24 @@ def test_cli_text_prints_tokens_and_nearest_captions(minilm_model):
 def test_a_missing_encoder_names_the_fix():
     with pytest.raises(ValueError, match="(?s)not installed.*setup.sh"):
         ft.pretrained_text_embeddings(["a"], name="no-such-encoder")
+
+
+def test_a_text_frames_model_records_the_path_keeps_it_when_resumed_and_generates(minilm_model, tmp_path):
+    data, model = minilm_model.parent / "data", tmp_path / "frames.ftm"
+    shape = ["--latent", "32", "--layers", "1", "--heads", "2", "--ff", "64", "--frames", "120", "--batch", "2",
+             "--text-encoder", "minilm", "--threads", "1"]
+    subprocess.run([CLI, "train", data, "--model", model, "--steps", "2", "--text-frames", *shape],
+                   check=True, capture_output=True)
+    info = lambda: subprocess.run([CLI, "info", model], check=True, capture_output=True, text=True).stdout
+    assert "text_frames: 1" in info()
+    assert "text_frames" not in subprocess.run([CLI, "info", minilm_model], check=True, capture_output=True,
+                                               text=True).stdout  # off unless asked for
+    resumed = subprocess.run([CLI, "train", data, "--model", model, "--steps", "3", "--batch", "2", "--threads", "1"],
+                             check=True, capture_output=True, text=True)
+    assert "--text-frames are ignored" in resumed.stderr and "text_frames: 1" in info()
+    talk = tmp_path / "talk.json"
+    talk.write_text(json.dumps({"segments": [{"start": 0, "end": 2, "text": "a person waves"}]}))
+    done = subprocess.run([CLI, "generate", talk, "-m", model, "-o", tmp_path / "out.npz", "--steps", "2",
+                           "--method", "ddim", "--threads", "1"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert np.load(tmp_path / "out.npz")["joints"].shape[0] == 60
