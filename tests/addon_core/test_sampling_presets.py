@@ -6,12 +6,12 @@ import os
 import shutil
 
 from freetalker_blender.core import sampling_presets
-from model_cards import TINY_MODEL, student_card as student_of, tiny_model_with_distillation as model_with_card
+from model_cards import TINY_MODEL, student_card, tiny_model_with_distillation
 
 
 def test_draft_with_the_default_model_runs_the_bundled_draft_model_at_its_steps(tmp_path):
-    default = model_with_card(tmp_path / "default.ftm")
-    draft = model_with_card(tmp_path / "draft.ftm", student_of("default.ftm", steps=8))
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
+    draft = tiny_model_with_distillation(tmp_path / "draft.ftm", student_card("default.ftm", steps=8))
     chosen = sampling_presets.choose("DRAFT", default, "ddpm", 100, default)
     assert chosen == sampling_presets.Sampling(draft, 8, "ddim", True)
     # Final and Custom keep the default model and the chosen sampler.
@@ -22,14 +22,14 @@ def test_draft_with_the_default_model_runs_the_bundled_draft_model_at_its_steps(
 
 
 def test_a_draft_model_distilled_from_another_teacher_is_not_used(tmp_path):
-    default = model_with_card(tmp_path / "default.ftm")
-    model_with_card(tmp_path / "draft.ftm", student_of("someone-else.ftm"))
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
+    tiny_model_with_distillation(tmp_path / "draft.ftm", student_card("someone-else.ftm"))
     assert sampling_presets.choose("DRAFT", default, "ddpm", 100, default) == \
         sampling_presets.Sampling(default, 50, "ddpm", False)
 
 
 def test_without_a_draft_model_draft_is_50_steps_of_the_chosen_sampler(tmp_path):
-    default = model_with_card(tmp_path / "default.ftm")
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
     assert sampling_presets.choose("DRAFT", default, "ddim", 100, default) == \
         sampling_presets.Sampling(default, 50, "ddim", False)
     shutil.copy(TINY_MODEL, tmp_path / "draft.ftm")  # a draft.ftm that is not distilled: ignored too
@@ -37,21 +37,21 @@ def test_without_a_draft_model_draft_is_50_steps_of_the_chosen_sampler(tmp_path)
 
 
 def test_a_chosen_distilled_model_runs_at_its_own_setting_and_others_ignore_the_draft(tmp_path):
-    default = model_with_card(tmp_path / "default.ftm")
-    model_with_card(tmp_path / "draft.ftm", student_of("default.ftm"))
-    mine = model_with_card(tmp_path / "mine-fast.ftm", student_of("mine.ftm", steps=6))
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
+    tiny_model_with_distillation(tmp_path / "draft.ftm", student_card("default.ftm"))
+    mine = tiny_model_with_distillation(tmp_path / "mine-fast.ftm", student_card("mine.ftm", steps=6))
     assert sampling_presets.choose("DRAFT", mine, "ddpm", 100, default) == \
         sampling_presets.Sampling(mine, 6, "ddim", True)
-    other = model_with_card(tmp_path / "mine.ftm")
+    other = tiny_model_with_distillation(tmp_path / "mine.ftm")
     assert sampling_presets.choose("DRAFT", other, "ddpm", 100, default) == \
         sampling_presets.Sampling(other, 50, "ddpm", False)
 
 
 def test_unreadable_or_malformed_cards_fall_back_to_50_steps(tmp_path):
-    default = model_with_card(tmp_path / "default.ftm")
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
     broken = tmp_path / "broken.ftm"
     broken.write_text("not a model")
     assert sampling_presets.distilled_setting(str(broken)) is None
-    odd = model_with_card(tmp_path / "odd.ftm", {"teacher": "default.ftm", "sampling": {"steps": "ten"}})
+    odd = tiny_model_with_distillation(tmp_path / "odd.ftm", {"teacher": "default.ftm", "sampling": {"steps": "ten"}})
     assert sampling_presets.distilled_setting(odd) is None
     assert sampling_presets.choose("DRAFT", odd, "ddpm", 100, default).steps == 50

@@ -175,9 +175,10 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
          std::to_string(config_.diffusion_steps) + ")");
 
   const bool inference = !is_training() && !torch::GradMode::is_enabled();
-  if (!inference || !x_t.device().is_cpu() || row_parts(batch) == 1) return predict(x_t, t, text, audio);
+  const int parts = inference && x_t.device().is_cpu() ? row_parts(batch) : 1;
+  if (parts == 1) return predict(x_t, t, text, audio);
   // Sampling on CPU: the rows are independent, so each core takes a slice of them (threads.h).
-  std::vector<torch::Tensor> slices(row_parts(batch));
+  std::vector<torch::Tensor> slices(parts);
   run_row_parts(batch, [&](int part, int64_t from, int64_t count) {
     slices[part] = predict(x_t.narrow(0, from, count), t.narrow(0, from, count), text.narrow(0, from, count),
                            audio.narrow(0, from, count));

@@ -64,8 +64,11 @@ int row_parts(int64_t rows) {
 
 void run_row_parts(int64_t rows, const std::function<void(int part, int64_t from, int64_t count)>& part) {
   const int parts = row_parts(rows);
-  const auto bounds = [&](int p) { return rows * p / parts; };
-  if (parts == 1) return part(0, 0, rows);
+  const auto slice = [&](int p) {
+    const int64_t from = rows * p / parts, to = rows * (p + 1) / parts;
+    part(p, from, to - from);
+  };
+  if (parts == 1) return slice(0);
 #ifdef _OPENMP
   const SetThreads set_blas = blas_set_threads();
   const int blas_before = set_blas ? blas_get_threads()() : 0;
@@ -78,7 +81,7 @@ void run_row_parts(int64_t rows, const std::function<void(int part, int64_t from
   for (int p = 0; p < parts; ++p) {
     try {
       const at::ThreadLocalStateGuard state(caller);
-      part(p, bounds(p), bounds(p + 1) - bounds(p));
+      slice(p);
     } catch (...) {
       errors[p] = std::current_exception();
     }
@@ -87,7 +90,7 @@ void run_row_parts(int64_t rows, const std::function<void(int part, int64_t from
   for (const std::exception_ptr& error : errors)
     if (error) std::rethrow_exception(error);
 #else
-  for (int p = 0; p < parts; ++p) part(p, bounds(p), bounds(p + 1) - bounds(p));  // no OpenMP: one after another
+  for (int p = 0; p < parts; ++p) slice(p);  // no OpenMP: one after another
 #endif
 }
 
