@@ -115,8 +115,9 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     joints (T, 55, 3), segment (T,), transitions (seconds where consecutive clips hand over), features
     (the model's frames at 20 fps × 659, float32) and report (per-segment frames, gamma, unknown words;
     clips; timings).
-    Options: method ("ddpm"/"ddim"), seed, max_batch, threads, device, second_take, progress(stage,
-    fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on first use.
+    Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), seed, max_batch, threads, device,
+    second_take, progress(stage, fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on
+    first use.
 
     Regenerating segments: ``base`` = the dict an earlier generate returned and ``regenerate`` = the
     segment indices (positions in the timeline's "segments" list) to sample again (with the timeline's

@@ -25,6 +25,7 @@ void GenerateConfig::validate() const {
   auto bad = [](const std::string& field, const std::string& why) { throw Error("generate: '" + field + "' " + why); };
   if (steps < 1 || steps > 1000) bad("steps", "must be in [1, 1000], got " + std::to_string(steps));
   if (method != "ddpm" && method != "ddim") bad("method", "must be ddpm or ddim, got '" + method + "'");
+  if (!(eta >= 0.0 && eta <= 1.0)) bad("eta", "must lie in [0, 1], got " + std::to_string(eta));
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) bad("speech_guidance", "must be a finite number ≥ 0");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
@@ -59,7 +60,7 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   take.max_batch = config.max_batch;
   take.second_take = config.second_take && config.handshakes;
   take.handshakes = config.handshakes;
-  take.sampler = model.sampler(config.steps, config.method);
+  take.sampler = model.sampler(config.steps, config.method, config.eta);
   take.speech_guidance = config.speech_guidance;
   take.speech_guidance_from = config.speech_guidance_from;
   return take;
@@ -251,6 +252,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
 
   label_frames(timeline, plan, out);
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
+  if (config.method == "ddim") out.report["eta"] = config.eta;   // DDPM has no η
   if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
   if (!timeline.keys.empty() && !stages.sample) out.report["keys"] = keys.report;
   out.report["model_reused"] = lease.reused();  // the pool's instance: no file read (model_pool.h)

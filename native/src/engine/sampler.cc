@@ -1,9 +1,10 @@
-// DDPM ancestral sampling from x̂0, respaced DDPM and DDIM (η = 0), with inpainting (DESIGN §8;
+// DDPM ancestral sampling from x̂0, respaced DDPM and DDIM (η in [0, 1]), with inpainting (DESIGN §8;
 // DESIGN notes §5.2). The schedule stays in double; only the per-step scalars enter the tensors.
 #include "freetalker/engine/sampler.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -118,6 +119,21 @@ int start_index(const SamplerConfig& config, int steps) {
   return static_cast<int>(rounded) - 1;
 }
 
+// One DDIM step from x_t to x_{t−1} given x̂0: the noise x_t implies is kept with weight
+// √(1 − ᾱ_{t−1} − σ²) and σ of fresh noise is added, σ² = η² β̃_t (the DDPM posterior's variance at η = 1).
+torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& x0, const NoiseSchedule& schedule, std::size_t i,
+                        double eta, NoiseSource& noise) {
+  const double sqrt_one_minus = schedule.sqrt_one_minus_alphas_cumprod[i];
+  const torch::Tensor eps = (x - x0 * schedule.sqrt_alphas_cumprod[i]) / sqrt_one_minus;
+  const double alpha_bar_prev = schedule.alphas_cumprod_prev[i];
+  if (eta == 0.0) return x0 * std::sqrt(alpha_bar_prev) + eps * std::sqrt(1.0 - alpha_bar_prev);
+  const double alpha_bar = schedule.alphas_cumprod[i];
+  const double sigma2 = eta * eta * (1.0 - alpha_bar_prev) / (sqrt_one_minus * sqrt_one_minus) *
+                        (1.0 - alpha_bar / alpha_bar_prev);
+  return x0 * std::sqrt(alpha_bar_prev) + eps * std::sqrt(std::max(0.0, 1.0 - alpha_bar_prev - sigma2)) +
+         noise.draw(x.sizes()) * std::sqrt(sigma2);
+}
+
 }  // namespace
 
 void SamplerConfig::validate() const {
@@ -125,6 +141,7 @@ void SamplerConfig::validate() const {
   if (!(start_fraction > 0.0 && start_fraction <= 1.0)) {
     throw Error("sampler config: start_fraction must lie in (0, 1], got " + std::to_string(start_fraction));
   }
+  if (!(eta >= 0.0 && eta <= 1.0)) throw Error("sampler config: eta must lie in [0, 1], got " + std::to_string(eta));
   if (method != SamplerMethod::ddpm && method != SamplerMethod::ddim) {
     throw Error("sampler config: unknown method");
   }
@@ -191,10 +208,7 @@ torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape_ref, cons
       x = x0 * schedule.posterior_mean_coef1[i] + x * schedule.posterior_mean_coef2[i] +
           noise.draw(shape) * std::exp(0.5 * schedule.posterior_log_variance_clipped[i]);
     } else {
-      const torch::Tensor eps =
-          (x - x0 * schedule.sqrt_alphas_cumprod[i]) / schedule.sqrt_one_minus_alphas_cumprod[i];
-      const double alpha_bar_prev = schedule.alphas_cumprod_prev[i];
-      x = x0 * std::sqrt(alpha_bar_prev) + eps * std::sqrt(1.0 - alpha_bar_prev);
+      x = ddim_step(x, x0, schedule, i, config.eta, noise);
     }
 
     if (hooks.progress) {

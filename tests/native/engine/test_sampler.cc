@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <atomic>
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -121,6 +122,39 @@ TEST(SamplerGolden, PartialRenoisingAtNineTenths) {
   auto ddim = config_for(10, ft::SamplerMethod::ddim);
   ddim.start_fraction = 0.9;
   EXPECT_LE(golden_deviation("ddim10_partial_noise", "ddim10_partial_out", ddim, hooks), kFloat64Tolerance);
+}
+
+// DDIM's σ² = η²·β̃: at η = 1 each step is the DDPM posterior written another way, so on the same noise
+// it must reproduce the numpy DDPM chain.
+TEST(SamplerGolden, DdimAtEtaOneIsTheDdpmChain) {
+  auto config = config_for(10, ft::SamplerMethod::ddim);
+  config.eta = 1.0;
+  EXPECT_LE(golden_deviation("ddpm10_noise", "ddpm10_out", config), 1e-10);
+}
+
+TEST(Sampler, DdimEtaInBetweenDrawsEveryStepAndLiesBetweenTheTwo) {
+  const std::vector<int64_t> shape{2, 6, 5};
+  FixedNoise noise{golden("ddpm10_noise")};   // 10 draws: x_T and one per step k > 0
+  auto sample_with = [&](double eta) {
+    noise.taken = 0;
+    ft::SampleHooks hooks;
+    hooks.noise = noise.hook();
+    auto config = config_for(10, ft::SamplerMethod::ddim);
+    config.eta = eta;
+    return ft::sample(analytic_x0, shape, base_schedule(), config, hooks);
+  };
+  const torch::Tensor deterministic = sample_with(0.0);
+  EXPECT_EQ(noise.taken, 1);
+  const torch::Tensor half = sample_with(0.5);
+  EXPECT_EQ(noise.taken, 10);
+  const torch::Tensor full = sample_with(1.0);
+  const double to_deterministic = (half - deterministic).norm().item<double>();
+  const double to_full = (half - full).norm().item<double>();
+  const double apart = (full - deterministic).norm().item<double>();
+  EXPECT_GT(to_deterministic, 0.05 * apart);
+  EXPECT_GT(to_full, 0.05 * apart);
+  EXPECT_LT(to_deterministic, apart);
+  EXPECT_LT(to_full, apart);
 }
 
 TEST(Sampler, SameSeedSameMotionOtherSeedOther) {
@@ -245,6 +279,11 @@ TEST(Sampler, RejectsBadConfigurationClearly) {
   for (double bad : {0.0, -0.5, 1.5}) {
     partial.start_fraction = bad;
     expect_error([&] { run(partial); }, "start_fraction");
+  }
+  auto stochastic = config_for(10, ft::SamplerMethod::ddim);
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    stochastic.eta = bad;
+    expect_error([&] { run(stochastic); }, "eta must lie in [0, 1]");
   }
   partial.start_fraction = 0.01;  // rounds to zero of 10 steps
   ft::SampleHooks with_start;

@@ -32,6 +32,7 @@ struct GenerateConfig {
   std::string model;                 // .ftm path; empty = default_model_path() (base/assets.h)
   int steps = 50;                    // respaced steps (1000 = the full chain)
   std::string method = "ddpm";       // ddpm | ddim
+  double eta = 0.0;                  // DDIM's stochasticity in [0, 1] (sampler.h); ignored by DDPM
   double speech_guidance = 1.0;      // > 1 strengthens what speech adds to the motion (guidance.h); 1 = off
   int speech_guidance_from = 0;      // ... only at network timesteps ≥ this (0 = all steps)
   std::optional<std::uint64_t> seed; // overrides the timeline's seed

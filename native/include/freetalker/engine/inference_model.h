@@ -5,6 +5,7 @@
 //   ft::InferenceModel m = ft::InferenceModel::load("assets/models/default.ftm", "auto");
 //   torch::Tensor e = ft::encode_prompts(m, {"waves with the right hand"});   // [1, text_dim], CPU
 //   ft::SamplerConfig s = m.sampler(50, "ddpm");                              // steps capped at the model's chain
+//   ft::SamplerConfig d = m.sampler(12, "ddim", 0.8);                         // DDIM with η = 0.8
 #pragma once
 
 #include <string>
@@ -28,7 +29,7 @@ struct InferenceModel {
   static InferenceModel load(const std::string& path, const std::string& device = "cpu");
 
   std::string directory() const;   // where the model's relative paths (CLIP tower, WavLM module) resolve
-  SamplerConfig sampler(int steps, const std::string& method) const;   // method: ddpm | ddim
+  SamplerConfig sampler(int steps, const std::string& method, double eta = 0.0) const;   // method: ddpm | ddim
 };
 
 // cpu | cuda | auto (CUDA when libtorch has it). Throws ft::Error for cuda without CUDA.

@@ -1,4 +1,4 @@
-// Sampling (DESIGN §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (η = 0), inpainting. The x̂0
+// Sampling (DESIGN §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (any η in [0, 1]), inpainting. The x̂0
 // predictor is any function; guidance.h makes the text-guided one.
 //
 //   ft::NoiseSchedule schedule = ft::NoiseSchedule::cosine(1000);
@@ -30,6 +30,11 @@ enum class SamplerMethod { ddpm, ddim };
 struct SamplerConfig {
   int steps = 1000;                       // respaced evenly over the base schedule when < its length
   SamplerMethod method = SamplerMethod::ddpm;
+  // DDIM's stochasticity (Song et al. 2021, eq. 16): 0 = the deterministic walk, 1 = the DDPM posterior's
+  // variance. In between, each step keeps part of the predicted noise and draws the rest afresh: at few
+  // steps η = 0 keeps the speed but loses the action, DDPM keeps the action but damps the motion
+  // (docs/MODEL.md, "The draft setting"). Ignored by DDPM.
+  double eta = 0.0;
   std::uint64_t seed = 0;
   // Partial re-noising (DoubleTake's second take): start from q(x_t | x_start) at this fraction of the
   // chain: step index round(start_fraction·steps) − 1, so 0.9 of 1000 starts at t = 899 (the official
@@ -39,7 +44,7 @@ struct SamplerConfig {
   // and then moved, so a seed gives the same motion on any device and precision (up to rounding).
   torch::Device device = torch::kCPU;
   torch::ScalarType dtype = torch::kFloat32;
-  void validate() const;  // throws ft::Error naming the bad field (steps ≤ 0, start_fraction ∉ (0, 1])
+  void validate() const;  // throws ft::Error naming the bad field (steps ≤ 0, start_fraction ∉ (0, 1], η ∉ [0, 1])
 };
 
 struct SampleProgress {
@@ -60,8 +65,8 @@ struct SampleHooks {
   const std::atomic<bool>* cancel = nullptr;  // checked every step; throws ft::Cancelled
   // Noise source replacing the seeded generator (tests inject fixed noise): returns N(0, 1) of `shape`.
   // Draw order (the seeded generator uses the same one): first the starting noise (x_T, or the
-  // q(x_t | x_start) noise when start_fraction < 1), then, for DDPM only, one draw per step k > 0 in
-  // sampling order. DDIM (η = 0) and DDPM's final step k = 0 draw nothing.
+  // q(x_t | x_start) noise when start_fraction < 1), then, for DDPM and DDIM with η > 0, one draw per
+  // step k > 0 in sampling order. DDIM with η = 0 and every final step k = 0 draw nothing.
   std::function<torch::Tensor(at::IntArrayRef shape)> noise;
   torch::Tensor x_start;  // required when start_fraction < 1: the motion to re-noise
 };
