@@ -57,5 +57,12 @@ def test_eval_without_labels_skips_the_classifier_and_names_bad_options(tmp_path
     assert "phrasings" not in model and "gamma_sweep" not in model and "seams" in model
     r = run("eval", MODEL, "--data", data, "--baselines", "oracle", "--steps", 2)
     assert r.returncode == 1 and "oracle" in r.stderr
+    r = run("eval", MODEL, "--data", data, "--steps", 2, "--method", "ddim", "--eta", 2)
+    assert r.returncode == 1 and "'eta' must lie in [0, 1]" in r.stderr
+    r = run("eval", MODEL, "--data", data, "--out", tmp_path / "eta", "--steps", 2, "--method", "ddim", "--eta", 0.5,
+            "--compare", MODEL, "--compare-eta", 0, "--baselines", "none", "--no-plots", "--seam-segments", 0)
+    assert r.returncode == 0, r.stderr
+    report = json.loads((tmp_path / "eta" / "eval.json").read_text())
+    assert (report["sampling"]["eta"], report["compare_sampling"]["eta"]) == (0.5, 0.0)
     r = run("eval", MODEL, "--data", tmp_path / "nowhere", "--steps", 2)
     assert r.returncode != 0 and "nowhere" in r.stderr

@@ -68,6 +68,18 @@ def test_generate_returns_the_motion_as_numpy(timeline):
     assert np.array_equal(again["rotations"], m["rotations"])
 
 
+def test_ddim_eta_adds_fresh_noise_reproducibly_and_is_reported(timeline):
+    deterministic = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", threads=1)
+    stochastic = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", eta=0.8, threads=1)
+    again = ft.generate(timeline, model=str(TINY), steps=4, method="ddim", eta=0.8, threads=1)
+    assert np.array_equal(again["rotations"], stochastic["rotations"])
+    assert np.abs(stochastic["joints"] - deterministic["joints"]).max() > 1e-3
+    assert (deterministic["report"]["eta"], stochastic["report"]["eta"]) == (0.0, 0.8)
+    assert "eta" not in ft.generate(timeline, model=str(TINY), steps=2, threads=1)["report"]   # DDPM has none
+    with pytest.raises(ValueError, match="'eta' must lie in \\[0, 1\\], got 1.5"):
+        ft.generate(timeline, model=str(TINY), steps=2, method="ddim", eta=1.5, threads=1)
+
+
 def test_more_threads_than_cores_are_capped_and_said(timeline):
     asked = (os.cpu_count() or 1) + 1000
     m = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=asked)
