@@ -146,7 +146,7 @@ void add_bench_seams_command(CLI::App& bench) {
 void add_bench_generate_command(CLI::App& bench) {
   struct Options {
     std::string layout = "demo", audio, model, method = "ddpm";
-    double minutes = 1, eta = 0;
+    double minutes = 1, eta = 0, smoothing = 0;
     int steps = 50, threads = 0, batch = 8, repeats = 3;
   };
   auto opt = std::make_shared<Options>();
@@ -158,6 +158,7 @@ void add_bench_generate_command(CLI::App& bench) {
   sub->add_option("--steps", opt->steps, "denoising steps")->capture_default_str();
   sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
   sub->add_option("--eta", opt->eta, "DDIM's stochasticity, 0 to 1")->capture_default_str();
+  sub->add_option("--smoothing", opt->smoothing, "σ in model frames of a Gaussian over the finished motion")->capture_default_str();
   sub->add_option("--audio", opt->audio, "speech file for the audio segments")->required()->check(CLI::ExistingFile);
   sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights)");
   sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
@@ -178,6 +179,7 @@ void add_bench_generate_command(CLI::App& bench) {
     config.steps = opt->steps;
     config.method = opt->method;
     config.eta = opt->eta;
+    config.smoothing = opt->smoothing;
     config.threads = opt->threads;
     config.max_batch = opt->batch;
     const auto timed = [&](int threads, GeneratedMotion& out) {

@@ -122,6 +122,7 @@ void add_eval_command(CLI::App& app) {
     int compare_steps = 0;            // 0: the same as --steps
     std::string compare_method;       // empty: the same as --method
     double compare_eta = -1;          // < 0: the same as --eta
+    double compare_smoothing = -1;    // < 0: the same as --smoothing
     bool no_plots = false, quiet = false, speech_only = false;
   };
   auto opt = std::make_shared<Options>();
@@ -134,6 +135,8 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--steps", opt->sampling.steps, "respaced sampling steps")->capture_default_str();
   sub->add_option("--method", opt->sampling.method, "ddpm or ddim")->capture_default_str();
   sub->add_option("--eta", opt->sampling.eta, "DDIM's stochasticity, 0 (deterministic) to 1 (DDPM's variance)")->capture_default_str();
+  sub->add_option("--smoothing", opt->sampling.smoothing, "σ in model frames of a Gaussian over the finished motion (0 = off)")
+      ->capture_default_str();
   sub->add_option("--speech-guidance", opt->sampling.speech_guidance,
                   "strength of what speech adds (1 = off, > 1 stronger gestures; docs/CONDITIONS.md)")
       ->capture_default_str();
@@ -155,6 +158,7 @@ void add_eval_command(CLI::App& app) {
                   "sampling steps of the --compare model (default: --steps), e.g. a distilled student's 10 against 50");
   sub->add_option("--compare-method", opt->compare_method, "ddpm or ddim for the --compare model (default: --method)");
   sub->add_option("--compare-eta", opt->compare_eta, "DDIM's η for the --compare model (default: --eta)");
+  sub->add_option("--compare-smoothing", opt->compare_smoothing, "--smoothing for the --compare model (default: --smoothing)");
   sub->add_option("--speech", opt->speech.speech_dir,
                   "folder of unseen speech (*.wav): audio-only motion measured against the dataset's beat2 clips")
       ->check(CLI::ExistingDirectory);
@@ -175,6 +179,7 @@ void add_eval_command(CLI::App& app) {
     if (opt->compare_steps > 0) compare_sampling.steps = opt->compare_steps;
     if (!opt->compare_method.empty()) compare_sampling.method = opt->compare_method;
     if (opt->compare_eta >= 0) compare_sampling.eta = opt->compare_eta;
+    if (opt->compare_smoothing >= 0) compare_sampling.smoothing = opt->compare_smoothing;
     compare_sampling.validate();
     if (!opt->compare.empty())
       subjects.push_back(model_subject(std::filesystem::path(opt->compare).stem().string(), opt->compare, compare_sampling));
@@ -200,13 +205,13 @@ void add_eval_command(CLI::App& app) {
     }
     if (!opt->quiet) std::fprintf(stderr, "\n");
     report["model"] = opt->model;
-    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta},
+    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta}, {"smoothing", opt->sampling.smoothing},
                           {"batch", opt->sampling.max_batch},
                           {"speech_guidance", opt->sampling.speech_guidance},
                           {"speech_guidance_from", opt->sampling.speech_guidance_from}};
     if (!opt->compare.empty())
       report["compare_sampling"] = {{"steps", compare_sampling.steps}, {"method", compare_sampling.method},
-                                    {"eta", compare_sampling.eta}};
+                                    {"eta", compare_sampling.eta}, {"smoothing", compare_sampling.smoothing}};
     report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::filesystem::create_directories(out);
     const std::string json_path = (std::filesystem::path(out) / "eval.json").string();

@@ -1,5 +1,5 @@
 // freetalker generate TIMELINE.json --out OUT.(npz|bvh|json) [--out …] [--model M] [--steps N] [--seed S]
-//   [--method ddpm|ddim] [--eta E] [--speech-guidance S] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
+//   [--method ddpm|ddim] [--eta E] [--smoothing S] [--speech-guidance S] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
 //   [--base EARLIER.npz --regenerate 1[,2…]]
 // A timeline of text/speech segments → one motion (DESIGN §9). Progress on stderr; Ctrl-C stops cleanly
 // (nothing is written) with exit code 130. With --base, only the listed segments are sampled again
@@ -151,6 +151,8 @@ void add_generate_command(CLI::App& app) {
   sub->add_option("--method", opt->config.method, "ddpm or ddim")->check(CLI::IsMember({"ddpm", "ddim"}))->capture_default_str();
   sub->add_option("--eta", opt->config.eta, "DDIM's stochasticity, 0 (deterministic) to 1 (DDPM's variance)")
       ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sub->add_option("--smoothing", opt->config.smoothing, "σ in model frames (20 fps) of a Gaussian over the finished motion (0 = off)")
       ->capture_default_str();
   sub->add_option("--speech-guidance", opt->config.speech_guidance,
                   "strength of what speech adds to the motion (1 = off, > 1 larger gestures; docs/CONDITIONS.md)")

@@ -29,13 +29,14 @@ struct CancelFlag {
 };
 
 inline GenerateConfig generate_config(const PathText& model, int steps, const std::string& method, double eta,
-                                      const py::object& seed, int max_batch, int threads, const std::string& device,
+                                      double smoothing, const py::object& seed, int max_batch, int threads, const std::string& device,
                                       bool second_take) {
   GenerateConfig config;
   config.model = model.path;
   config.steps = steps;
   config.method = method;
   config.eta = eta;
+  config.smoothing = smoothing;
   if (!seed.is_none()) config.seed = seed_from_python(seed);
   config.max_batch = max_batch;
   config.threads = threads;

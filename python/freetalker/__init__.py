@@ -115,7 +115,8 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     joints (T, 55, 3), segment (T,), transitions (seconds where consecutive clips hand over), features
     (the model's frames at 20 fps × 659, float32) and report (per-segment frames, gamma, unknown words;
     clips; timings).
-    Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), seed, max_batch, threads, device,
+    Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), smoothing (σ in 20-fps frames of a
+    Gaussian over the finished motion, 0 = off), seed, max_batch, threads, device,
     second_take, progress(stage, fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on
     first use.
 

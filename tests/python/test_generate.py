@@ -80,6 +80,25 @@ def test_ddim_eta_adds_fresh_noise_reproducibly_and_is_reported(timeline):
         ft.generate(timeline, model=str(TINY), steps=2, method="ddim", eta=1.5, threads=1)
 
 
+def test_smoothing_calms_jitter_and_a_distilled_model_asks_for_its_own(tmp_path, timeline):
+    student = tmp_path / "student.ftm"
+    card = tmp_path / "card.json"
+    card.write_text(json.dumps({"distillation": {"teacher": "x.ftm", "substeps": 4,
+                                                 "sampling": {"method": "ddim", "steps": 3, "smoothing": 0.6}}}))
+    subprocess.run([str(CLI), "card", str(TINY), "--out", str(student), "--merge", str(card)], check=True,
+                   capture_output=True)
+    rough = ft.generate(timeline, model=str(student), steps=3, method="ddim", threads=1)
+    smooth = ft.generate(timeline, model=str(student), steps=3, method="ddim", smoothing=0.6, threads=1)
+    jerk = lambda m: np.abs(np.diff(m["features"], 3, axis=0)).mean()   # random weights: frame-to-frame noise
+    assert jerk(smooth) < 0.6 * jerk(rough)
+    assert smooth["report"]["smoothing"] == 0.6
+    assert not [n for n in smooth["report"]["notes"] if n.startswith("sampling:")]
+    assert any("distilled for 3 ddim steps with smoothing 0.6; it ran at 3 ddim steps," in n
+               for n in rough["report"]["notes"]), rough["report"]["notes"]
+    with pytest.raises(ValueError, match="'smoothing' must lie in"):
+        ft.generate(timeline, model=str(TINY), steps=2, smoothing=-1, threads=1)
+
+
 def test_more_threads_than_cores_are_capped_and_said(timeline):
     asked = (os.cpu_count() or 1) + 1000
     m = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=asked)

@@ -67,7 +67,7 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     conditions.speech_scale = config.speech_guidance;
     conditions.speech_from = config.speech_guidance_from;
     const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, conditions),
-                                    {int64_t(count), frames, net.motion_dim}, schedule, m.sampler(config.steps, config.method, config.eta), hooks);
+                                    {int64_t(count), frames, net.motion_dim}, schedule, m.sampler(config.steps, config.method, config.eta, config.smoothing), hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();
@@ -87,6 +87,7 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
     g.steps = config.steps;
     g.method = config.method;
     g.eta = config.eta;
+    g.smoothing = config.smoothing;
     g.speech_guidance = config.speech_guidance;
     g.speech_guidance_from = config.speech_guidance_from;
     g.max_batch = config.max_batch;
@@ -109,6 +110,8 @@ void EvalSamplingConfig::validate() const {
   if (steps < 1 || steps > 1000) throw Error("eval: 'steps' must be in [1, 1000]");
   if (method != "ddpm" && method != "ddim") throw Error("eval: 'method' must be ddpm or ddim, got '" + method + "'");
   if (!(eta >= 0.0 && eta <= 1.0)) throw Error("eval: 'eta' must lie in [0, 1], got " + std::to_string(eta));
+  if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames))
+    throw Error("eval: 'smoothing' must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames");
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) throw Error("eval: 'speech_guidance' must be a finite number ≥ 0");
   if (max_batch < 1) throw Error("eval: 'max_batch' must be ≥ 1");
   if (threads < 0) throw Error("eval: 'threads' must be 0 (all cores) or positive");

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
@@ -26,6 +27,8 @@ void GenerateConfig::validate() const {
   if (steps < 1 || steps > 1000) bad("steps", "must be in [1, 1000], got " + std::to_string(steps));
   if (method != "ddpm" && method != "ddim") bad("method", "must be ddpm or ddim, got '" + method + "'");
   if (!(eta >= 0.0 && eta <= 1.0)) bad("eta", "must lie in [0, 1], got " + std::to_string(eta));
+  if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames))
+    bad("smoothing", "must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " + std::to_string(smoothing));
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) bad("speech_guidance", "must be a finite number ≥ 0");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
@@ -60,7 +63,7 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   take.max_batch = config.max_batch;
   take.second_take = config.second_take && config.handshakes;
   take.handshakes = config.handshakes;
-  take.sampler = model.sampler(config.steps, config.method, config.eta);
+  take.sampler = model.sampler(config.steps, config.method, config.eta, config.smoothing);
   take.speech_guidance = config.speech_guidance;
   take.speech_guidance_from = config.speech_guidance_from;
   return take;
@@ -150,10 +153,16 @@ void note_distilled_sampling(const nlohmann::json& card, const GenerateConfig& c
   const nlohmann::json& made_for = (*distilled)["sampling"];
   const int steps = made_for.value("steps", 0);
   const std::string method = made_for.value("method", std::string("ddim"));
-  if (steps == config.steps && method == config.method) return;
-  notes.push_back("sampling: this model was distilled for " + std::to_string(steps) + " " + method +
-                  " steps; it ran at " + std::to_string(config.steps) + " " + config.method +
-                  " steps, where its motion is not what it was made for");
+  const double smoothing = made_for.value("smoothing", 0.0);
+  const auto setting = [](int n, const std::string& m, double sigma) {
+    std::ostringstream text;
+    text << n << " " << m << " steps";
+    if (sigma > 0) text << " with smoothing " << sigma;
+    return text.str();
+  };
+  if (steps == config.steps && method == config.method && smoothing == config.smoothing) return;
+  notes.push_back("sampling: this model was distilled for " + setting(steps, method, smoothing) + "; it ran at " +
+                  setting(config.steps, config.method, config.smoothing) + ", where its motion is not what it was made for");
 }
 
 // The plan's notes, one when more threads were asked for than the machine has, and one when a
@@ -197,6 +206,7 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"seed", seed},
           {"steps", take.sampler.steps},
           {"method", config.method},
+          {"smoothing", config.smoothing},
           {"speech_guidance", {{"scale", config.speech_guidance}, {"from_timestep", config.speech_guidance_from}}},
           {"second_take", config.second_take},
           {"segments", conditions.segment_report},

@@ -28,11 +28,12 @@ InferenceModel InferenceModel::load(const std::string& path, const std::string& 
 
 std::string InferenceModel::directory() const { return std::filesystem::path(path).parent_path().string(); }
 
-SamplerConfig InferenceModel::sampler(int steps, const std::string& method, double eta) const {
+SamplerConfig InferenceModel::sampler(int steps, const std::string& method, double eta, double smoothing) const {
   SamplerConfig s;
   s.steps = std::min(steps, bundle.config.diffusion_steps);
   s.method = method == "ddim" ? SamplerMethod::ddim : SamplerMethod::ddpm;
   s.eta = eta;
+  s.smoothing = smoothing;
   s.device = device;
   return s;
 }

@@ -136,12 +136,30 @@ torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& x0, const N
 
 }  // namespace
 
+torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma) {
+  if (sigma == 0.0) return x;
+  if (x.dim() != 3) throw Error("smooth_over_time: x must be [B, N, D], got " + shape_text(x.sizes()));
+  const int64_t radius = static_cast<int64_t>(std::ceil(3.0 * sigma));
+  torch::Tensor kernel = torch::arange(-radius, radius + 1, x.options());
+  kernel = torch::exp(-0.5 * kernel * kernel / (sigma * sigma));
+  kernel = (kernel / kernel.sum()).view({1, 1, -1});
+  const int64_t B = x.size(0), N = x.size(1), D = x.size(2);
+  namespace F = torch::nn::functional;
+  const torch::Tensor rows = F::pad(x.permute({0, 2, 1}).reshape({B * D, 1, N}),
+                                    F::PadFuncOptions({radius, radius}).mode(torch::kReplicate));
+  return torch::conv1d(rows, kernel).reshape({B, D, N}).permute({0, 2, 1}).contiguous();
+}
+
 void SamplerConfig::validate() const {
   if (steps <= 0) throw Error("sampler config: steps must be positive, got " + std::to_string(steps));
   if (!(start_fraction > 0.0 && start_fraction <= 1.0)) {
     throw Error("sampler config: start_fraction must lie in (0, 1], got " + std::to_string(start_fraction));
   }
   if (!(eta >= 0.0 && eta <= 1.0)) throw Error("sampler config: eta must lie in [0, 1], got " + std::to_string(eta));
+  if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames)) {
+    throw Error("sampler config: smoothing must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " +
+                std::to_string(smoothing));
+  }
   if (method != SamplerMethod::ddpm && method != SamplerMethod::ddim) {
     throw Error("sampler config: unknown method");
   }
@@ -219,6 +237,10 @@ torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape_ref, cons
       progress.x0_hat = &x0;
       hooks.progress(progress);
     }
+  }
+  if (config.smoothing > 0.0) {
+    x = smooth_over_time(x, config.smoothing);
+    if (inpaint.enabled()) x = inpaint.free * x + inpaint.keep * inpaint.target;
   }
   return x;
 }

@@ -157,6 +157,37 @@ TEST(Sampler, DdimEtaInBetweenDrawsEveryStepAndLiesBetweenTheTwo) {
   EXPECT_LT(to_full, apart);
 }
 
+TEST(Sampler, SmoothingRemovesFrameJitterButKeepsSlowMotionInPlace) {
+  const torch::Tensor frame = torch::arange(40, torch::kFloat64).view({1, 40, 1});
+  const torch::Tensor ramp = 0.05 * frame;                                      // slow, steady motion
+  const torch::Tensor jitter = torch::where(frame.remainder(2) == 0, 1.0, -1.0).to(torch::kFloat64);
+  const torch::Tensor smoothed = ft::smooth_over_time(torch::cat({ramp, ramp + 0.2 * jitter}, 2), 0.6);
+  const torch::Tensor inner = smoothed.narrow(1, 3, 34);   // away from the replicated edges
+  // A symmetric kernel keeps a straight line where it is: no lag, no change of speed.
+  EXPECT_LT((inner.select(2, 0) - ramp.narrow(1, 3, 34).squeeze(2)).abs().max().item<double>(), 1e-12);
+  // The frame-to-frame alternation keeps a third of its size at σ = 0.6 frames: the kernel's gain at
+  // the Nyquist rate, (1 − 2e^(−1/0.72) + 2e^(−4/0.72)) / (1 + 2e^(−1/0.72) + 2e^(−4/0.72)) = 0.338.
+  const double left = (inner.select(2, 1) - inner.select(2, 0)).abs().max().item<double>();
+  EXPECT_NEAR(left, 0.2 * 0.338, 0.2 * 0.002);
+  EXPECT_TRUE(torch::equal(ft::smooth_over_time(ramp, 0.0), ramp));
+  ft_test::expect_error([] { ft::smooth_over_time(torch::zeros({4, 3}), 1.0); }, "[B, N, D]");
+}
+
+TEST(Sampler, SmoothingKeepsInpaintedFramesExact) {
+  const std::vector<int64_t> shape{2, 12, 3};
+  auto config = config_for(5, ft::SamplerMethod::ddim, torch::kFloat32);
+  config.seed = 3;
+  ft::SampleHooks hooks;
+  hooks.inpaint_target = torch::randn(shape, torch::kFloat32);
+  hooks.inpaint_mask = torch::zeros({2, 12, 1});
+  hooks.inpaint_mask.narrow(1, 0, 4).fill_(1.0);   // the first four frames are given
+  const torch::Tensor plain = ft::sample(analytic_x0, shape, base_schedule(), config, hooks);
+  config.smoothing = 1.0;
+  const torch::Tensor smoothed = ft::sample(analytic_x0, shape, base_schedule(), config, hooks);
+  EXPECT_TRUE(torch::equal(smoothed.narrow(1, 0, 4), hooks.inpaint_target.narrow(1, 0, 4)));
+  EXPECT_GT((smoothed - plain).narrow(1, 4, 8).abs().max().item<double>(), 1e-3);
+}
+
 TEST(Sampler, SameSeedSameMotionOtherSeedOther) {
   auto config = config_for(20, ft::SamplerMethod::ddpm, torch::kFloat32);
   config.seed = 11;
@@ -284,6 +315,11 @@ TEST(Sampler, RejectsBadConfigurationClearly) {
   for (double bad : {-0.1, 1.5, std::nan("")}) {
     stochastic.eta = bad;
     expect_error([&] { run(stochastic); }, "eta must lie in [0, 1]");
+  }
+  stochastic.eta = 0.0;
+  for (double bad : {-0.5, ft::kMaxSmoothingFrames + 1}) {
+    stochastic.smoothing = bad;
+    expect_error([&] { run(stochastic); }, "smoothing must lie in [0, 10");
   }
   partial.start_fraction = 0.01;  // rounds to zero of 10 steps
   ft::SampleHooks with_start;

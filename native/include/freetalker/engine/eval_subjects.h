@@ -23,6 +23,7 @@ struct EvalSamplingConfig {
   int steps = 50;               // respaced steps
   std::string method = "ddpm";  // ddpm | ddim
   double eta = 0.0;             // DDIM's stochasticity in [0, 1] (sampler.h)
+  double smoothing = 0.0;       // σ in frames of the Gaussian over the finished motion (sampler.h)
   double speech_guidance = 1.0; // GuidedConditions::speech_scale (1 = off)
   int speech_guidance_from = 0; // GuidedConditions::speech_from
   int max_batch = 8;

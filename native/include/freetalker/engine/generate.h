@@ -33,6 +33,7 @@ struct GenerateConfig {
   int steps = 50;                    // respaced steps (1000 = the full chain)
   std::string method = "ddpm";       // ddpm | ddim
   double eta = 0.0;                  // DDIM's stochasticity in [0, 1] (sampler.h); ignored by DDPM
+  double smoothing = 0.0;            // σ (model frames) of the Gaussian over the finished motion (sampler.h)
   double speech_guidance = 1.0;      // > 1 strengthens what speech adds to the motion (guidance.h); 1 = off
   int speech_guidance_from = 0;      // ... only at network timesteps ≥ this (0 = all steps)
   std::optional<std::uint64_t> seed; // overrides the timeline's seed

@@ -29,7 +29,8 @@ struct InferenceModel {
   static InferenceModel load(const std::string& path, const std::string& device = "cpu");
 
   std::string directory() const;   // where the model's relative paths (CLIP tower, WavLM module) resolve
-  SamplerConfig sampler(int steps, const std::string& method, double eta = 0.0) const;   // method: ddpm | ddim
+  // method: ddpm | ddim; eta and smoothing as in SamplerConfig
+  SamplerConfig sampler(int steps, const std::string& method, double eta = 0.0, double smoothing = 0.0) const;
 };
 
 // cpu | cuda | auto (CUDA when libtorch has it). Throws ft::Error for cuda without CUDA.

@@ -27,6 +27,8 @@ using X0Predictor = std::function<torch::Tensor(const torch::Tensor& x_t, const 
 
 enum class SamplerMethod { ddpm, ddim };
 
+inline constexpr double kMaxSmoothingFrames = 10.0;
+
 struct SamplerConfig {
   int steps = 1000;                       // respaced evenly over the base schedule when < its length
   SamplerMethod method = SamplerMethod::ddpm;
@@ -35,6 +37,10 @@ struct SamplerConfig {
   // steps η = 0 keeps the speed but loses the action, DDPM keeps the action but damps the motion
   // (docs/MODEL.md, "The draft setting"). Ignored by DDPM.
   double eta = 0.0;
+  // σ in frames of a Gaussian over time applied to the finished motion (0 = off; at most
+  // kMaxSmoothingFrames). A few-step distilled model leaves frame-to-frame jitter a 50-step chain does
+  // not; σ 0.6 removes it (docs/MODEL.md, "The draft setting"). Inpainted frames stay exact.
+  double smoothing = 0.0;
   std::uint64_t seed = 0;
   // Partial re-noising (DoubleTake's second take): start from q(x_t | x_start) at this fraction of the
   // chain: step index round(start_fraction·steps) − 1, so 0.9 of 1000 starts at t = 899 (the official
@@ -44,7 +50,7 @@ struct SamplerConfig {
   // and then moved, so a seed gives the same motion on any device and precision (up to rounding).
   torch::Device device = torch::kCPU;
   torch::ScalarType dtype = torch::kFloat32;
-  void validate() const;  // throws ft::Error naming the bad field (steps ≤ 0, start_fraction ∉ (0, 1], η ∉ [0, 1])
+  void validate() const;  // throws ft::Error naming the bad field (steps ≤ 0, start_fraction ∉ (0, 1], η ∉ [0, 1], …)
 };
 
 struct SampleProgress {
@@ -71,8 +77,12 @@ struct SampleHooks {
   torch::Tensor x_start;  // required when start_fraction < 1: the motion to re-noise
 };
 
+// x [B, N, D] filtered along N by a normalised Gaussian of σ = sigma frames (radius ⌈3σ⌉, edges
+// replicated); sigma 0 returns x itself.
+torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma);
+
 // Runs the chain and returns x_0 ([B, N, D], config.dtype on config.device); the last step returns
-// the (inpainted, edited) x̂0 itself. Throws ft::Error for bad shapes/config, ft::Cancelled on cancel.
+// the (inpainted, edited) x̂0 itself, smoothed when config.smoothing > 0. Throws ft::Error for bad shapes/config, ft::Cancelled on cancel.
 torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape, const NoiseSchedule& base,
                      const SamplerConfig& config, const SampleHooks& hooks = {});
 
