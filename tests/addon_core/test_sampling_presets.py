@@ -47,6 +47,18 @@ def test_a_chosen_distilled_model_runs_at_its_own_setting_and_others_ignore_the_
         sampling_presets.Sampling(other, 50, "ddpm", False)
 
 
+def test_a_draft_model_that_asks_for_smoothing_gets_it(tmp_path):
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
+    card = student_card("default.ftm", steps=10)
+    card["sampling"]["smoothing"] = 0.6
+    draft = tiny_model_with_distillation(tmp_path / "draft.ftm", card)
+    assert sampling_presets.choose("DRAFT", default, "ddpm", 100, default) == \
+        sampling_presets.Sampling(draft, 10, "ddim", True, 0.6)
+    assert sampling_presets.choose("FINAL", default, "ddpm", 100, default).smoothing == 0.0
+    card["sampling"]["smoothing"] = -1
+    assert sampling_presets.distilled_setting(tiny_model_with_distillation(tmp_path / "odd.ftm", card)) is None
+
+
 def test_unreadable_or_malformed_cards_fall_back_to_50_steps(tmp_path):
     default = tiny_model_with_distillation(tmp_path / "default.ftm")
     broken = tmp_path / "broken.ftm"

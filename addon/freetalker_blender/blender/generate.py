@@ -37,6 +37,7 @@ class Request:
     seed: int
     threads: int
     rig_name: str
+    smoothing: float = 0.0       # a distilled draft model's own (its card), else none
     warnings: list = field(default_factory=list)
     base: dict | None = None     # Regenerate Segment: the take it changes (takes.py) …
     regenerate: list | None = None  # … and the positions of the segments sampled again
@@ -170,7 +171,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
     return Request(
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
-        steps=sampling.steps, method=sampling.method,
+        steps=sampling.steps, method=sampling.method, smoothing=sampling.smoothing,
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
         rig_name=rig.name, warnings=warnings)
@@ -201,7 +202,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           seed=request.seed, threads=request.threads, progress=progress, cancel=cancel,
+                           smoothing=request.smoothing, seed=request.seed, threads=request.threads, progress=progress, cancel=cancel,
                            base=request.base, regenerate=request.regenerate)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
         raise GenerationError(str(e)) from None
@@ -291,7 +292,8 @@ def add_take_track(rig, action, slot, first_frame):
 
 def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
-    return {"steps": request.steps, "method": request.method, "seed": request.seed, "model": request.model,
+    return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing, "seed": request.seed,
+            "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
             "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
             "regenerated": [i + 1 for i in request.regenerate or []],
@@ -303,7 +305,8 @@ def summary(request, result, frames, transitions) -> str:
     unknown = sorted({w for s in report.get("segments", []) for w in s.get("unknown_words", [])})
     seconds = report.get("seconds", {}).get("total")
     text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
-            f"{request.method.upper()}, seed {request.seed}, {transitions} transitions")
+            f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}, "
+            f"seed {request.seed}, {transitions} transitions")
     if seconds is not None:
         text += f", {seconds:.1f} s"
     if request.regenerate:

@@ -183,8 +183,9 @@ class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
             draft = sampling_presets.choose("DRAFT", model, settings.method.lower(), settings.custom_steps,
                                             native.load().default_model_path())
             how = "its own setting" if draft.distilled else "the chosen sampler"
-            layout.label(text=f"Draft: {os.path.basename(draft.model)}, {draft.steps} {draft.method.upper()} steps "
-                              f"({how})", icon="INFO")
+            smoothed = f", smoothing {draft.smoothing:g}" if draft.smoothing else ""
+            layout.label(text=f"Draft: {os.path.basename(draft.model)}, {draft.steps} {draft.method.upper()} steps"
+                              f"{smoothed} ({how})", icon="INFO")
 
 
 class FREETALKER_PT_generate(_Panel, bpy.types.Panel):

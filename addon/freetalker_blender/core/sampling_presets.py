@@ -25,15 +25,19 @@ class Sampling:
     steps: int
     method: str        # "ddpm" | "ddim"
     distilled: bool    # the model runs at the setting it was distilled for
+    smoothing: float = 0.0   # σ (20-fps frames) of the Gaussian over the finished motion its card asks for
 
 
 def distilled_setting(model_path: str):
-    """(steps, method) a distilled model was made for, or None (not distilled, unreadable file)."""
+    """(steps, method, smoothing) a distilled model was made for, or None (not distilled, unreadable file)."""
     sampling = (model_card(model_path).get("distillation") or {}).get("sampling") or {}
     steps, method = sampling.get("steps"), sampling.get("method", "ddim")
+    smoothing = sampling.get("smoothing", 0.0)
     if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
         return None
-    return steps, method
+    if not isinstance(smoothing, (int, float)) or not 0 <= smoothing <= 10:
+        return None
+    return steps, method, float(smoothing)
 
 
 def bundled_draft_model(default_model_path: str):
@@ -54,10 +58,10 @@ def choose(preset: str, model_path: str, method: str, custom_steps: int, default
         return Sampling(model_path, int(custom_steps), method, False)
     own = distilled_setting(model_path)
     if own is not None:
-        return Sampling(model_path, own[0], own[1], True)
+        return Sampling(model_path, own[0], own[1], True, own[2])
     if os.path.abspath(model_path) == os.path.abspath(default_model_path):
         draft = bundled_draft_model(default_model_path)
         if draft is not None:
-            steps, draft_method = distilled_setting(draft)
-            return Sampling(draft, steps, draft_method, True)
+            steps, draft_method, smoothing = distilled_setting(draft)
+            return Sampling(draft, steps, draft_method, True, smoothing)
     return Sampling(model_path, DRAFT_STEPS, method, False)

@@ -20,19 +20,21 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
     add_segment(fresh_scene, 1, 49, text="a person waves")   # 2 s at 24 fps
     settings = fresh_scene.freetalker
     settings.steps_preset, settings.method = "DRAFT", "DDPM"   # the sampler setting does not apply to it
-    student = tiny_model_with_distillation(tmp_path / "student.ftm", student_card("tiny-random.ftm", steps=3))
+    card = student_card("tiny-random.ftm", steps=3)
+    card["sampling"]["smoothing"] = 0.6   # as tools/distill_draft_model.sh records it
+    student = tiny_model_with_distillation(tmp_path / "student.ftm", card)
 
     request = generate.gather(fresh_scene, model=student)
-    assert (request.model, request.steps, request.method) == (student, 3, "ddim")
+    assert (request.model, request.steps, request.method, request.smoothing) == (student, 3, "ddim", 0.6)
     action = generate.generate_now(fresh_scene, model=student, threads=1)
     info = json.loads(action["freetalker"])   # what the take records about how it was made
-    assert (info["steps"], info["method"]) == (3, "ddim")
+    assert (info["steps"], info["method"], info["smoothing"]) == (3, "ddim", 0.6)
     assert not any("distilled" in note for note in info["notes"]), info["notes"]  # it ran at its own setting
 
     # Asked for other steps (the headless CLI's --steps), it runs them and the report says so.
     action = generate.generate_now(fresh_scene, model=student, steps=5, threads=1)
     notes = json.loads(action["freetalker"])["notes"]
-    assert any("distilled for 3 ddim steps" in note for note in notes), notes
+    assert any("distilled for 3 ddim steps with smoothing 0.6" in note for note in notes), notes
 
     mine = generate.gather(fresh_scene, model=TINY_MODEL)   # not distilled: 50 steps of the chosen sampler
     assert (mine.model, mine.steps, mine.method) == (TINY_MODEL, 50, "ddpm")
