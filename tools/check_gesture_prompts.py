@@ -9,7 +9,9 @@ training captions. It is generated as a text-only segment (--seconds long, γ --
 the SMPL-X joints (model frame: Y up, the body starts facing +Z, the subject's left is +X) are checked
 for the gesture's defining movement, measured against the same model's "stands still" control, so a
 model that moves a lot everywhere does not pass by accident. A prompt passes when its check holds for
-the majority of seeds. Several models are compared on the same prompts and seeds.
+the majority of seeds. Several models are compared on the same prompts and seeds. Each runs as the
+add-on's Draft runs it: a distilled model at the setting its card names (e.g. the bundled draft model's
+10 DDIM steps with smoothing 0.6), any other at 50 DDPM steps.
 """
 import argparse
 import json
@@ -84,9 +86,19 @@ CONTROL = "stands still"
 THREADS = 0
 
 
+def draft_setting(model):
+    """The sampling options the model runs at: its card's distillation setting, else 50 DDPM steps."""
+    manifest = json.loads(str(np.load(model)["manifest"]))
+    made_for = (manifest.get("card", {}).get("distillation") or {}).get("sampling") or {}
+    if not made_for:
+        return {"steps": 50, "method": "ddpm"}
+    return {"steps": made_for["steps"], "method": made_for.get("method", "ddim"),
+            "smoothing": made_for.get("smoothing", 0.0)}
+
+
 def joints_for(model, prompt, gamma, seed, seconds):
     timeline = {"fps": FPS, "seed": seed, "segments": [{"start": 0, "end": seconds, "text": prompt, "gamma": gamma}]}
-    return ft.generate(timeline, model=model, steps=50, threads=THREADS)["joints"]
+    return ft.generate(timeline, model=model, threads=THREADS, **draft_setting(model))["joints"]
 
 
 def check_model(model, gamma, seeds, seconds):
@@ -119,7 +131,8 @@ def main():
     for model in args.models:
         rows = check_model(model, args.gamma, seeds, args.seconds)
         report["models"][model] = rows
-        print(f"{model} (γ {args.gamma}, seeds {args.seeds}): {sum(r['passed'] for r in rows)}/{len(rows)} gestures")
+        setting = " ".join(f"{k} {v}" for k, v in draft_setting(model).items())
+        print(f"{model} ({setting}, γ {args.gamma}, seeds {args.seeds}): {sum(r['passed'] for r in rows)}/{len(rows)} gestures")
         for r in rows:
             vals = " ".join(f"{v:+.3f}" for v in r["values"])
             ctrl = " ".join(f"{v:+.3f}" for v in r["control"])

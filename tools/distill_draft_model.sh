@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The recipe of the draft model (docs/MODEL.md, "The draft model"; issue 20): the default model distilled
-# into a student that takes 10 DDIM steps, each learnt from 4 of the teacher's. Not shipped yet: its
-# motion follows text like the 50-step default but is rougher (docs/MODEL.md). Copied to
-# assets/models/draft.ftm, the add-on's Draft preset would use it with the default model.
+# into a student that takes 10 DDIM steps, each learnt from 4 of the teacher's, and whose finished motion
+# is smoothed over time by a Gaussian of SMOOTHING frames (default 0.6: the student's own output has
+# frame-to-frame jitter the 50-step chain does not). Copied to assets/models/draft.ftm, the add-on's
+# Draft preset runs it beside the default model; not shipped yet: at γ 1 it matches the 50-step default,
+# but it hardly responds to a higher γ (docs/MODEL.md, "The draft model").
 #
 #   tools/distill_draft_model.sh [WORK_DIR] [STEPS]      # default build-model/ and 1500 (+ FINE_STEPS = 500)
 #
 # WORK_DIR gets the dataset (data/, tools/make_default_dataset.sh; shared with the default model's
 # recipe), the student (draft.ftm, its own checkpoint: run the script again to resume) and the
-# evaluation (eval-draft/, eval-draft-speech/): the student at 10 DDIM steps against the teacher at its
-# Draft setting (50 DDPM steps) in the same runs. FT_THREADS (default 0 = all cores) and FT_DEVICE
-# (auto) pass on to `freetalker train`.
+# evaluation (eval-draft/, eval-draft-speech/): the student at its setting against the teacher at 50
+# DDPM steps in the same runs; then its card (tools/make_model_card.py --draft). FT_THREADS (default 0 =
+# all cores) and FT_DEVICE (auto) pass on to `freetalker train`.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${1:-$repo/build-model}"
@@ -30,13 +32,17 @@ for phase in 1 2; do
     --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 done
 
-# The student at its 10 DDIM steps against the teacher at 50 DDPM (the add-on's Draft before it).
+# The student at its setting against the teacher at 50 DDPM (the add-on's Draft before it).
+smoothing="${SMOOTHING:-0.6}"
 cp "$teacher" "$work/default-50.ftm"
 "$ft" eval "$work/default-50.ftm" --data "$data" --out "$work/eval-draft" --compare "$work/draft.ftm" \
-  --compare-steps 10 --compare-method ddim --clips 30 --steps 50 --text-gamma 1 --sweep-clips 0 --seam-segments 8 \
-  --baselines none --threads "${FT_THREADS:-0}"
+  --compare-steps 10 --compare-method ddim --compare-smoothing "$smoothing" --clips 30 --steps 50 --text-gamma 1 \
+  --sweep-clips 0 --seam-segments 8 --baselines none --threads "${FT_THREADS:-0}"
 "$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
 "$ft" eval "$work/default-50.ftm" --data "$data" --out "$work/eval-draft-speech" --compare "$work/draft.ftm" \
-  --compare-steps 10 --compare-method ddim --speech "$work/unseen-speech" --speech-seconds 30 --speech-seeds 1 2 \
-  --speech-only --steps 50 --threads "${FT_THREADS:-0}"
+  --compare-steps 10 --compare-method ddim --compare-smoothing "$smoothing" --speech "$work/unseen-speech" \
+  --speech-seconds 30 --speech-seeds 1 2 --speech-only --steps 50 --threads "${FT_THREADS:-0}"
+/usr/bin/python3 "$repo/tools/make_model_card.py" "$work/draft.ftm" --data "$data" --eval "$work/eval-draft/eval.json" \
+  --speech-eval "$work/eval-draft-speech/eval.json" --subject draft --draft "$smoothing"
 echo "distill_draft_model: student $work/draft.ftm, evaluations $work/eval-draft/ and $work/eval-draft-speech/"
+echo "  copy it to $repo/assets/models/draft.ftm when it measures better than the one there"

@@ -4,6 +4,10 @@ training record and an eval.json, and merges it into the model with `freetalker 
 
     /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json \
         [--speech-eval SPEECH_DIR/eval.json]   # freetalker eval --speech … --speech-only
+
+With --draft SIGMA it writes the draft model's card instead (tools/distill_draft_model.sh): the
+student's metrics are the eval subject --subject (the --compare model's file stem), and its
+distillation setting gains the smoothing it was measured with.
 """
 import argparse
 import collections
@@ -37,12 +41,36 @@ def pick(d, *path):
     return d
 
 
+def draft_card(manifest, smoothing):
+    """The keys in which the draft model's card differs from the default's."""
+    distillation = dict(manifest.get("card", {}).get("distillation") or {})
+    if "sampling" not in distillation:
+        raise SystemExit("make_model_card: --draft needs a distilled model (freetalker train --distill-from)")
+    distillation["sampling"] = dict(distillation["sampling"], smoothing=smoothing)
+    steps = distillation["sampling"].get("steps")
+    return {
+        "name": "draft",
+        "description": f"FreeTalker's bundled draft model: the default model distilled into a student for {steps} DDIM "
+                       f"steps, its motion smoothed by a Gaussian of {smoothing:g} frames; the add-on's Draft preset. "
+                       "Recipe: tools/distill_draft_model.sh, docs/MODEL.md.",
+        "recipe": "tools/distill_draft_model.sh (freetalker train --distill-from assets/models/default.ftm "
+                  f"--distill-steps {steps} --distill-substeps {distillation.get('substeps')} --batch 16: 1500 steps at "
+                  "lr 1e-4 (seed 21), then 500 at 2e-5 (seed 22); smoothing measured with freetalker eval)",
+        "distillation": distillation,
+        "limitations": "A preview: as the default model it follows text rarely; its hands move at about a third of real "
+                       "speed on unseen speech. See docs/MODEL.md, \"The draft model\".",
+    }
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("model")
     p.add_argument("--data", required=True)
     p.add_argument("--eval", required=True)
     p.add_argument("--speech-eval", help="eval.json of `freetalker eval --speech DIR --speech-only` (unseen speech)")
+    p.add_argument("--subject", default="model", help="the eval subject measured (the --compare model's file stem)")
+    p.add_argument("--draft", type=float, metavar="SIGMA",
+                   help="write the draft model's card: a distilled student run with this smoothing (frames)")
     p.add_argument("--cli", default=os.path.join(ROOT, os.environ.get("FT_BUILD_DIR", "build"), "bin", "freetalker"))
     a = p.parse_args()
     manifest = json.loads(str(np.load(a.model)["manifest"]))
@@ -55,7 +83,7 @@ def main():
         if c["split"] == "train":
             clips[c["source"]] += 1
             minutes[c["source"]] += np.load(os.path.join(a.data, c["motion"]), mmap_mode="r").shape[0] / 20 / 60
-    model = pick(report, "subjects", "model") or {}
+    model = pick(report, "subjects", a.subject) or {}
     held = model.get("held_out", {})
     metrics = {
         "eval_data": "the dataset's test split, every source (freetalker eval, docs/EVALUATION.md)",
@@ -71,11 +99,11 @@ def main():
         "action_accuracy_heldout_phrasings": pick(model, "phrasings", "accuracy"),
         "seams_doubletake": pick(model, "seams", "mean"),
         "seams_naive": pick(model, "seams", "naive_mean"),
-        "sampling": report.get("sampling"),
+        "sampling": report.get("sampling" if a.subject == "model" else "compare_sampling"),
     }
     if a.speech_eval:
         speech = json.load(open(a.speech_eval))["speech_realism"]
-        measured = speech["subjects"]["model"]
+        measured = speech["subjects"][a.subject]
         metrics["unseen_speech"] = {
             "files": sorted({f["file"] for f in measured["files"]}), "seeds": speech.get("seeds"),
             "seconds_per_file": speech.get("max_seconds"), "mean": measured["mean"],
@@ -104,6 +132,8 @@ def main():
                        "one speaker (BEAT2) plus synthesised speech. On unseen speech it is smooth but its hands move at "
                        "about a quarter of real speed; text prompts are followed rarely. See docs/MODEL.md.",
     }
+    if a.draft is not None:
+        card.update(draft_card(manifest, a.draft))
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(card, f, indent=1)
     try:

@@ -1,11 +1,11 @@
 """The Steps presets as the model, steps and sampler a Generate runs with (docs/ADDON.md, "In the UI").
 
 Draft is for quick previews. A distilled model (`freetalker train --distill-from`, docs/TRAINING.md) is
-made for one setting, written in its card (`card.distillation.sampling`), and Draft runs it there. With
-the bundled default model, Draft runs a draft model beside it (`draft.ftm`, distilled from it by
-tools/distill_draft_model.sh) at its own setting when there is one; none is shipped yet (docs/MODEL.md,
-"The draft model"). Any other model runs 50 steps of the chosen sampler. Final is all 1000 steps of
-the chosen model; Custom, the steps typed in.
+made for one setting, written in its card (`card.distillation.sampling`: steps, method and the smoothing
+it was measured with), and Draft runs it there. With the bundled default model, Draft runs a draft
+model beside it (`draft.ftm`, distilled from it by tools/distill_draft_model.sh) at its own setting when
+there is one; none is shipped yet (docs/MODEL.md, "The draft model"). Any other model runs 50 steps of
+the chosen sampler. Final is all 1000 steps of the chosen model; Custom, the steps typed in.
 """
 from __future__ import annotations
 

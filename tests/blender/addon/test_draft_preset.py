@@ -43,4 +43,5 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
     assert (final.steps, final.method) == (1000, "ddpm")
     settings.steps_preset = "DRAFT"   # the bundled default: no draft.ftm beside it is shipped (docs/MODEL.md)
     default = generate.gather(fresh_scene)
-    assert (os.path.basename(default.model), default.steps, default.method) == ("default.ftm", 50, "ddpm")
+    assert (os.path.basename(default.model), default.steps, default.method, default.smoothing) == \
+        ("default.ftm", 50, "ddpm", 0.0)
