@@ -205,8 +205,8 @@ void add_eval_command(CLI::App& app) {
     }
     if (!opt->quiet) std::fprintf(stderr, "\n");
     report["model"] = opt->model;
-    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta}, {"smoothing", opt->sampling.smoothing},
-                          {"batch", opt->sampling.max_batch},
+    report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta},
+                          {"smoothing", opt->sampling.smoothing}, {"batch", opt->sampling.max_batch},
                           {"speech_guidance", opt->sampling.speech_guidance},
                           {"speech_guidance_from", opt->sampling.speech_guidance_from}};
     if (!opt->compare.empty())

@@ -67,7 +67,8 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     conditions.speech_scale = config.speech_guidance;
     conditions.speech_from = config.speech_guidance_from;
     const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, conditions),
-                                    {int64_t(count), frames, net.motion_dim}, schedule, m.sampler(config.steps, config.method, config.eta, config.smoothing), hooks);
+                                    {int64_t(count), frames, net.motion_dim}, schedule,
+                                    m.sampler(config.steps, config.method, config.eta, config.smoothing), hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();

@@ -1,5 +1,5 @@
-// Sampling (DESIGN §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (any η in [0, 1]), inpainting. The x̂0
-// predictor is any function; guidance.h makes the text-guided one.
+// Sampling (DESIGN §8): DDPM ancestral from x̂0, respaced DDPM, DDIM (any η in [0, 1]), inpainting,
+// smoothing of the result. The x̂0 predictor is any function; guidance.h makes the text-guided one.
 //
 //   ft::NoiseSchedule schedule = ft::NoiseSchedule::cosine(1000);
 //   ft::SamplerConfig config;  config.steps = 50;  config.method = ft::SamplerMethod::ddim;  config.seed = 7;
@@ -33,13 +33,13 @@ struct SamplerConfig {
   int steps = 1000;                       // respaced evenly over the base schedule when < its length
   SamplerMethod method = SamplerMethod::ddpm;
   // DDIM's stochasticity (Song et al. 2021, eq. 16): 0 = the deterministic walk, 1 = the DDPM posterior's
-  // variance. In between, each step keeps part of the predicted noise and draws the rest afresh: at few
-  // steps η = 0 keeps the speed but loses the action, DDPM keeps the action but damps the motion
-  // (docs/MODEL.md, "The draft setting"). Ignored by DDPM.
+  // variance. In between, each step keeps part of the predicted noise and draws the rest afresh: at 10–15
+  // steps η = 0 loses action and seams, DDPM damps the motion, η 0.8 keeps the kinetics of 50 steps
+  // (docs/MODEL.md, "The draft model"). Ignored by DDPM.
   double eta = 0.0;
   // σ in frames of a Gaussian over time applied to the finished motion (0 = off; at most
   // kMaxSmoothingFrames). A few-step distilled model leaves frame-to-frame jitter a 50-step chain does
-  // not; σ 0.6 removes it (docs/MODEL.md, "The draft setting"). Inpainted frames stay exact.
+  // not; σ 0.6 removes it (docs/MODEL.md, "The draft model"). Inpainted frames stay exact.
   double smoothing = 0.0;
   std::uint64_t seed = 0;
   // Partial re-noising (DoubleTake's second take): start from q(x_t | x_start) at this fraction of the
@@ -82,7 +82,8 @@ struct SampleHooks {
 torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma);
 
 // Runs the chain and returns x_0 ([B, N, D], config.dtype on config.device); the last step returns
-// the (inpainted, edited) x̂0 itself, smoothed when config.smoothing > 0. Throws ft::Error for bad shapes/config, ft::Cancelled on cancel.
+// the (inpainted, edited) x̂0 itself, smoothed when config.smoothing > 0. Throws ft::Error for bad
+// shapes/config, ft::Cancelled on cancel.
 torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape, const NoiseSchedule& base,
                      const SamplerConfig& config, const SampleHooks& hooks = {});
 
