@@ -15,11 +15,15 @@ add-on's Draft runs it: a distilled model at the setting its card names (e.g. th
 """
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
 
 import freetalker as ft
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "addon"))
+from freetalker_blender.core.sampling_presets import DRAFT_STEPS, distilled_setting  # noqa: E402  (bpy-free core)
 
 PELVIS, SPINE3, NECK, HEAD = 0, 9, 12, 15
 L_SHOULDER, R_SHOULDER, L_WRIST, R_WRIST = 16, 17, 20, 21
@@ -88,12 +92,11 @@ THREADS = 0
 
 def draft_setting(model):
     """The sampling options the model runs at: its card's distillation setting, else 50 DDPM steps."""
-    manifest = json.loads(str(np.load(model)["manifest"]))
-    made_for = (manifest.get("card", {}).get("distillation") or {}).get("sampling") or {}
-    if not made_for:
-        return {"steps": 50, "method": "ddpm"}
-    return {"steps": made_for["steps"], "method": made_for.get("method", "ddim"),
-            "smoothing": made_for.get("smoothing", 0.0)}
+    own = distilled_setting(model)
+    if own is None:
+        return {"steps": DRAFT_STEPS, "method": "ddpm"}
+    steps, method, smoothing = own
+    return {"steps": steps, "method": method, "smoothing": smoothing}
 
 
 def joints_for(model, prompt, gamma, seed, seconds):

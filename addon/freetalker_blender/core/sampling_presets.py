@@ -35,7 +35,7 @@ def distilled_setting(model_path: str):
     smoothing = sampling.get("smoothing", 0.0)
     if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
         return None
-    if not isinstance(smoothing, (int, float)) or not 0 <= smoothing <= 10:
+    if not isinstance(smoothing, (int, float)) or smoothing < 0:   # the engine checks the upper bound
         return None
     return steps, method, float(smoothing)
 

@@ -197,7 +197,8 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
   nlohmann::json clips = nlohmann::json::array();
   for (const PlannedClip& p : plan.clips)
     clips.push_back({{"start_frame", p.start}, {"frames", p.length}, {"segment", p.segment}, {"padded", p.padded}});
-  return {{"model", model.path},
+  nlohmann::json report = {
+          {"model", model.path},
           {"model_card", model.bundle.card},
           {"text_encoder", model.text.type()},
           {"fps", timeline.fps},
@@ -215,6 +216,8 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"notes", notes_for(plan, config, model.bundle.card)},
           {"seconds", {{"conditions", seconds.conditions}, {"sampling", seconds.sampling},
                        {"decoding", seconds.decoding}, {"total", total_seconds}}}};
+  if (config.method == "ddim") report["eta"] = config.eta;   // DDPM has no η
+  return report;
 }
 
 }  // namespace
@@ -262,7 +265,6 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
 
   label_frames(timeline, plan, out);
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
-  if (config.method == "ddim") out.report["eta"] = config.eta;   // DDPM has no η
   if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
   if (!timeline.keys.empty() && !stages.sample) out.report["keys"] = keys.report;
   out.report["model_reused"] = lease.reused();  // the pool's instance: no file read (model_pool.h)

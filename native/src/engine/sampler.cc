@@ -137,6 +137,7 @@ torch::Tensor ddim_step(const torch::Tensor& x, const torch::Tensor& x0, const N
 }  // namespace
 
 torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma) {
+  if (!(sigma >= 0.0)) throw Error("smooth_over_time: sigma must be ≥ 0, got " + std::to_string(sigma));
   if (sigma == 0.0) return x;
   if (x.dim() != 3) throw Error("smooth_over_time: x must be [B, N, D], got " + shape_text(x.sizes()));
   const int64_t radius = static_cast<int64_t>(std::ceil(3.0 * sigma));

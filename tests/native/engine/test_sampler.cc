@@ -171,6 +171,7 @@ TEST(Sampler, SmoothingRemovesFrameJitterButKeepsSlowMotionInPlace) {
   EXPECT_NEAR(left, 0.2 * 0.338, 0.2 * 0.002);
   EXPECT_TRUE(torch::equal(ft::smooth_over_time(ramp, 0.0), ramp));
   ft_test::expect_error([] { ft::smooth_over_time(torch::zeros({4, 3}), 1.0); }, "[B, N, D]");
+  ft_test::expect_error([] { ft::smooth_over_time(torch::zeros({1, 4, 3}), -1.0); }, "sigma must be ≥ 0");
 }
 
 TEST(Sampler, SmoothingKeepsInpaintedFramesExact) {

@@ -78,7 +78,7 @@ struct SampleHooks {
 };
 
 // x [B, N, D] filtered along N by a normalised Gaussian of σ = sigma frames (radius ⌈3σ⌉, edges
-// replicated); sigma 0 returns x itself.
+// replicated); sigma 0 returns x itself. Throws ft::Error for sigma < 0 or another shape.
 torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma);
 
 // Runs the chain and returns x_0 ([B, N, D], config.dtype on config.device); the last step returns
