@@ -48,14 +48,18 @@ def draft_card(manifest, smoothing):
         raise SystemExit("make_model_card: --draft needs a distilled model (freetalker train --distill-from)")
     distillation["sampling"] = dict(distillation["sampling"], smoothing=smoothing)
     steps = distillation["sampling"].get("steps")
+    guidance = (distillation.get("guidance") or {}).get("gamma_max")
+    guided = (f"; guidance-aware, γ in [0, {guidance:g}] an input of the network" if guidance else "")
+    recipe_guided = (f", then guided (--distill-guidance {guidance:g}) 1000 steps at 1e-4 (seed 23) and 300 at 2e-5 "
+                     "(seed 24)" if guidance else "")
     return {
         "name": "draft",
         "description": f"FreeTalker's bundled draft model: the default model distilled into a student for {steps} DDIM "
-                       f"steps, its motion smoothed by a Gaussian of {smoothing:g} frames; the add-on's Draft preset. "
-                       "Recipe: tools/distill_draft_model.sh, docs/MODEL.md.",
+                       f"steps{guided}, its motion smoothed by a Gaussian of {smoothing:g} frames; the add-on's Draft "
+                       "preset. Recipe: tools/distill_draft_model.sh, docs/MODEL.md.",
         "recipe": "tools/distill_draft_model.sh (freetalker train --distill-from assets/models/default.ftm "
                   f"--distill-steps {steps} --distill-substeps {distillation.get('substeps')} --batch 16: 1500 steps at "
-                  "lr 1e-4 (seed 21), then 500 at 2e-5 (seed 22); smoothing measured with freetalker eval)",
+                  f"lr 1e-4 (seed 21), then 500 at 2e-5 (seed 22){recipe_guided}; smoothing measured with freetalker eval)",
         "distillation": distillation,
         "limitations": "A preview: as the default model it follows text rarely; its hands move at about a third of real "
                        "speed on unseen speech. See docs/MODEL.md, \"The draft model\".",

@@ -2,7 +2,7 @@
 //   [--latent D --layers L --heads H --ff F --frames N] [--checkpoint-every K] [--seed S]
 //   [--device auto|cpu|cuda] [--threads N] [--text-drop P]
 //   [--text-encoder auto|builtin|minilm|clip|precomputed|none] [--text-embed D --text-hidden H --text-buckets B]
-//   [--clip-tower T.pt --clip-bpe V.txt.gz] [--distill-from TEACHER.ftm --distill-steps N --distill-substeps R]
+//   [--clip-tower T.pt --clip-bpe V.txt.gz] [--distill-from TEACHER.ftm --distill-steps N --distill-substeps R [--distill-guidance G]]
 // Only in builds with the libtorch engine (FT_HAVE_ENGINE). Ctrl-C saves a checkpoint; running the
 // same command again resumes from it.
 #ifdef FT_HAVE_ENGINE
@@ -14,6 +14,7 @@
 #include <string>
 
 #include "commands.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/train/trainer.h"
 #include "interrupt.h"
 
@@ -116,6 +117,10 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--distill-substeps", c.distill_substeps, "distillation: teacher DDIM steps per student step")
       ->capture_default_str();
+  sub->add_option("--distill-guidance", c.distill_guidance,
+                  "guidance-aware distillation: the student learns the guided walk for γ in [0, G] with γ as its input "
+                  "(0 = per branch)")
+      ->check(CLI::Range(0.0, ft::kGammaMax));
   sub->callback([opt] {
     TrainerConfig config = opt->config;
     config.loss = opt->loss == "mse" ? TrainingLoss::mse : TrainingLoss::huber;

@@ -21,6 +21,11 @@ constexpr int kMaxFeedForwardDim = 1 << 15;
 constexpr int kMaxLayers = 128;
 constexpr int kMaxFrames = 1 << 16;
 constexpr int kMaxDiffusionSteps = 1 << 20;
+constexpr double kMaxGuidance = 100.0;
+// γ is embedded by the timesteps' sinusoids at position 2γ: over the range a student learns (0–4) the
+// fastest channel turns about once, so the embedding is smooth in γ and a student trained on random γ
+// interpolates between them (at the timesteps' scale, 0.01 of γ would turn it a full radian).
+constexpr double kGuidanceEmbeddingScale = 2.0;
 
 void require_in_range(const char* field, int value, int lowest, int highest) {
   if (value < lowest || value > highest)
@@ -48,6 +53,15 @@ torch::Tensor sinusoidal_table(int rows, int dim) {
   return torch::from_blob(values.data(), {rows, dim}, torch::kFloat).clone();
 }
 
+// The sinusoidal table's rows at real-valued positions ([B] → [B, dim]), in the input's dtype.
+torch::Tensor sinusoids_at(const torch::Tensor& positions, int dim) {
+  const auto options = positions.options();
+  const torch::Tensor channel = torch::arange(0, dim / 2, options.dtype(torch::kDouble));
+  const torch::Tensor frequency = torch::pow(10000.0, -2.0 * channel / dim).to(options);
+  const torch::Tensor angle = positions.unsqueeze(1) * frequency.unsqueeze(0);  // [B, dim/2]
+  return torch::stack({angle.sin(), angle.cos()}, -1).flatten(1);                // sin, cos interleaved
+}
+
 }  // namespace
 
 void DenoiserConfig::validate() const {
@@ -68,6 +82,9 @@ void DenoiserConfig::validate() const {
     throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " must be even");
   if (!(dropout >= 0.0 && dropout < 1.0))  // also rejects NaN
     throw Error("denoiser config: 'dropout' = " + std::to_string(dropout) + " must be in [0, 1)");
+  if (!(guidance_max >= 0.0 && guidance_max <= kMaxGuidance))
+    throw Error("denoiser config: 'guidance_max' = " + std::to_string(guidance_max) + " must be in [0, " +
+                std::to_string(static_cast<int>(kMaxGuidance)) + "]");
 }
 
 int64_t DenoiserConfig::parameter_count() const {
@@ -75,7 +92,8 @@ int64_t DenoiserConfig::parameter_count() const {
   const int64_t d = latent_dim;
   const int64_t per_layer = linear(d, 3 * d) + linear(d, d) + linear(d, ff_dim) + linear(ff_dim, d) + 4 * d;
   return linear(motion_dim, d) + linear(audio_dim, d) + linear(text_dim, d) + linear(2 * d, d) +
-         2 * linear(d, d) + layers * per_layer + linear(d, motion_dim) + (text_frames ? linear(text_dim, d) : 0);
+         2 * linear(d, d) + layers * per_layer + linear(d, motion_dim) + (text_frames ? linear(text_dim, d) : 0) +
+         (guidance_max > 0 ? 2 * linear(d, d) : 0);
 }
 
 nlohmann::json DenoiserConfig::to_json() const {
@@ -84,6 +102,7 @@ nlohmann::json DenoiserConfig::to_json() const {
                       {"ff_dim", ff_dim},         {"max_frames", max_frames}, {"dropout", dropout},
                       {"diffusion_steps", diffusion_steps}};
   if (text_frames) j["text_frames"] = text_frames;  // absent: the files of models without it stay as they were
+  if (guidance_max > 0) j["guidance_max"] = guidance_max;
   return j;
 }
 
@@ -96,9 +115,9 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
       {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
   for (const auto& [key, value] : j.items()) {
-    if (key == "dropout") {
-      if (!value.is_number()) throw Error("denoiser config: 'dropout' must be a number");
-      config.dropout = value.get<double>();
+    if (key == "dropout" || key == "guidance_max") {
+      if (!value.is_number()) throw Error("denoiser config: '" + key + "' must be a number");
+      (key == "dropout" ? config.dropout : config.guidance_max) = value.get<double>();
       continue;
     }
     int* target = nullptr;
@@ -139,6 +158,16 @@ DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
     text_frames_in_->weight.zero_();
     text_frames_in_->bias.zero_();
   }
+  if (config_.guidance_max > 0) {
+    // Shaped like time_mlp; its last layer zero-initialised like text_frames_in, so a student grown
+    // from an unguided one starts as it was.
+    guidance_mlp_ = register_module(
+        "guidance_mlp", torch::nn::Sequential(torch::nn::Linear(d, d), torch::nn::SiLU(), torch::nn::Linear(d, d)));
+    torch::NoGradGuard no_grad;
+    auto last = guidance_mlp_->ptr<torch::nn::LinearImpl>(2);
+    last->weight.zero_();
+    last->bias.zero_();
+  }
   motion_out_ = register_module("motion_out", torch::nn::Linear(d, config_.motion_dim));
   position_dropout_ = register_module("position_dropout", torch::nn::Dropout(config_.dropout));
   // One table serves frame positions (rows 0..N) and timestep embeddings (rows t), like the official pe.
@@ -147,7 +176,7 @@ DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
 }
 
 torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
-                                    const torch::Tensor& audio) {
+                                    const torch::Tensor& audio, const torch::Tensor& gamma) {
   const auto fail = [](const std::string& why) { throw Error("denoiser input: " + why); };
   for (const auto& [name, tensor] : {std::pair<const char*, const torch::Tensor*>{"x_t", &x_t},
                                      {"t", &t}, {"text", &text}, {"audio", &audio}})
@@ -169,6 +198,13 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
   if (audio.dim() != 3 || audio.size(0) != batch || audio.size(1) != frames || audio.size(2) != config_.audio_dim)
     fail("audio must be [" + std::to_string(batch) + ", " + std::to_string(frames) + ", " +
          std::to_string(config_.audio_dim) + "], got " + shape_text(audio));
+  if (gamma.defined() && config_.guidance_max <= 0)
+    fail("this model takes no γ input (it is not a guided student); guidance.h mixes its two branches instead");
+  if (gamma.defined() && (gamma.dim() != 1 || gamma.size(0) != batch || !gamma.is_floating_point()))
+    fail("gamma must be [" + std::to_string(batch) + "] floating, got " + shape_text(gamma));
+  const torch::Tensor row_gamma = config_.guidance_max <= 0 ? torch::Tensor()
+                                  : gamma.defined()         ? gamma.to(x_t.options())
+                                                            : torch::ones({batch}, x_t.options());
   const int64_t t_min = t.min().item<int64_t>(), t_max = t.max().item<int64_t>();
   if (t_min < 0 || t_max >= config_.diffusion_steps)
     fail("timestep " + std::to_string(t_min < 0 ? t_min : t_max) + " is outside [0, " +
@@ -176,23 +212,32 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
 
   const bool inference = !is_training() && !torch::GradMode::is_enabled();
   const int parts = inference && x_t.device().is_cpu() ? row_parts(batch) : 1;
-  if (parts == 1) return predict(x_t, t, text, audio);
+  if (parts == 1) return predict(x_t, t, text, audio, row_gamma);
   // Sampling on CPU: the rows are independent, so each core takes a slice of them (threads.h).
   std::vector<torch::Tensor> slices(parts);
   run_row_parts(batch, [&](int part, int64_t from, int64_t count) {
     slices[part] = predict(x_t.narrow(0, from, count), t.narrow(0, from, count), text.narrow(0, from, count),
-                           audio.narrow(0, from, count));
+                           audio.narrow(0, from, count),
+                           row_gamma.defined() ? row_gamma.narrow(0, from, count) : row_gamma);
   });
   return torch::cat(slices, 0);
 }
 
 torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
-                                    const torch::Tensor& audio) {
+                                    const torch::Tensor& audio, const torch::Tensor& gamma) {
   const int64_t frames = x_t.size(1);
-  const torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
+  torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
+  torch::Tensor guidance_token;
+  if (gamma.defined()) {
+    guidance_token = guidance_mlp_->forward(sinusoids_at(gamma * kGuidanceEmbeddingScale, config_.latent_dim));
+    time_token = time_token + guidance_token;
+  }
   const torch::Tensor text_token = text_in_->forward(text);
   const torch::Tensor first = token_in_->forward(torch::cat({text_token, time_token}, -1)).unsqueeze(1);
   torch::Tensor frame_tokens = token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
+  // γ reaches every frame token directly too: through token 0 alone (as text does) the measured
+  // tiny student learnt to follow γ three times slower.
+  if (gamma.defined()) frame_tokens = frame_tokens + guidance_token.unsqueeze(1);
   if (config_.text_frames) {
     // Sentence embeddings are unit length (values of rms 1/√dim): scaled to unit rms, the path's
     // weights learn at the pace of the other inputs' under Adam, whose steps do not scale with inputs.

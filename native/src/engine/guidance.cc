@@ -3,6 +3,7 @@
 // Both branches share ONE batched forward: a forward per branch would double the per-step overhead.
 #include "freetalker/engine/guidance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -17,8 +18,14 @@ namespace {
 bool needs_text_branch(const GuidedConditions& c, std::size_t i) {
   return c.has_text[i] && c.gamma[i] != 0.0;
 }
-bool needs_null_branch(const GuidedConditions& c, std::size_t i) {
+// guidance_max > 0 (a guided student): γ is the network's input up to guidance_max, so an item needs
+// its ∅ branch only beyond it, where the prediction extrapolates from ∅ through the one at guidance_max.
+bool needs_null_branch(const GuidedConditions& c, std::size_t i, double guidance_max) {
+  if (guidance_max > 0) return !c.has_text[i] || c.gamma[i] > guidance_max;
   return !c.has_text[i] || c.gamma[i] != 1.0;
+}
+bool mixes_branches(const GuidedConditions& c, std::size_t i, double guidance_max) {
+  return needs_text_branch(c, i) && needs_null_branch(c, i, guidance_max);
 }
 // Speech guidance needs the item's primary branch on silence; an item without speech has no difference.
 std::vector<bool> items_with_speech(const GuidedConditions& c) {
@@ -52,6 +59,9 @@ void validate(const GuidedConditions& c) {
 // branch (text when γ ≠ 0, else ∅), followed by one ∅ row per item that mixes both branches, then one
 // silent row (primary text, zero speech) per item under speech guidance. When no item mixes and s = 1,
 // the forward is exactly net(x_t, t, text-or-∅, audio), so γ ∈ {0, 1} are bit-exact.
+// A guided student's rows also carry their γ: min(γ, guidance_max) on a text row (and its silent row),
+// 1 on ∅ rows (what its training gave them); an item beyond guidance_max mixes its ∅ row with weight
+// γ / guidance_max, i.e. x̂0 = ∅ + (γ / γ_max)·(x̂0(γ_max) − ∅), eq. 2's straight line continued.
 struct GuidancePlan {
   int64_t batch = 0;
   std::vector<int64_t> mixed_items;  // items whose ∅ row follows the primary rows
@@ -63,6 +73,7 @@ struct GuidancePlan {
   int speech_from = 0;
   torch::Tensor text_rows;           // [B + M + S, text_dim]
   torch::Tensor audio_rows;          // [B + M + S, N, audio_dim]
+  torch::Tensor gamma_rows;          // [B + M + S] for a guided student, else undefined
   int64_t extra_rows() const { return static_cast<int64_t>(mixed_items.size() + silent_items.size()); }
 };
 
@@ -70,23 +81,29 @@ torch::Tensor index_tensor(const std::vector<int64_t>& items, const torch::Devic
   return torch::tensor(items, torch::TensorOptions().dtype(torch::kInt64)).to(device);
 }
 
-std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c) {
+std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double guidance_max) {
   validate(c);
   auto plan = std::make_shared<GuidancePlan>();
   plan->batch = c.text.size(0);
   plan->speech_scale = c.speech_scale;
   plan->speech_from = c.speech_from;
   const std::vector<bool> speech = items_with_speech(c);
-  std::vector<double> gammas;
+  std::vector<double> gammas, row_gammas;
   std::vector<torch::Tensor> primary_text;
   for (std::size_t i = 0; i < c.has_text.size(); ++i) {
     const auto item = static_cast<int64_t>(i);
     primary_text.push_back(needs_text_branch(c, i) ? c.text[item] : torch::zeros_like(c.text[item]));
-    if (needs_text_branch(c, i) && needs_null_branch(c, i)) {
+    row_gammas.push_back(needs_text_branch(c, i) ? std::min(c.gamma[i], guidance_max) : 1.0);
+    if (mixes_branches(c, i, guidance_max)) {
       plan->mixed_items.push_back(item);
-      gammas.push_back(c.gamma[i]);
+      gammas.push_back(guidance_max > 0 ? c.gamma[i] / guidance_max : c.gamma[i]);
     }
     if (speech[i]) plan->silent_items.push_back(item);
+  }
+  if (guidance_max > 0) {
+    for (std::size_t m = 0; m < plan->mixed_items.size(); ++m) row_gammas.push_back(1.0);
+    for (const int64_t item : plan->silent_items) row_gammas.push_back(row_gammas[static_cast<std::size_t>(item)]);
+    plan->gamma_rows = torch::tensor(row_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options());
   }
   const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
   const auto silent = static_cast<int64_t>(plan->silent_items.size());
@@ -113,19 +130,17 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c) {
 
 }  // namespace
 
-int64_t guided_forward_rows(const GuidedConditions& conditions) {
+int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max) {
   validate(conditions);
   int64_t rows = 0;
-  for (std::size_t i = 0; i < conditions.has_text.size(); ++i) {
-    rows += 1 + (needs_text_branch(conditions, i) && needs_null_branch(conditions, i) ? 1 : 0);
-  }
+  for (std::size_t i = 0; i < conditions.has_text.size(); ++i) rows += 1 + (mixes_branches(conditions, i, guidance_max) ? 1 : 0);
   for (const bool speech : items_with_speech(conditions)) rows += speech ? 1 : 0;
   return rows;
 }
 
 X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
   if (net.is_empty()) throw Error("guidance: no denoiser");
-  std::shared_ptr<const GuidancePlan> plan = make_plan(conditions);
+  std::shared_ptr<const GuidancePlan> plan = make_plan(conditions, net->config().guidance_max);
   const int64_t frames = conditions.audio.size(1);
   return [net, plan, frames](const torch::Tensor& x_t, const torch::Tensor& t) mutable {
     if (x_t.dim() != 3 || x_t.size(0) != plan->batch || x_t.size(1) != frames) {
@@ -134,7 +149,7 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     }
     if (t.dim() != 1 || t.size(0) != plan->batch) throw Error("guidance: t must be [B]");
     torch::NoGradGuard no_grad;
-    if (plan->extra_rows() == 0) return net->forward(x_t, t, plan->text_rows, plan->audio_rows);
+    if (plan->extra_rows() == 0) return net->forward(x_t, t, plan->text_rows, plan->audio_rows, plan->gamma_rows);
 
     // Outside the speech guidance's interval its silent rows are left out of the forward.
     const bool speech_now = !plan->silent_items.empty() && t.max().item<int64_t>() >= plan->speech_from;
@@ -146,8 +161,9 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     }
     const int64_t rows = plan->batch + static_cast<int64_t>(plan->mixed_items.size()) +
                          (speech_now ? static_cast<int64_t>(plan->silent_items.size()) : 0);
+    const torch::Tensor gamma_rows = plan->gamma_rows.defined() ? plan->gamma_rows.narrow(0, 0, rows) : torch::Tensor();
     const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), plan->text_rows.narrow(0, 0, rows),
-                                           plan->audio_rows.narrow(0, 0, rows));
+                                           plan->audio_rows.narrow(0, 0, rows), gamma_rows);
 
     const torch::Tensor primary = out.narrow(0, 0, plan->batch);
     torch::Tensor x0 = primary.clone();

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <random>
+#include <sstream>
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
@@ -45,6 +46,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
           {"stats", c.stats},             {"speech_normalization", c.speech_normalization}};
   if (!c.distill_from.empty())
     j["distill"] = {{"teacher", c.distill_from}, {"steps", c.distill_steps}, {"substeps", c.distill_substeps}};
+  if (c.distill_guidance > 0) j["distill"]["guidance"] = c.distill_guidance;
   return j;
 }
 
@@ -275,6 +277,18 @@ std::optional<TextEncoder> frozen_text_encoder(const TrainerConfig& config) {
   return std::nullopt;
 }
 
+// A guided distillation grows the student's γ input (once: a copy of the teacher or an unguided student);
+// a guided student resumes only with its own γ range, so its card keeps meaning what it says.
+void match_guidance_input(ModelBundle& model, const TrainerConfig& config) {
+  const double stored = model.config.guidance_max;
+  if (stored == 0 && config.distill_guidance > 0) return add_guidance_input(model, config.distill_guidance);
+  if (stored == config.distill_guidance) return;
+  std::ostringstream limit;
+  limit << stored;
+  throw Error(config.model + ": is a guided student for γ up to " + limit.str() + ": resume it with --distill-guidance " +
+              limit.str());
+}
+
 // The config as run: window 0 stands for the model's max_frames.
 TrainerConfig run_config(const TrainerConfig& config, const ModelBundle& model) {
   TrainerConfig run = config;
@@ -440,6 +454,9 @@ void TrainerConfig::validate() const {
     if (distill_steps < 2) bad("distill_steps", "must be at least 2, got " + std::to_string(distill_steps));
     if (distill_substeps < 2) bad("distill_substeps", "must be at least 2, got " + std::to_string(distill_substeps));
   }
+  if (!(distill_guidance >= 0.0 && distill_guidance <= kGammaMax))
+    bad("distill_guidance", "must be in [0, " + std::to_string(static_cast<int>(kGammaMax)) + "] (0 = per-branch distillation)");
+  if (distill_guidance > 0 && distill_from.empty()) bad("distill_guidance", "needs distill_from (a teacher)");
   builtin_text.validate();
   denoiser.validate();
 }
@@ -472,6 +489,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   report.steps_done = report.start_step = step;
   report.losses = losses;
   if (step >= config.steps) return report;  // already trained that far: nothing to do, nothing rewritten
+  if (!config.distill_from.empty()) match_guidance_input(model, config);
 
   normalise_motion(data, to_floats(model.mean), to_floats(model.std));
   Denoiser net = model.denoiser;
@@ -483,10 +501,12 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
     if (text_mode == TextMode::builtin)
       throw Error(config.model + ": cannot distil a model with a builtin text encoder (it trains with the "
                                  "denoiser; distillation needs a frozen one: minilm, clip or precomputed)");
-    teacher = load_distillation_teacher(config.distill_from, config.distill_steps, config.distill_substeps, model, device);
+    teacher = load_distillation_teacher(config.distill_from, config.distill_steps, config.distill_substeps, model, device,
+                                        config.distill_guidance);
     model.card["distillation"] = {{"teacher", std::filesystem::path(config.distill_from).filename().string()},
                                   {"sampling", {{"method", "ddim"}, {"steps", config.distill_steps}}},
                                   {"substeps", config.distill_substeps}};
+    if (config.distill_guidance > 0) model.card["distillation"]["guidance"] = {{"gamma_max", config.distill_guidance}};
   }
 
   // A resumed run must not replay the batches and noise of the steps before its checkpoint.

@@ -55,7 +55,9 @@ TEST(Denoiser, AnalyticParameterCountMatchesTheModule) {
   odd.layers = 3;
   ft::DenoiserConfig with_text_frames = odd;
   with_text_frames.text_frames = 1;
-  for (const ft::DenoiserConfig& config : {tiny_config(), odd, with_text_frames}) {
+  ft::DenoiserConfig guided = odd;
+  guided.guidance_max = 4.0;
+  for (const ft::DenoiserConfig& config : {tiny_config(), odd, with_text_frames, guided}) {
     ft::Denoiser net(config);
     EXPECT_EQ(net->parameter_count(), config.parameter_count());
   }
@@ -211,6 +213,40 @@ TEST(Denoiser, TheTextFramesPathStartsSilentAndThenCarriesTextToEveryFrame) {
   nlohmann::json bad = config.to_json();
   bad["text_frames"] = 2;
   expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'text_frames' = 2 must be in [0, 1]");
+}
+
+// A guided student's γ input (config.guidance_max, issue 20) starts at zero too; once trained, each
+// row's γ changes that row's prediction, an undefined γ is γ 1, and a model without it refuses one.
+TEST(Denoiser, TheGuidanceInputStartsSilentAndThenEachRowsGammaSteersIt) {
+  ft::Denoiser plain = tiny_net(8);
+  ft::DenoiserConfig config = tiny_config();
+  config.guidance_max = 4.0;
+  ft::Denoiser guided(config);
+  guided->eval();
+  auto params = guided->named_parameters();
+  {
+    torch::NoGradGuard no_grad;
+    for (const auto& item : plain->named_parameters()) params[item.key()].copy_(item.value());
+  }
+  const Inputs in = random_inputs(config, 3, 8, 9);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor gamma = torch::tensor({0.5, 2.5, 4.0});
+  EXPECT_TRUE(torch::equal(guided->forward(in.x_t, in.t, in.text, in.audio, gamma), run(plain, in)));
+
+  params["guidance_mlp.2.weight"].normal_(0, 0.5);
+  const torch::Tensor at_gamma = guided->forward(in.x_t, in.t, in.text, in.audio, gamma);
+  const torch::Tensor other = guided->forward(in.x_t, in.t, in.text, in.audio, torch::tensor({0.5, 1.0, 4.0}));
+  EXPECT_TRUE(torch::equal(at_gamma[0], other[0]));  // rows do not interact
+  EXPECT_GT((at_gamma[1] - other[1]).abs().max().item<double>(), 1e-3);
+  EXPECT_TRUE(torch::allclose(guided->forward(in.x_t, in.t, in.text, in.audio), guided->forward(in.x_t, in.t, in.text, in.audio, torch::ones({3})), 1e-6, 1e-6));
+
+  expect_error([&] { plain->forward(in.x_t, in.t, in.text, in.audio, gamma); }, "takes no γ input");
+  expect_error([&] { guided->forward(in.x_t, in.t, in.text, in.audio, torch::ones({2})); }, "gamma must be [3] floating");
+  EXPECT_FALSE(tiny_config().to_json().contains("guidance_max"));
+  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).guidance_max, 4.0);
+  nlohmann::json bad = config.to_json();
+  bad["guidance_max"] = -1;
+  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'guidance_max' = -1");
 }
 
 TEST(Denoiser, BadInputsThrowClearErrors) {

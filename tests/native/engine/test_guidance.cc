@@ -49,6 +49,52 @@ ft::GuidedConditions conditions(const Batch& b, std::vector<bool> has_text, std:
 
 using ft_test::expect_error;
 
+// A guided student (guidance_max 3) whose γ input carries weight, so a wrong γ would show.
+ft::Denoiser guided_net() {
+  at::set_num_threads(1);
+  torch::manual_seed(21);
+  ft::DenoiserConfig config = tiny_denoiser_config(1, 8);
+  config.guidance_max = 3.0;
+  ft::Denoiser net(config);
+  {
+    torch::NoGradGuard no_grad;
+    net->named_parameters()["guidance_mlp.2.weight"].normal_(0, 0.5);
+  }
+  net->eval();
+  return net;
+}
+
+torch::Tensor forward_at(ft::Denoiser& net, const Batch& b, const torch::Tensor& text, std::vector<double> gamma) {
+  torch::NoGradGuard no_grad;
+  return net->forward(b.x_t, b.t, text, b.audio, torch::tensor(gamma, torch::kFloat));
+}
+
+// The student learnt the guided prediction: one row per item, γ as its input (∅ rows at 1), no ∅ mix.
+TEST(Guidance, AGuidedStudentRunsOneRowPerItemWithGammaAsItsInput) {
+  auto net = guided_net();
+  const Batch b = random_batch(net, 4);
+  const ft::GuidedConditions c = conditions(b, {true, true, false, true}, {2.5, 1.0, 2.0, 0.0});
+  EXPECT_EQ(ft::guided_forward_rows(c, 3.0), 4);
+  EXPECT_EQ(ft::guided_forward_rows(c), 5);  // an unguided model mixes both branches for γ 2.5
+  const torch::Tensor got = ft::guided_predictor(net, c)(b.x_t, b.t);
+  torch::Tensor text = b.text.clone();
+  text[2].zero_(), text[3].zero_();
+  EXPECT_TRUE(torch::allclose(got, forward_at(net, b, text, {2.5, 1.0, 1.0, 1.0}), 1e-5, 1e-6));
+}
+
+// Beyond the γ it learnt, the straight line of eq. 2 continues: ∅ + (γ / γ_max)·(x̂0(γ_max) − ∅).
+TEST(Guidance, BeyondItsRangeAGuidedStudentExtrapolatesFromNull) {
+  auto net = guided_net();
+  const Batch b = random_batch(net, 2);
+  const ft::GuidedConditions c = conditions(b, {true, true}, {6.0, 3.0});
+  EXPECT_EQ(ft::guided_forward_rows(c, 3.0), 3);
+  const torch::Tensor got = ft::guided_predictor(net, c)(b.x_t, b.t);
+  const torch::Tensor at_max = forward_at(net, b, b.text, {3.0, 3.0});
+  const torch::Tensor null = forward_at(net, b, torch::zeros_like(b.text), {1.0, 1.0});
+  EXPECT_TRUE(torch::allclose(got[0], null[0] + 2.0 * (at_max[0] - null[0]), 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(got[1], at_max[1], 1e-5, 1e-6));
+}
+
 TEST(Guidance, GammaZeroIsExactlyTheSpeechOnlyBranch) {
   auto net = small_net();
   const Batch b = random_batch(net, 3);

@@ -40,8 +40,10 @@ inline torch::Tensor clip_audio(int k) {
 }
 
 // 3 clips of 659-d motion; clip 0 is source "speech", clips 1 and 2 "text", weighted 1 : 2 so each
-// clip is drawn a third of the time. `captions` adds 2 text embeddings per clip.
-inline ft::TrainingDataset write_sine_dataset(const fs::path& dir, bool captions = false, int text_dim = kTextDim) {
+// clip is drawn a third of the time. `captions` adds 2 text embeddings per clip; `silent_text_clips`
+// leaves clips 1 and 2 without speech, so only their text tells them apart.
+inline ft::TrainingDataset write_sine_dataset(const fs::path& dir, bool captions = false, int text_dim = kTextDim,
+                                              bool silent_text_clips = false) {
   ft::TrainingDataset data;
   data.audio_dim = kAudioDim;
   data.text_dim = text_dim;
@@ -51,7 +53,7 @@ inline ft::TrainingDataset write_sine_dataset(const fs::path& dir, bool captions
     clip.source = k == 0 ? "speech" : "text";
     clip.split = "train";
     clip.motion = sine_clip(k, data.motion_dim);
-    const torch::Tensor audio = clip_audio(k);
+    const torch::Tensor audio = silent_text_clips && k > 0 ? torch::zeros({kRows, kAudioDim}) : clip_audio(k);
     clip.audio = Eigen::Map<const ft::MatrixF>(audio.data_ptr<float>(), kRows, kAudioDim);
     if (captions) {
       clip.text = ft::MatrixF::Constant(2, data.text_dim, 0.5f * static_cast<float>(k));

@@ -6,6 +6,8 @@
 //                                   t,         // [B] int64 timesteps
 //                                   text,      // [B, 512] text embeddings (zeros = ∅)
 //                                   audio);    // [B, N, 1133] audio features (zeros = none)
+//   // A guided student (guidance_max > 0, issue 20) also takes each row's text guidance γ ([B] float):
+//   torch::Tensor guided = net->forward(x_t, t, text, audio, gamma);
 //
 // Token 0 = in(text, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
 // encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4).
@@ -32,6 +34,12 @@ struct DenoiserConfig {
   // zero-initialised path, so a model grown from one without it starts as that model); 0: text reaches
   // the frames only through token 0 and attention, as in the official model. In the file only when 1.
   int text_frames = 0;
+  // > 0: a guided student (guidance-aware distillation, train/distillation.h): each row's γ is an input,
+  // embedded like a timestep and added to the time token and every frame token, and the network
+  // predicts its teacher's GUIDED x̂0 (eq. 2) in one pass; this is the largest γ it was trained on
+  // (guidance.h goes beyond it by extrapolating against the ∅ branch). 0: no γ input. In the file only
+  // when > 0.
+  double guidance_max = 0.0;
 
   void validate() const;  // throws ft::Error naming the bad field
   // What DenoiserImpl::parameter_count() will be, without allocating the module (so an untrusted
@@ -44,21 +52,24 @@ struct DenoiserConfig {
 class DenoiserImpl : public torch::nn::Module {
  public:
   explicit DenoiserImpl(const DenoiserConfig& config);
+  // gamma: [B] floating γ per row, only for a guided student (undefined there means γ = 1, the text
+  // branch as it is); a model without guidance_max refuses it.
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
-                        const torch::Tensor& audio);
+                        const torch::Tensor& audio, const torch::Tensor& gamma = {});
   const DenoiserConfig& config() const { return config_; }
   int64_t parameter_count() const;
 
  private:
   // forward without the checks, on rows the caller has validated (forward splits sampling over cores)
   torch::Tensor predict(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
-                        const torch::Tensor& audio);
+                        const torch::Tensor& audio, const torch::Tensor& gamma);
   torch::Tensor encode_for_inference(const torch::Tensor& tokens) const;  // eval + no-grad fast path
   DenoiserConfig config_;
   torch::nn::Linear motion_in_{nullptr}, audio_in_{nullptr}, text_in_{nullptr}, token_in_{nullptr};
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::TransformerEncoder encoder_{nullptr};
   torch::nn::Linear text_frames_in_{nullptr};  // only with config.text_frames
+  torch::nn::Sequential guidance_mlp_{nullptr};  // only with config.guidance_max > 0
   torch::nn::Linear motion_out_{nullptr};
   torch::nn::Dropout position_dropout_{nullptr};
   torch::Tensor positions_;  // [max(max_frames + 1, diffusion_steps), latent] sinusoidal table (buffer)

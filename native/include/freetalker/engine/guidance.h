@@ -1,6 +1,7 @@
 // Text guidance, paper eq. (2) (DESIGN §8): x̂0 = γ·D(x, t, [d, a]) + (1 − γ)·D(x, t, [∅, a]) as an x̂0
 // predictor for sampler.h. Items with text run both branches inside ONE batched forward, items without
-// text run one branch; γ = 0 equals the audio-only prediction exactly.
+// text run one branch; γ = 0 equals the audio-only prediction exactly. A guided student (denoiser.h,
+// guidance_max > 0) learnt the guided prediction itself: it runs one branch with γ as its input.
 // Speech guidance (issue 16's lever for gestures that are too small): with speech_scale s ≠ 1, items
 // with speech also run their primary branch on silence, and x̂0 += (s − 1)·(D(x, t, [c, a]) −
 // D(x, t, [c, 0])), c the item's primary text (its text when γ ≠ 0, else ∅). Silence (all-zero speech
@@ -38,7 +39,8 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
 
 // How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
 // item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch, γ = 0 only the ∅ branch), plus one
-// silent row for each item with speech when speech_scale ≠ 1.
-int64_t guided_forward_rows(const GuidedConditions& conditions);
+// silent row for each item with speech when speech_scale ≠ 1. For a guided student (its
+// DenoiserConfig::guidance_max > 0, given here) γ is an input: ∅ rows only for γ > guidance_max.
+int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max = 0.0);
 
 }  // namespace ft

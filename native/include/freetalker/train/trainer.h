@@ -69,6 +69,10 @@ struct TrainerConfig {
   std::string distill_from;
   int distill_steps = 10;
   int distill_substeps = 2;
+  // > 0: guidance-aware distillation (train/distillation.h): the student gets a γ input and learns the
+  // teacher's guided walk for γ ~ U[0, distill_guidance]; it then runs one branch per item at sampling
+  // (guidance.h). 0: per-branch distillation. A guided student resumes only with its own value.
+  double distill_guidance = 0.0;
   void validate() const;
 };
 
