@@ -26,13 +26,13 @@ data="$work/data"
 # Per branch: STEPS at lr 1e-4, then FINE_STEPS (500) at 2e-5: the lower rate smooths the student as it
 # does the default model (docs/MODEL.md, "The draft model": jerk 2.77 → 2.44 × the ground truth's).
 # Then guidance-aware (GUIDANCE, default 4; 0 skips it): the student grows a γ input and learns the
-# teacher's guided walk for γ in [0, GUIDANCE], GUIDED_STEPS (1000) at 1e-4 and GUIDED_FINE_STEPS (300)
-# at 2e-5, so a text segment at γ 2.5 acts in the draft as it does at 50 steps (docs/MODEL.md).
+# teacher's guided walk for γ in [0, GUIDANCE], GUIDED_STEPS (1000) at 1e-4, so a text segment at γ 2.5
+# acts in the draft more as it does at 50 steps (docs/MODEL.md, "Guidance-aware distillation"). No
+# lower-rate phase after it: 300 steps at 2e-5 undid the γ response (same-kind action 26 % → 17 %).
 guidance="${GUIDANCE:-4}"
 fine=$((steps + ${FINE_STEPS:-500}))
-guided=$((fine + ${GUIDED_STEPS:-1000}))
 phases=("1e-4 $steps 0" "2e-5 $fine 0")
-if [[ "$guidance" != 0 ]]; then phases+=("1e-4 $guided $guidance" "2e-5 $((guided + ${GUIDED_FINE_STEPS:-300})) $guidance"); fi
+if [[ "$guidance" != 0 ]]; then phases+=("1e-4 $((fine + ${GUIDED_STEPS:-1000})) $guidance"); fi
 phase=0
 for spec in "${phases[@]}"; do
   read -r lr until phase_guidance <<<"$spec"

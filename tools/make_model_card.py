@@ -50,8 +50,7 @@ def draft_card(manifest, smoothing):
     steps = distillation["sampling"].get("steps")
     guidance = (distillation.get("guidance") or {}).get("gamma_max")
     guided = (f"; guidance-aware, γ in [0, {guidance:g}] an input of the network" if guidance else "")
-    recipe_guided = (f", then guided (--distill-guidance {guidance:g}) 1000 steps at 1e-4 (seed 23) and 300 at 2e-5 "
-                     "(seed 24)" if guidance else "")
+    recipe_guided = f", then guided (--distill-guidance {guidance:g}) 1000 steps at 1e-4 (seed 23)" if guidance else ""
     return {
         "name": "draft",
         "description": f"FreeTalker's bundled draft model: the default model distilled into a student for {steps} DDIM "

@@ -39,7 +39,7 @@ def test_the_draft_card_records_the_students_setting_and_its_own_metrics(tmp_pat
     teacher, student = tmp_path / "default.ftm", tmp_path / "draft.ftm"
     shutil.copy(ROOT / "tests/data/models/synth-small.ftm", teacher)
     made_for = tmp_path / "distillation.json"
-    made_for.write_text(json.dumps({"distillation": {"teacher": "default.ftm", "substeps": 4,
+    made_for.write_text(json.dumps({"distillation": {"teacher": "default.ftm", "substeps": 4, "guidance": {"gamma_max": 4},
                                                      "sampling": {"method": "ddim", "steps": 2}}}))
     assert run("card", teacher, "--merge", made_for, "--out", student).returncode == 0
     r = run("eval", teacher, "--data", data, "--out", tmp_path / "eval", "--compare", student, "--compare-steps", 2,
@@ -52,8 +52,9 @@ def test_the_draft_card_records_the_students_setting_and_its_own_metrics(tmp_pat
     assert made.returncode == 0, made.stderr
     card = json.loads(run("card", student).stdout)
     assert card["name"] == "draft"
-    assert card["distillation"] == {"teacher": "default.ftm", "substeps": 4,
+    assert card["distillation"] == {"teacher": "default.ftm", "substeps": 4, "guidance": {"gamma_max": 4},
                                     "sampling": {"method": "ddim", "steps": 2, "smoothing": 0.6}}
+    assert "guidance-aware, γ in [0, 4]" in card["description"] and "--distill-guidance 4" in card["recipe"]
     report = json.loads((tmp_path / "eval/eval.json").read_text())
     assert card["metrics"]["sampling"] == report["compare_sampling"]          # the student's setting, not the teacher's
     assert card["metrics"]["frechet_kinetic"] == report["subjects"]["draft"]["held_out"]["frechet_kinetic"]
