@@ -40,6 +40,16 @@ ft::Denoiser tiny_net(std::uint64_t seed = 3) {
 
 using ft_test::expect_error;
 
+// A network of `config` (plain's shape plus a new, zero-initialised path) holding plain's weights.
+ft::Denoiser grown_from(const ft::Denoiser& plain, const ft::DenoiserConfig& config) {
+  ft::Denoiser grown(config);
+  grown->eval();
+  auto params = grown->named_parameters();
+  torch::NoGradGuard no_grad;
+  for (const auto& item : plain->named_parameters()) params[item.key()].copy_(item.value());
+  return grown;
+}
+
 TEST(Denoiser, PaperConfigHasTheOfficialParameterCount) {
   // 7,340,947 = the official count; the sinusoidal table is a buffer, not a parameter, in both.
   const ft::DenoiserConfig paper;
@@ -188,13 +198,8 @@ TEST(Denoiser, TheTextFramesPathStartsSilentAndThenCarriesTextToEveryFrame) {
   ft::Denoiser plain = tiny_net(8);
   ft::DenoiserConfig config = tiny_config();
   config.text_frames = 1;
-  ft::Denoiser grown(config);
-  grown->eval();
+  ft::Denoiser grown = grown_from(plain, config);
   auto grown_params = grown->named_parameters();
-  {
-    torch::NoGradGuard no_grad;
-    for (const auto& item : plain->named_parameters()) grown_params[item.key()].copy_(item.value());
-  }
   const Inputs in = random_inputs(config, 2, 8, 9);
   EXPECT_TRUE(torch::equal(run(grown, in), run(plain, in)));
 
@@ -221,13 +226,8 @@ TEST(Denoiser, TheGuidanceInputStartsSilentAndThenEachRowsGammaSteersIt) {
   ft::Denoiser plain = tiny_net(8);
   ft::DenoiserConfig config = tiny_config();
   config.guidance_max = 4.0;
-  ft::Denoiser guided(config);
-  guided->eval();
+  ft::Denoiser guided = grown_from(plain, config);
   auto params = guided->named_parameters();
-  {
-    torch::NoGradGuard no_grad;
-    for (const auto& item : plain->named_parameters()) params[item.key()].copy_(item.value());
-  }
   const Inputs in = random_inputs(config, 3, 8, 9);
   torch::NoGradGuard no_grad;
   const torch::Tensor gamma = torch::tensor({0.5, 2.5, 4.0});
