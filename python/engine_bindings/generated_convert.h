@@ -29,14 +29,15 @@ struct CancelFlag {
 };
 
 inline GenerateConfig generate_config(const PathText& model, int steps, const std::string& method, double eta,
-                                      double smoothing, const py::object& seed, int max_batch, int threads, const std::string& device,
-                                      bool second_take) {
+                                      double smoothing, double speech_guidance, const py::object& seed, int max_batch, int threads,
+                                      const std::string& device, bool second_take) {
   GenerateConfig config;
   config.model = model.path;
   config.steps = steps;
   config.method = method;
   config.eta = eta;
   config.smoothing = smoothing;
+  config.speech_guidance = speech_guidance;
   if (!seed.is_none()) config.seed = seed_from_python(seed);
   config.max_batch = max_batch;
   config.threads = threads;

@@ -99,6 +99,19 @@ def test_smoothing_calms_jitter_and_a_distilled_model_asks_for_its_own(tmp_path,
         ft.generate(timeline, model=str(TINY), steps=2, smoothing=-1, threads=1)
 
 
+def test_speech_guidance_livens_the_hands_on_speech(shared):
+    """The default model's gestures on speech are small (docs/MODEL.md); speech_guidance strengthens them."""
+    talk = {"fps": 20, "seed": 3, "segments": [
+        {"start": 0.0, "end": 6.0, "audio": str(shared / "data/beat/wav/2_scott_0_14_14.wav"), "audio_offset": 10.0}]}
+    hand_speed = lambda m: np.median(np.linalg.norm(np.diff(m["joints"][:, 25:55], axis=0), axis=-1)) * m["fps"]
+    plain = ft.generate(talk, steps=10, threads=2)
+    lively = ft.generate(talk, steps=10, speech_guidance=4, smoothing=1.6, threads=2)
+    assert hand_speed(lively) > 1.5 * hand_speed(plain), (hand_speed(lively), hand_speed(plain))
+    assert (plain["report"]["speech_guidance"]["scale"], lively["report"]["speech_guidance"]["scale"]) == (1.0, 4.0)
+    with pytest.raises(ValueError, match="'speech_guidance' must be a finite number"):
+        ft.generate(talk, steps=2, speech_guidance=-1, threads=1)
+
+
 def test_more_threads_than_cores_are_capped_and_said(timeline):
     asked = (os.cpu_count() or 1) + 1000
     m = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=asked)
