@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..core import (bone_map, keyframe_arrays, pose_keys, resample, rig_pose, sampling_presets,
+from ..core import (bone_map, gesture_styles, keyframe_arrays, pose_keys, resample, rig_pose, sampling_presets,
                     segments as segment_rules, timeline, vocabulary)
 from . import (compat, keyframes, native, prefs, props, retarget, rig as rig_module, sequencer_strips, takes,
                timeline_sync)
@@ -37,7 +37,8 @@ class Request:
     seed: int
     threads: int
     rig_name: str
-    smoothing: float = 0.0       # a distilled draft model's own (its card), else none
+    smoothing: float = 0.0       # the Gestures style's or a distilled draft model's own (its card), else none
+    speech_guidance: float = 1.0 # the Gestures style's (core/gesture_styles.py)
     warnings: list = field(default_factory=list)
     base: dict | None = None     # Regenerate Segment: the take it changes (takes.py) …
     regenerate: list | None = None  # … and the positions of the segments sampled again
@@ -168,10 +169,12 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
     if regenerate is not None:
         base = _take_to_regenerate(rig, regenerate, len(segments))
     sampling = _sampling(settings, model_path, steps, method)
+    style = gesture_styles.sampling_options(settings.gestures, sampling.smoothing)
     return Request(
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
-        steps=sampling.steps, method=sampling.method, smoothing=sampling.smoothing,
+        steps=sampling.steps, method=sampling.method, smoothing=style.smoothing,
+        speech_guidance=style.speech_guidance,
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
         rig_name=rig.name, warnings=warnings)
@@ -202,7 +205,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           smoothing=request.smoothing, seed=request.seed, threads=request.threads, progress=progress,
+                           smoothing=request.smoothing, speech_guidance=request.speech_guidance, seed=request.seed, threads=request.threads, progress=progress,
                            cancel=cancel, base=request.base, regenerate=request.regenerate)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
         raise GenerationError(str(e)) from None
@@ -292,7 +295,8 @@ def add_take_track(rig, action, slot, first_frame):
 
 def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
-    return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing, "seed": request.seed,
+    return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing,
+            "speech_guidance": request.speech_guidance, "seed": request.seed,
             "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
             "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
@@ -305,7 +309,8 @@ def summary(request, result, frames, transitions) -> str:
     unknown = sorted({w for s in report.get("segments", []) for w in s.get("unknown_words", [])})
     seconds = report.get("seconds", {}).get("total")
     text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
-            f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}, "
+            f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}"
+            f"{f', speech guidance {request.speech_guidance:g}' if request.speech_guidance != 1 else ''}, "
             f"seed {request.seed}, {transitions} transitions")
     if seconds is not None:
         text += f", {seconds:.1f} s"

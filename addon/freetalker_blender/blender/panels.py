@@ -170,6 +170,7 @@ class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
         if settings.steps_preset == "CUSTOM":
             layout.prop(settings, "custom_steps")
         layout.prop(settings, "method")
+        layout.prop(settings, "gestures")
         layout.prop(settings, "default_gamma", slider=True)
         layout.prop(settings, "seed")
         layout.prop(settings, "threads")

@@ -45,3 +45,23 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
     default = generate.gather(fresh_scene)
     assert (os.path.basename(default.model), default.steps, default.method, default.smoothing) == \
         ("default.ftm", 50, "ddpm", 0.0)
+
+
+def test_lively_gestures_strengthen_speech_and_smooth_and_the_take_says_so(fresh_scene, tmp_path):
+    bpy.ops.freetalker.add_rig()
+    fresh_scene.frame_start = 1
+    add_segment(fresh_scene, 1, 49, text="a person waves")
+    settings = fresh_scene.freetalker
+    assert settings.gestures == "AS_TRAINED"
+    plain = generate.gather(fresh_scene, model=TINY_MODEL)
+    assert (plain.speech_guidance, plain.smoothing) == (1.0, 0.0)
+    settings.gestures = "LIVELY"
+    card = student_card("tiny-random.ftm", steps=3)
+    card["sampling"]["smoothing"] = 0.6   # less than Lively's: Lively's wins
+    student = tiny_model_with_distillation(tmp_path / "student.ftm", card)
+    lively = generate.gather(fresh_scene, model=student)
+    assert lively.speech_guidance == 4.0 and lively.smoothing == 1.6
+    action = generate.generate_now(fresh_scene, model=student, threads=1)
+    info = json.loads(action["freetalker"])
+    assert (info["speech_guidance"], info["smoothing"]) == (4.0, 1.6)
+    assert "speech guidance 4" in settings.last_report
