@@ -103,6 +103,10 @@ void print_speech_table(const nlohmann::json& realism) {
                   cell(at(s.value(), std::string("/ratio_to_reference/") + key), "%.2f").c_str());
     std::printf("\n");
   }
+  if (realism["reference"].contains("beat_chance"))
+    std::printf("%-20s %12s   (%s motion on this speech instead of its own: the metric's chance level here)\n",
+                "beat_consistency", cell(realism["reference"]["beat_chance"]["mean"], "%.3f").c_str(),
+                realism["reference"]["source"].get<std::string>().c_str());
   for (const auto& s : realism["subjects"].items()) {
     std::printf("targets, %s:", s.key().c_str());
     for (const auto& t : s.value()["targets"].items()) std::printf(" %s %s;", t.key().c_str(), t.value().get<bool>() ? "yes" : "NO");

@@ -11,6 +11,7 @@
 
 #include "freetalker/base/error.h"
 #include "freetalker/engine/sampler.h"
+#include "freetalker/motion/motion_features.h"
 
 namespace ft {
 namespace {
@@ -74,6 +75,7 @@ struct GuidancePlan {
   torch::Tensor text_rows;           // [B + M + S, text_dim]
   torch::Tensor audio_rows;          // [B + M + S, N, audio_dim]
   torch::Tensor gamma_rows;          // [B + M + S] for a guided student, else undefined
+  torch::Tensor speech_columns;      // [1, 1, D]: speech_guidance_columns, when there are silent rows
   int64_t extra_rows() const { return static_cast<int64_t>(mixed_items.size() + silent_items.size()); }
 };
 
@@ -81,7 +83,7 @@ torch::Tensor index_tensor(const std::vector<int64_t>& items, const torch::Devic
   return torch::tensor(items, torch::TensorOptions().dtype(torch::kInt64)).to(device);
 }
 
-std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double guidance_max) {
+std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double guidance_max, int64_t motion_dim) {
   validate(c);
   auto plan = std::make_shared<GuidancePlan>();
   plan->batch = c.text.size(0);
@@ -123,12 +125,22 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double 
     text_rows.push_back(text.index_select(0, plan->silent_index));
     audio_rows.push_back(torch::zeros({silent, c.audio.size(1), c.audio.size(2)}, c.audio.options()));
   }
+  if (silent > 0) plan->speech_columns = speech_guidance_columns(motion_dim).to(c.audio.options()).view({1, 1, -1});
   plan->text_rows = torch::cat(text_rows);
   plan->audio_rows = torch::cat(audio_rows);
   return plan;
 }
 
 }  // namespace
+
+torch::Tensor speech_guidance_columns(int64_t motion_dim) {
+  if (motion_dim != FeatureLayout::kDim) return torch::ones({motion_dim});
+  torch::Tensor columns = torch::ones({motion_dim});
+  for (const int joint : kSpeechGuidanceFreeJoints)
+    for (const int column : joint_feature_columns(joint)) columns[column] = 0.0;
+  columns.narrow(0, FeatureLayout::kContacts, 4).zero_();
+  return columns;
+}
 
 int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max) {
   validate(conditions);
@@ -140,7 +152,7 @@ int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_
 
 X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
   if (net.is_empty()) throw Error("guidance: no denoiser");
-  std::shared_ptr<const GuidancePlan> plan = make_plan(conditions, net->config().guidance_max);
+  std::shared_ptr<const GuidancePlan> plan = make_plan(conditions, net->config().guidance_max, net->config().motion_dim);
   const int64_t frames = conditions.audio.size(1);
   return [net, plan, frames](const torch::Tensor& x_t, const torch::Tensor& t) mutable {
     if (x_t.dim() != 3 || x_t.size(0) != plan->batch || x_t.size(1) != frames) {
@@ -178,7 +190,7 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     if (speech_now) {
       const torch::Tensor index = plan->silent_index.to(out.device());
       const torch::Tensor on_silence = out.narrow(0, plan->batch + mixed, index.size(0));
-      const torch::Tensor speech_part = primary.index_select(0, index) - on_silence;
+      const torch::Tensor speech_part = (primary.index_select(0, index) - on_silence) * plan->speech_columns.to(out.device());
       x0.index_add_(0, index, (plan->speech_scale - 1.0) * speech_part);
     }
     return x0;

@@ -143,19 +143,42 @@ std::vector<SpeechFile> read_speech(const std::vector<fs::path>& files, double m
   return out;
 }
 
-// Real motion on its own speech: the reference source's clips, decoded.
-json reference_metrics(const SpeechRealismConfig& config, const TrainingDataset& data, std::vector<SpeechMotionMetrics>& out) {
+// Real motion on its own speech: the reference source's clips, decoded (their positions kept in `real`).
+json reference_metrics(const SpeechRealismConfig& config, const TrainingDataset& data, std::vector<SpeechMotionMetrics>& out,
+                       std::vector<Matrix>& real) {
   const Skeleton skeleton = Skeleton::smplx_neutral();
   json files = json::array();
   for (const auto& clip : data.clips) {
     if (clip.source != config.reference_source || clip.audio.rows() == 0) continue;
-    const Matrix positions = eval_internal::decode_positions(skeleton, clip.motion.cast<double>());
-    out.push_back(measure_speech_motion(positions, clip.audio, onsets_from_audio_features(clip.audio, kFps)));
+    real.push_back(eval_internal::decode_positions(skeleton, clip.motion.cast<double>()));
+    out.push_back(measure_speech_motion(real.back(), clip.audio, onsets_from_audio_features(clip.audio, kFps)));
     files.push_back({{"clip", clip.id}, {"metrics", out.back().to_json()}});
   }
   if (out.empty())
     throw Error("eval --speech: the dataset has no '" + config.reference_source + "' clips with audio to compare with");
   return files;
+}
+
+// The reference's real motion against the onsets of speech it has nothing to do with: each unseen
+// file's, over the frames both have. Speech onsets are dense, so beat consistency is high by chance
+// (BeatConfig's note), and how high depends on the speech: this is that level on the very speech the
+// subjects hear, the floor to read their scores against (issue 16's bar compares with real motion on
+// its OWN speech, a different recording).
+json beat_chance(const std::vector<Matrix>& real, const std::vector<SpeechFile>& speech) {
+  json files = json::array();
+  double sum = 0;
+  for (const SpeechFile& heard : speech)
+    for (const Matrix& positions : real) {
+      const Eigen::Index frames = std::min<Eigen::Index>(positions.rows(), Eigen::Index(heard.seconds * kFps));
+      if (frames < 4) continue;
+      std::vector<double> onsets;
+      for (const double t : heard.onsets)
+        if (t * kFps < double(frames)) onsets.push_back(t);
+      const double score = beat_consistency(positions.topRows(frames), kFps, onsets).score;
+      files.push_back({{"file", heard.path.filename().string()}, {"beat_consistency", score}});
+      sum += score;
+    }
+  return {{"files", files}, {"mean", files.empty() ? 0.0 : sum / double(files.size())}};
 }
 
 }  // namespace
@@ -206,13 +229,16 @@ json speech_realism(const SpeechRealismConfig& config, const TrainingDataset& re
   config.validate();
   const std::vector<fs::path> files = wav_files(config.speech_dir);
   std::vector<SpeechMotionMetrics> real;
+  std::vector<Matrix> real_positions;
   json report = {{"speech_dir", config.speech_dir}, {"max_seconds", config.max_seconds}, {"seeds", config.seeds}};
-  report["reference"] = {{"source", config.reference_source}, {"clips", reference_metrics(config, reference, real)}};
+  report["reference"] = {{"source", config.reference_source},
+                         {"clips", reference_metrics(config, reference, real, real_positions)}};
   report["reference"]["mean"] = mean_of(real);
   report["subjects"] = json::object();
   const double total = double(subjects.size() * files.size() * config.seeds.size());
   double done = 0;
   const std::vector<SpeechFile> speech = read_speech(files, config.max_seconds);   // once, for every subject
+  report["reference"]["beat_chance"] = beat_chance(real_positions, speech);
   for (const auto& subject : subjects) {
     if (!subject.generate_timeline) continue;
     std::vector<SpeechMotionMetrics> all;

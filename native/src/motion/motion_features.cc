@@ -176,4 +176,18 @@ MotionClip canonicalize(const Skeleton& skeleton, const MotionClip& clip, const 
   return transform_world(skeleton, clip, c.facing, c.shift);
 }
 
+std::vector<int> joint_feature_columns(int joint) {
+  using L = FeatureLayout;
+  if (joint < 0 || joint >= L::kJoints)
+    throw Error("joint_feature_columns: joint " + std::to_string(joint) + " is not in [0, " + std::to_string(L::kJoints) + ")");
+  std::vector<int> columns;
+  const auto span = [&columns](int first, int count) {
+    for (int c = first; c < first + count; ++c) columns.push_back(c);
+  };
+  if (joint == 0) span(0, L::kRic);
+  else span(L::kRic + 3 * (joint - 1), 3), span(L::kRotations + 6 * (joint - 1), 6);
+  span(L::kVelocities + 3 * joint, 3);
+  return columns;
+}
+
 }  // namespace ft

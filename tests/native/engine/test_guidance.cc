@@ -13,6 +13,7 @@
 #include "freetalker/engine/guidance.h"
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/schedule.h"
+#include "freetalker/motion/motion_features.h"
 #include "test_support.h"
 
 namespace {
@@ -210,13 +211,42 @@ TEST(Guidance, SpeechGuidanceAmplifiesWhatSpeechAddsToEachItemsOwnBranch) {
   silent.audio = torch::zeros_like(b.audio);
   const torch::Tensor text_on_silence = forward(net, silent, b.text);
   const torch::Tensor null_on_silence = forward(net, silent, torch::zeros_like(b.text));
-  EXPECT_TRUE(torch::allclose(got[0], with_text[0] + 1.5 * (with_text[0] - text_on_silence[0]), 1e-5, 1e-5));
-  EXPECT_TRUE(torch::allclose(got[1], without_text[1] + 1.5 * (without_text[1] - null_on_silence[1]), 1e-5, 1e-5));
+  const torch::Tensor upper = ft::speech_guidance_columns(net->config().motion_dim);   // the legs stay as predicted
+  EXPECT_TRUE(torch::allclose(got[0], with_text[0] + 1.5 * upper * (with_text[0] - text_on_silence[0]), 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(got[1], without_text[1] + 1.5 * upper * (without_text[1] - null_on_silence[1]), 1e-5, 1e-5));
   EXPECT_TRUE(torch::allclose(got[2], 0.5 * with_text[2] + 0.5 * without_text[2], 1e-5, 1e-5));
 
   ft::GuidedConditions off = conditions(b, {true, false, true}, {1.0, 1.0, 0.5});
   off.speech_scale = 1.0;
   EXPECT_EQ(ft::guided_forward_rows(off), 4);
+}
+
+// Gestures are the upper body's: the root, the legs and the foot contacts are not strengthened, so
+// stronger speech does not slide the feet; the spine, arms, hands and head are.
+TEST(Guidance, SpeechGuidanceStrengthensTheUpperBodyAndLeavesRootLegsAndFeetAlone) {
+  using L = ft::FeatureLayout;
+  const torch::Tensor columns = ft::speech_guidance_columns(L::kDim);
+  ASSERT_EQ(columns.numel(), L::kDim);
+  const auto value = [&](int column) { return columns[column].item<float>(); };
+  for (int joint : {0, 1, 2, 4, 5, 7, 8, 10, 11})
+    for (int column : ft::joint_feature_columns(joint)) EXPECT_EQ(value(column), 0.0f) << "joint " << joint << " column " << column;
+  for (int joint : {3, 6, 9, 12, 15, 16, 19, 21, 40})   // spine, neck, head, shoulder, elbow, wrist, a finger
+    for (int column : ft::joint_feature_columns(joint)) EXPECT_EQ(value(column), 1.0f) << "joint " << joint;
+  for (int c = L::kContacts; c < L::kDim; ++c) EXPECT_EQ(value(c), 0.0f);
+  EXPECT_EQ(value(L::kRootYawVelocity), 0.0f);
+  EXPECT_EQ(value(L::kRootHeight), 0.0f);
+  EXPECT_TRUE(torch::equal(ft::speech_guidance_columns(12), torch::ones({12})));   // no joints to tell apart
+
+  auto net = small_net();
+  const Batch b = random_batch(net, 1);
+  ft::GuidedConditions c = conditions(b, {false}, {0.0});
+  c.speech_scale = 4.0;
+  const torch::Tensor got = ft::guided_predictor(net, c)(b.x_t, b.t), plain = forward(net, b, torch::zeros_like(b.text));
+  const torch::Tensor legs = torch::tensor(ft::joint_feature_columns(7), torch::kInt64);   // the left ankle
+  const torch::Tensor wrist = torch::tensor(ft::joint_feature_columns(21), torch::kInt64);
+  EXPECT_TRUE(torch::allclose(got.index_select(2, legs), plain.index_select(2, legs), 1e-5, 1e-5));
+  EXPECT_FALSE(torch::allclose(got.index_select(2, wrist), plain.index_select(2, wrist), 1e-3, 1e-3));
+  ft_test::expect_error([] { ft::joint_feature_columns(55); }, "joint 55");
 }
 
 TEST(Guidance, SpeechGuidanceOnlyFromItsTimestepOn) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <filesystem>
 #include <random>
 
 #include "freetalker/base/error.h"
@@ -15,6 +16,7 @@
 #include "freetalker/eval/speech_realism.h"
 #include "freetalker/io/smplx_npz.h"
 #include "freetalker/motion/kinematics.h"
+#include "freetalker/motion/motion_features.h"
 #include "test_support.h"
 
 namespace {
@@ -430,4 +432,40 @@ TEST(SpeechMotionMetrics, RealTalkReadsAsTheIssuesReferenceAndFlickerShows) {
   EXPECT_GT(flicker.body_jerk, 3 * real.body_jerk);
   EXPECT_GT(flicker.fast_frames, 0.2);
   ft_test::expect_error([&] { ft::measure_speech_motion(ft::Matrix::Zero(3, 165), speech, onsets); }, "positions");
+}
+
+// eval --speech reports beat consistency's chance level on the very speech the subjects hear: the
+// reference's real motion against each file's onsets. A subject that replays that motion whatever it
+// hears scores exactly that level — it moves with no regard for the speech — and real motion on
+// another recording of the same speaker scores about what it does on its own.
+TEST(SpeechRealism, ReportsTheBeatScoreRealMotionGetsByChanceOnTheSameSpeech) {
+  const ft::Skeleton skel = ft::Skeleton::smplx_neutral();
+  const ft::MotionClip clip = ft::resample(ft::read_smplx_npz(ft_test::shared_path("data/beat2/2_scott_0_1_1.npz")).clip, 20.0);
+  ft::TrainingDataset data;
+  ft::DatasetClip real;
+  real.id = "2_scott_0_1_1", real.source = "beat2";
+  real.motion = ft::encode_features(skel, clip).cast<float>();
+  real.audio = ft::compute_audio_features(ft::decode_audio(ft_test::shared_path("data/beat2/2_scott_0_1_1.wav")).samples);
+  data.clips.push_back(real);
+  const std::filesystem::path speech = ft_test::scratch_dir();
+  std::filesystem::copy_file(ft_test::shared_path("data/beat/wav/2_scott_0_14_14.wav"), speech / "other_take.wav");
+
+  const ft::Matrix replayed = ft::forward_kinematics(skel, ft::decode_features(skel, real.motion.cast<double>(), 20.0).clip);
+  ft::EvalSubject replay{"replay", {}, [&](const ft::Timeline& t, bool) {
+                           ft::GeneratedMotion m;
+                           m.positions = replayed.topRows(Eigen::Index(t.segments.at(0).end * 20));
+                           return m;
+                         }};
+  ft::SpeechRealismConfig config;
+  config.speech_dir = speech.string(), config.max_seconds = 20, config.seeds = {1};
+  const nlohmann::json report = ft::speech_realism(config, data, {replay});
+
+  const nlohmann::json& chance = report["reference"]["beat_chance"];
+  ASSERT_EQ(chance["files"].size(), 1u);
+  EXPECT_EQ(chance["files"][0]["file"], "other_take.wav");
+  const double replay_beat = report["subjects"]["replay"]["mean"]["beat_consistency"].get<double>();
+  EXPECT_NEAR(chance["mean"].get<double>(), replay_beat, 1e-3);
+  const double own = report["reference"]["mean"]["beat_consistency"].get<double>();
+  std::printf("beat consistency: BEAT2 motion on its own speech %.3f, on another take (20 s) %.3f\n", own, replay_beat);
+  EXPECT_GT(replay_beat, own - 0.1);   // high by chance: the issue's bar (own − 0.02) is within reach of unrelated motion
 }

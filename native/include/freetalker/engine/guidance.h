@@ -8,6 +8,9 @@
 // rows) is what the model is trained on for clips without speech. s = 1 adds nothing and no rows.
 // speech_from limits it to the noisier steps (network timestep t ≥ speech_from): the gestures' size is
 // decided there, and amplifying the last, fine steps only amplifies jitter (a guidance interval).
+// It strengthens the upper body only (speech_guidance_columns): the root, the legs and the foot
+// contacts stay as the model predicts them, so livelier gestures do not make the feet slide
+// (docs/CONDITIONS.md: 3.8 % of steps skating with the whole body amplified, 2.1 % without the legs).
 //
 //   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item (conditions.h builds them)
 //   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
@@ -36,6 +39,14 @@ struct GuidedConditions {
 // first (dropout would otherwise make every step random). Conditions must be on the net's device; the
 // sampler's x_t must match their batch and frame count. Throws ft::Error for inconsistent conditions.
 X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions);
+
+// The SMPL-X joints speech guidance leaves alone: pelvis, hips, knees, ankles, feet.
+inline constexpr int kSpeechGuidanceFreeJoints[] = {0, 1, 2, 4, 5, 7, 8, 10, 11};
+
+// [motion_dim] float: 1 on the columns speech guidance strengthens, 0 on the root channels, the
+// columns of kSpeechGuidanceFreeJoints and the foot contacts. A width other than the 659-d layout
+// (motion_features.h) has no joints to tell apart: all ones.
+torch::Tensor speech_guidance_columns(int64_t motion_dim);
 
 // How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
 // item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch, γ = 0 only the ∅ branch), plus one

@@ -16,6 +16,8 @@
 //   [655:659] foot contacts: left ankle, left foot, right ankle, right foot
 #pragma once
 
+#include <vector>
+
 #include "freetalker/motion/motion_clip.h"
 #include "freetalker/motion/skeleton.h"
 
@@ -32,6 +34,10 @@ struct FeatureLayout {
   static constexpr int kContacts = 655;        // 4
   static constexpr int kJoints = 55;
 };
+
+// The columns that describe joint j (0 … kJoints − 1): its ric position and 6D rotation (j ≥ 1) and its
+// velocity; the pelvis (0) also owns the root channels [0, kRic). The foot contacts belong to no joint.
+std::vector<int> joint_feature_columns(int joint);
 
 struct FeatureConfig {
   double heading_smoothing_sigma = 20.0;   // frames; HumanML3D's Gaussian on the forward vector
