@@ -76,7 +76,8 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
         name="Gestures", default="AS_TRAINED",
         items=(("AS_TRAINED", "As trained", "Speech drives the motion as the model learnt it"),
                ("LIVELY", "Lively", "Stronger speech gestures, smoothed: livelier hands on speech, but the feet "
-                                    "slide more (speech guidance 4, smoothing 1.6; docs/CONDITIONS.md)")))
+                                    "slide a little more and text segments move a little less (speech guidance 4, "
+                                    "smoothing 1.6; docs/CONDITIONS.md)")))
     default_gamma: FloatProperty(name="Default γ", soft_min=0.0, soft_max=2.0, default=1.0,
                                  description="γ given to new segments")
     seed: IntProperty(name="Seed", min=0, description="Seed of the whole generation (same seed, same motion)")
