@@ -23,7 +23,7 @@ import sys
 
 import bpy
 
-from ..core import bone_map, timeline as timeline_rules
+from ..core import bone_map, gesture_styles, timeline as timeline_rules
 from ..core.interrupts import EXIT_CODE as CANCELLED, Interrupts
 from ..core.output_set import OutputError, OutputSet
 from . import compat, exports, generate, native, props, rig as rig_module, sequencer_strips
@@ -54,6 +54,9 @@ def parser():
     p.add_argument("--frame", type=int, help="the frame an image render shows (default: the middle of the motion)")
     p.add_argument("--steps", type=int, help="denoising steps (default: the scene's setting, Draft = 50)")
     p.add_argument("--method", choices=("ddpm", "ddim"), help="sampler (default: the scene's setting)")
+    p.add_argument("--gestures", type=str.upper, choices=tuple(gesture_styles.STYLES),
+                   help="how strongly speech drives the motion (default: the scene's setting, As trained; "
+                        "docs/ADDON.md)")
     p.add_argument("--seed", type=int, help="seed (default: the timeline's)")
     p.add_argument("--threads", type=int, help="CPU threads (0 = all)")
     p.add_argument("--model", help="model file (.ftm); default: preferences, else the bundled default model")
@@ -278,6 +281,8 @@ def run(args) -> None:
             print(f"FreeTalker: scene frame rate set to the timeline's {timeline['fps']:g} fps")
             set_scene_fps(scene, timeline["fps"])
         load_segments(scene, timeline)
+    if args.gestures:
+        scene.freetalker.gestures = args.gestures
     outputs = declare_outputs(args, scene)
     size = parse_resolution(args.resolution) if args.render else None
     rig = prepare_rig(bpy.context, args.target)
