@@ -116,11 +116,10 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     (the model's frames at 20 fps × 659, float32) and report (per-segment frames, gamma, unknown words;
     clips; timings).
     Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), smoothing (σ in 20-fps frames of a
-    Gaussian over the finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds: livelier
-    gestures, with more jitter; 4 with smoothing 1.6 is measured in docs/CONDITIONS.md), seed, max_batch,
-    threads, device,
-    second_take, progress(stage, fraction), cancel (a CancelFlag), base_dir. The torch engine is loaded on
-    first use.
+    Gaussian over the finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds to the
+    upper body: livelier gestures, with more jitter; 4 with smoothing 1.6 is measured in
+    docs/CONDITIONS.md), seed, max_batch, threads, device, second_take, progress(stage, fraction), cancel
+    (a CancelFlag), base_dir. The torch engine is loaded on first use.
 
     Regenerating segments: ``base`` = the dict an earlier generate returned and ``regenerate`` = the
     segment indices (positions in the timeline's "segments" list) to sample again (with the timeline's

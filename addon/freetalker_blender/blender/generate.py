@@ -205,8 +205,9 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           smoothing=request.smoothing, speech_guidance=request.speech_guidance, seed=request.seed, threads=request.threads, progress=progress,
-                           cancel=cancel, base=request.base, regenerate=request.regenerate)
+                           smoothing=request.smoothing, speech_guidance=request.speech_guidance, seed=request.seed,
+                           threads=request.threads, progress=progress, cancel=cancel, base=request.base,
+                           regenerate=request.regenerate)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
         raise GenerationError(str(e)) from None
 

@@ -10,7 +10,8 @@
 // decided there, and amplifying the last, fine steps only amplifies jitter (a guidance interval).
 // It strengthens the upper body only (speech_guidance_columns): the root, the legs and the foot
 // contacts stay as the model predicts them, so livelier gestures do not make the feet slide
-// (docs/CONDITIONS.md: 3.8 % of steps skating with the whole body amplified, 2.1 % without the legs).
+// (docs/CONDITIONS.md, s 4 with smoothing 1.6: feet skating in 3.8 % of validation steps with the whole
+// body amplified, 2.1 % without the legs).
 //
 //   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item (conditions.h builds them)
 //   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
