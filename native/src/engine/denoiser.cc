@@ -39,27 +39,20 @@ std::string shape_text(const torch::Tensor& tensor) {
   return text + "]";
 }
 
-// pe[p, 2i] = sin(p·10000^(−2i/d)), pe[p, 2i+1] = cos(p·10000^(−2i/d)); computed in double so the
-// table does not depend on float rounding of large p·ω products.
-torch::Tensor sinusoidal_table(int rows, int dim) {
-  std::vector<float> values(static_cast<std::size_t>(rows) * dim);
-  for (int p = 0; p < rows; ++p) {
-    for (int i = 0; 2 * i < dim; ++i) {
-      const double angle = p * std::pow(10000.0, -2.0 * i / dim);
-      values[static_cast<std::size_t>(p) * dim + 2 * i] = static_cast<float>(std::sin(angle));
-      values[static_cast<std::size_t>(p) * dim + 2 * i + 1] = static_cast<float>(std::cos(angle));
-    }
-  }
-  return torch::from_blob(values.data(), {rows, dim}, torch::kFloat).clone();
-}
-
-// The sinusoidal table's rows at real-valued positions ([B] → [B, dim]), in the input's dtype.
+// pe[p, 2i] = sin(p·10000^(−2i/d)), pe[p, 2i+1] = cos(p·10000^(−2i/d)) at real-valued positions p
+// ([B] → [B, dim], sin and cos interleaved), in the positions' dtype.
 torch::Tensor sinusoids_at(const torch::Tensor& positions, int dim) {
   const auto options = positions.options();
   const torch::Tensor channel = torch::arange(0, dim / 2, options.dtype(torch::kDouble));
   const torch::Tensor frequency = torch::pow(10000.0, -2.0 * channel / dim).to(options);
   const torch::Tensor angle = positions.unsqueeze(1) * frequency.unsqueeze(0);  // [B, dim/2]
-  return torch::stack({angle.sin(), angle.cos()}, -1).flatten(1);                // sin, cos interleaved
+  return torch::stack({angle.sin(), angle.cos()}, -1).flatten(1);
+}
+
+// The table at positions 0 … rows − 1, computed in double so it does not depend on float rounding of
+// large p·ω products, stored as float.
+torch::Tensor sinusoidal_table(int rows, int dim) {
+  return sinusoids_at(torch::arange(rows, torch::kDouble), dim).to(torch::kFloat);
 }
 
 }  // namespace

@@ -135,11 +135,11 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double 
 
 torch::Tensor speech_guidance_columns(int64_t motion_dim) {
   if (motion_dim != FeatureLayout::kDim) return torch::ones({motion_dim});
-  torch::Tensor columns = torch::ones({motion_dim});
+  std::vector<float> columns(static_cast<std::size_t>(motion_dim), 1.0f);
   for (const int joint : kSpeechGuidanceFreeJoints)
-    for (const int column : joint_feature_columns(joint)) columns[column] = 0.0;
-  columns.narrow(0, FeatureLayout::kContacts, 4).zero_();
-  return columns;
+    for (const int column : joint_feature_columns(joint)) columns[static_cast<std::size_t>(column)] = 0.0f;
+  std::fill(columns.begin() + FeatureLayout::kContacts, columns.end(), 0.0f);   // the contacts close the layout
+  return torch::tensor(columns);
 }
 
 int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max) {

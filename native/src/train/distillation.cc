@@ -71,14 +71,13 @@ void add_guidance_input(ModelBundle& student, double guidance_max) {
   Denoiser grown(config);
   {
     torch::NoGradGuard no_grad;
-    const auto old_parameters = student.denoiser->named_parameters();
-    for (auto& item : grown->named_parameters()) {
-      if (const torch::Tensor* old = old_parameters.find(item.key())) item.value().copy_(*old);
-    }
-    const auto old_buffers = student.denoiser->named_buffers();
-    for (auto& item : grown->named_buffers()) {
-      if (const torch::Tensor* old = old_buffers.find(item.key())) item.value().copy_(*old);
-    }
+    const auto copy_shared = [](const torch::OrderedDict<std::string, torch::Tensor>& from,
+                                torch::OrderedDict<std::string, torch::Tensor> to) {
+      for (auto& item : to)
+        if (const torch::Tensor* old = from.find(item.key())) item.value().copy_(*old);
+    };
+    copy_shared(student.denoiser->named_parameters(), grown->named_parameters());
+    copy_shared(student.denoiser->named_buffers(), grown->named_buffers());
   }
   grown->to(student.denoiser->parameters().front().device());
   grown->train(student.denoiser->is_training());
