@@ -164,6 +164,8 @@ class Mirror:
         torch.set_num_threads(1)
         archive = np.load(path)
         self.config = json.loads(str(archive["manifest"]))["config"]
+        if self.config.get("noise_shift", 1.0) != 1.0:   # respaced_schedule below is the plain cosine
+            raise SystemExit(f"{path}: noise_shift {self.config['noise_shift']}: this mirror samples the plain cosine only")
         self.mean = archive["stats/mean"].astype(np.float64)
         self.std = archive["stats/std"].astype(np.float64)
         self.w = {k[len("weights/"):]: torch.from_numpy(archive[k].copy()) for k in archive.files

@@ -103,7 +103,7 @@ void run_sampler_bench(const BenchOptions& opt) {
     throw Error("--frames must be in [1, " + std::to_string(c.max_frames) + "]");
   if (opt.steps < 1 || opt.steps > c.diffusion_steps) throw Error("--steps out of range");
   bundle.denoiser->eval();
-  const NoiseSchedule schedule = NoiseSchedule::cosine(c.diffusion_steps);
+  const NoiseSchedule schedule = c.noise_schedule();
 
   std::vector<int> batches;
   std::stringstream list(opt.batches);

@@ -108,6 +108,10 @@ void add_train_command(CLI::App& app) {
                   "standardised, so the voice and recording chain do not matter) or none")
       ->check(CLI::IsMember({"span", "none"}))
       ->capture_default_str();
+  sub->add_option("--noise-shift", c.noise_shift,
+                  "divide the noise schedule's SNR by this squared at every step (1 = plain cosine); a resumed model is "
+                  "retuned to it (0 = a new model's 1, a resumed model's own; docs/MODEL.md)")
+      ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
   sub->add_option("--distill-from", c.distill_from,

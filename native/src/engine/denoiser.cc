@@ -75,6 +75,9 @@ void DenoiserConfig::validate() const {
     throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " must be even");
   if (!(dropout >= 0.0 && dropout < 1.0))  // also rejects NaN
     throw Error("denoiser config: 'dropout' = " + std::to_string(dropout) + " must be in [0, 1)");
+  if (!(noise_shift >= 1.0 && noise_shift <= kMaxNoiseShift))  // also rejects NaN
+    throw Error("denoiser config: 'noise_shift' = " + std::to_string(noise_shift) + " must be in [1, " +
+                std::to_string(static_cast<int>(kMaxNoiseShift)) + "]");
   if (!(guidance_max >= 0.0 && guidance_max <= kMaxGuidance))
     throw Error("denoiser config: 'guidance_max' = " + std::to_string(guidance_max) + " must be in [0, " +
                 std::to_string(static_cast<int>(kMaxGuidance)) + "]");
@@ -96,6 +99,7 @@ nlohmann::json DenoiserConfig::to_json() const {
                       {"diffusion_steps", diffusion_steps}};
   if (text_frames) j["text_frames"] = text_frames;  // absent: the files of models without it stay as they were
   if (guidance_max > 0) j["guidance_max"] = guidance_max;
+  if (noise_shift != 1.0) j["noise_shift"] = noise_shift;
   return j;
 }
 
@@ -108,9 +112,10 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
       {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
   for (const auto& [key, value] : j.items()) {
-    if (key == "dropout" || key == "guidance_max") {
+    if (key == "dropout" || key == "guidance_max" || key == "noise_shift") {
       if (!value.is_number()) throw Error("denoiser config: '" + key + "' must be a number");
-      (key == "dropout" ? config.dropout : config.guidance_max) = value.get<double>();
+      (key == "dropout" ? config.dropout : key == "guidance_max" ? config.guidance_max : config.noise_shift) =
+          value.get<double>();
       continue;
     }
     int* target = nullptr;

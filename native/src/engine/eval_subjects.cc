@@ -46,7 +46,7 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
   torch::NoGradGuard no_grad;
   check_requests(m, requests);
   const DenoiserConfig& net = m.bundle.config;
-  const NoiseSchedule schedule = NoiseSchedule::cosine(net.diffusion_steps);
+  const NoiseSchedule schedule = net.noise_schedule();
   // Every clip is sampled in the model's full window and cropped, as DoubleTake does: the network was
   // trained on full windows (short clips zero-padded), so shorter sequences are out of its distribution.
   const int frames = net.max_frames;

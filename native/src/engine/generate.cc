@@ -102,7 +102,7 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     };
     if (in.hooks.progress) hooks.progress = half(0.0);
     io.emit = [&](int from, const torch::Tensor& rows) { steering.finish_rows(from, rows); };
-    double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io,
+    double_take(in.model.bundle.denoiser, in.model.bundle.config.noise_schedule(), in.clips, io,
                 in.take, hooks);
     steering.learn_start_poses();
     if (in.hooks.progress) hooks.progress = half(0.5);
@@ -127,7 +127,7 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     auto [ready_from, ready] = steering.finish_rows(from, rows);
     decode(ready_from, ready);
   };
-  double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), in.clips, io, in.take,
+  double_take(in.model.bundle.denoiser, in.model.bundle.config.noise_schedule(), in.clips, io, in.take,
               hooks);
   auto [rest_from, rest] = steering.flush();
   decode(rest_from, rest);

@@ -193,6 +193,25 @@ ModelBundle ModelBundle::create(const DenoiserConfig& config, std::uint64_t seed
   return model;
 }
 
+void ModelBundle::reshape(const DenoiserConfig& new_config) {
+  new_config.validate();
+  Denoiser rebuilt(new_config);
+  {
+    torch::NoGradGuard no_grad;
+    const auto copy_shared = [](const torch::OrderedDict<std::string, torch::Tensor>& from,
+                                torch::OrderedDict<std::string, torch::Tensor> to) {
+      for (auto& item : to)
+        if (const torch::Tensor* old = from.find(item.key())) item.value().copy_(*old);
+    };
+    copy_shared(denoiser->named_parameters(), rebuilt->named_parameters());
+    copy_shared(denoiser->named_buffers(), rebuilt->named_buffers());
+  }
+  rebuilt->to(denoiser->parameters().front().device());
+  rebuilt->train(denoiser->is_training());
+  config = new_config;
+  denoiser = rebuilt;
+}
+
 ModelBundle load_model(const std::string& path) {
   const NpzFile archive = read_archive(path);
   const nlohmann::json manifest = read_manifest(path, archive);

@@ -75,7 +75,7 @@ torch::Tensor sample_constrained(const SampleInputs& in, const GeneratedMotion& 
   io.audio = [&](int from, int count) { return in.conditions.speech_rows(offset + from, count); };
   torch::Tensor rows = torch::zeros({io.total, features.size(1)}, torch::kFloat);
   io.emit = [&](int from, const torch::Tensor& r) { rows.narrow(0, from, r.size(0)).copy_(r.to(torch::kCPU, torch::kFloat)); };
-  double_take(in.model.bundle.denoiser, NoiseSchedule::cosine(in.model.bundle.config.diffusion_steps), clips, io, in.take,
+  double_take(in.model.bundle.denoiser, in.model.bundle.config.noise_schedule(), clips, io, in.take,
               in.hooks);
   return rows;
 }

@@ -62,11 +62,14 @@ NoiseSchedule derive(const std::vector<double>& betas, std::vector<int> timestep
 
 }  // namespace
 
-NoiseSchedule NoiseSchedule::cosine(int steps, double max_beta) {
+NoiseSchedule NoiseSchedule::cosine(int steps, double max_beta, double shift) {
   if (steps <= 0) throw Error("cosine schedule: steps must be positive, got " + std::to_string(steps));
   if (!(max_beta > 0.0 && max_beta <= 1.0)) {
     throw Error("cosine schedule: max_beta must lie in (0, 1], got " + std::to_string(max_beta));
   }
+  if (!(shift >= 1.0 && shift <= kMaxNoiseShift))
+    throw Error("cosine schedule: shift must lie in [1, " + std::to_string(static_cast<int>(kMaxNoiseShift)) + "], got " +
+                std::to_string(shift));
   std::vector<double> betas(static_cast<std::size_t>(steps));
   for (int i = 0; i < steps; ++i) {
     const double t1 = static_cast<double>(i) / steps;
@@ -74,7 +77,19 @@ NoiseSchedule NoiseSchedule::cosine(int steps, double max_beta) {
     betas[static_cast<std::size_t>(i)] =
         std::min(1.0 - cosine_alpha_bar(t2) / cosine_alpha_bar(t1), max_beta);
   }
-  return from_betas(betas);
+  NoiseSchedule plain = from_betas(betas);
+  if (shift == 1.0) return plain;
+  // ᾱ/(1 − ᾱ) ÷ shift² at every step ⇔ ᾱ' = ᾱ / (ᾱ + shift²·(1 − ᾱ)), applied to the plain schedule's
+  // own ᾱ (so the ratio is exact at every step, the clipped last one included).
+  std::vector<double> shifted(betas.size());
+  double previous = 1.0;
+  for (std::size_t i = 0; i < betas.size(); ++i) {
+    const double a = plain.alphas_cumprod[i];
+    shifted[i] = a / (a + shift * shift * (1.0 - a));
+    betas[i] = 1.0 - shifted[i] / previous;
+    previous = shifted[i];
+  }
+  return derive(betas, plain.timestep_map, &shifted);
 }
 
 NoiseSchedule NoiseSchedule::from_betas(const std::vector<double>& betas) {

@@ -64,25 +64,10 @@ torch::Tensor teacher_walk(DistillationTeacher& teacher, torch::Tensor x, const 
 }  // namespace
 
 void add_guidance_input(ModelBundle& student, double guidance_max) {
+  if (student.config.guidance_max > 0) throw Error("distillation: the student already has a γ input");
   DenoiserConfig config = student.config;
   config.guidance_max = guidance_max;
-  config.validate();
-  if (student.config.guidance_max > 0) throw Error("distillation: the student already has a γ input");
-  Denoiser grown(config);
-  {
-    torch::NoGradGuard no_grad;
-    const auto copy_shared = [](const torch::OrderedDict<std::string, torch::Tensor>& from,
-                                torch::OrderedDict<std::string, torch::Tensor> to) {
-      for (auto& item : to)
-        if (const torch::Tensor* old = from.find(item.key())) item.value().copy_(*old);
-    };
-    copy_shared(student.denoiser->named_parameters(), grown->named_parameters());
-    copy_shared(student.denoiser->named_buffers(), grown->named_buffers());
-  }
-  grown->to(student.denoiser->parameters().front().device());
-  grown->train(student.denoiser->is_training());
-  student.config = config;
-  student.denoiser = grown;
+  student.reshape(config);
 }
 
 DistillationTeacher load_distillation_teacher(const std::string& path, int student_steps, int substeps,
@@ -95,6 +80,9 @@ DistillationTeacher load_distillation_teacher(const std::string& path, int stude
   require_same(path, "audio_dim", a.audio_dim, b.audio_dim);
   require_same(path, "text_dim", a.text_dim, b.text_dim);
   require_same(path, "diffusion_steps", a.diffusion_steps, b.diffusion_steps);
+  if (a.noise_shift != b.noise_shift)
+    throw Error(path + ": cannot distil from this teacher: its noise schedule (noise_shift " +
+                std::to_string(a.noise_shift) + ") differs from the student's (" + std::to_string(b.noise_shift) + ")");
   if (a.guidance_max > 0)
     throw Error(path + ": cannot distil from this teacher: it is itself a guided student (γ is its input); "
                        "distil from the model it was made from");
@@ -123,7 +111,7 @@ DistillationTeacher load_distillation_teacher(const std::string& path, int stude
   teacher.student_steps = student_steps;
   teacher.substeps = substeps;
   teacher.grid = torch::tensor(std::vector<int64_t>(grid.begin(), grid.end()), torch::kInt64).to(device);
-  const NoiseSchedule schedule = NoiseSchedule::cosine(a.diffusion_steps);
+  const NoiseSchedule schedule = a.noise_schedule();
   teacher.sqrt_alpha_bar = on_device(schedule.sqrt_alphas_cumprod, device);
   teacher.sqrt_one_minus = on_device(schedule.sqrt_one_minus_alphas_cumprod, device);
   teacher.guidance_max = guidance_max;

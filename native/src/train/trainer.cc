@@ -47,6 +47,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
   if (!c.distill_from.empty())
     j["distill"] = {{"teacher", c.distill_from}, {"steps", c.distill_steps}, {"substeps", c.distill_substeps}};
   if (c.distill_guidance > 0) j["distill"]["guidance"] = c.distill_guidance;
+  if (c.noise_shift > 0) j["noise_shift"] = c.noise_shift;
   return j;
 }
 
@@ -183,6 +184,20 @@ struct StartingPoint {
   double wall_before = 0;      // seconds spent training before this run
 };
 
+// A resumed model asked for another noise shift keeps its weights and learns the new noise levels from
+// here on; the record says from which step, so its loss curve reads right.
+void retune_noise_shift(ModelBundle& model, const TrainerConfig& config, int step) {
+  if (config.noise_shift <= 0 || config.noise_shift == model.config.noise_shift) return;
+  if (!config.distill_from.empty() || model.card.contains("distillation"))
+    throw Error(config.model + ": a distilled student keeps its teacher's noise schedule (noise_shift " +
+                std::to_string(model.config.noise_shift) + ")");
+  DenoiserConfig shifted = model.config;
+  shifted.noise_shift = config.noise_shift;
+  model.training["schedule_changes"].push_back(
+      {{"step", step}, {"noise_shift_from", model.config.noise_shift}, {"noise_shift_to", config.noise_shift}});
+  model.reshape(shifted);
+}
+
 StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDataset& data) {
   StartingPoint start;
   start.resumed = std::filesystem::exists(config.model);
@@ -207,9 +222,11 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
         if (value.is_number()) start.losses.push_back(value.get<double>());
     const auto wall = model.training.find("wall_seconds");
     if (wall != model.training.end() && wall->is_number()) start.wall_before = wall->get<double>();
+    retune_noise_shift(model, config, start.step);
   } else {
     // The data decides the feature sizes; the caller's config decides the network's shape.
     DenoiserConfig shape = config.denoiser;
+    if (config.noise_shift > 0) shape.noise_shift = config.noise_shift;
     shape.motion_dim = data.motion_dim;
     shape.audio_dim = data.audio_dim;
     shape.text_dim = data.text_dim;
@@ -311,21 +328,21 @@ std::vector<torch::Tensor> prepare_for_training(Denoiser& net, TextEncoder& text
   return parameters;
 }
 
-// The cosine schedule's q(x_t | x0) = signal[t]·x0 + noise[t]·ε, on the device.
+// The model's noise schedule's q(x_t | x0) = signal[t]·x0 + noise[t]·ε, on the device.
 struct NoiseScales {
   torch::Tensor signal, noise;
   int steps = 0;  // t is drawn from [0, steps)
 };
 
-NoiseScales noise_scales(int diffusion_steps, const torch::Device& device) {
-  const NoiseSchedule schedule = NoiseSchedule::cosine(diffusion_steps);
+NoiseScales noise_scales(const DenoiserConfig& net, const torch::Device& device) {
+  const NoiseSchedule schedule = net.noise_schedule();
   const auto on_device = [&](const std::vector<double>& values) {
     return torch::tensor(values, torch::kDouble).to(device, torch::kFloat);
   };
   NoiseScales scales;
   scales.signal = on_device(schedule.sqrt_alphas_cumprod);
   scales.noise = on_device(schedule.sqrt_one_minus_alphas_cumprod);
-  scales.steps = diffusion_steps;
+  scales.steps = net.diffusion_steps;
   return scales;
 }
 
@@ -398,10 +415,12 @@ TrainingProgress step_event(const LossInterval& interval, int step, int saved_st
 void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
                      int at_step, const std::vector<double>& losses, double wall_seconds, const torch::Device& device,
                      const std::vector<std::string>& captions) {
+  const nlohmann::json changes = model.training.value("schedule_changes", nlohmann::json::array());
   model.training = {{"step", at_step},          {"losses", losses},
                     {"log_every", config.log_every}, {"config", config_json(run)},
                     {"wall_seconds", wall_seconds},
                     {"device", device.str()},   {"captions", captions}};
+  if (!changes.empty()) model.training["schedule_changes"] = changes;  // kept across every later run
   model.card["steps"] = at_step;
   text_encoder.store_in(model);
   save_model(config.model, model);
@@ -457,6 +476,8 @@ void TrainerConfig::validate() const {
   if (!(distill_guidance >= 0.0 && distill_guidance <= kGammaMax))
     bad("distill_guidance", "must be in [0, " + std::to_string(static_cast<int>(kGammaMax)) + "] (0 = per-branch distillation)");
   if (distill_guidance > 0 && distill_from.empty()) bad("distill_guidance", "needs distill_from (a teacher)");
+  if (!(noise_shift == 0.0 || (noise_shift >= 1.0 && noise_shift <= kMaxNoiseShift)))
+    bad("noise_shift", "must be 0 (the model's own) or in [1, " + std::to_string(static_cast<int>(kMaxNoiseShift)) + "]");
   builtin_text.validate();
   denoiser.validate();
 }
@@ -495,7 +516,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   Denoiser net = model.denoiser;
   torch::optim::AdamW optimizer(prepare_for_training(net, text_encoder, device),
                                 torch::optim::AdamWOptions(config.learning_rate).weight_decay(config.weight_decay));
-  const NoiseScales scales = noise_scales(model.config.diffusion_steps, device);
+  const NoiseScales scales = noise_scales(model.config, device);
   std::optional<DistillationTeacher> teacher;
   if (!config.distill_from.empty()) {
     if (text_mode == TextMode::builtin)

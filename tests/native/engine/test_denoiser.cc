@@ -249,6 +249,23 @@ TEST(Denoiser, TheGuidanceInputStartsSilentAndThenEachRowsGammaSteersIt) {
   expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'guidance_max' = -1");
 }
 
+// The schedule's shift changes no weight (the network is the same), is stored only when it is not the
+// plain cosine's 1, and is range-checked like every other field.
+TEST(Denoiser, TheNoiseShiftIsPartOfTheConfigButNotOfTheNetwork) {
+  ft::DenoiserConfig config = tiny_config();
+  EXPECT_FALSE(config.to_json().contains("noise_shift"));
+  EXPECT_EQ(config.noise_schedule().alphas_cumprod, ft::NoiseSchedule::cosine(50).alphas_cumprod);
+  config.noise_shift = 4.0;
+  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).noise_shift, 4.0);
+  EXPECT_EQ(config.parameter_count(), tiny_config().parameter_count());
+  EXPECT_NEAR(config.noise_schedule().alphas_cumprod[25], ft::NoiseSchedule::cosine(50, 0.999, 4.0).alphas_cumprod[25], 0);
+  nlohmann::json bad = config.to_json();
+  bad["noise_shift"] = 0.5;
+  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'noise_shift' = 0.5");
+  bad["noise_shift"] = "4";
+  expect_error([&] { ft::DenoiserConfig::from_json(bad); }, "'noise_shift' must be a number");
+}
+
 TEST(Denoiser, BadInputsThrowClearErrors) {
   ft::Denoiser net = tiny_net();
   const ft::DenoiserConfig& c = net->config();

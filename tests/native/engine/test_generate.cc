@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "freetalker/base/error.h"
+#include "freetalker/engine/model_file.h"
 #include "freetalker/timeline/timeline.h"
 #include "test_support.h"
 
@@ -108,4 +109,26 @@ TEST(Generate, SeededCancellableAndClearAboutBadInput) {
   std::ofstream((dir / "bad.json").string()) << j.dump();
   ft_test::expect_error([&] { ft::generate(ft::load_timeline((dir / "bad.json").string()), fast()); },
                         "bad.json: segment 1: ");
+}
+
+// A model trained at a shifted noise schedule (DenoiserConfig::noise_shift) carries it in its file, and
+// generate samples with it: the same weights at shift 1 and 4 give other motion, each reproducibly.
+TEST(Generate, SamplesWithTheNoiseScheduleStoredInTheModel) {
+  const auto dir = ft_test::scratch_dir();
+  const ft::Timeline timeline = talk(dir);
+  ft::ModelBundle bundle = ft::load_model(kTiny);
+  ft::DenoiserConfig shifted = bundle.config;
+  shifted.noise_shift = 4.0;
+  bundle.reshape(shifted);
+  const std::string path = (dir / "shifted.ftm").string();
+  ft::save_model(path, bundle);
+  EXPECT_EQ(ft::load_model(path).config.noise_shift, 4.0);
+  EXPECT_EQ(ft::load_model(kTiny).config.noise_shift, 1.0);  // files without the key: the plain cosine
+
+  ft::GenerateConfig config = fast();
+  const ft::GeneratedMotion plain = ft::generate(timeline, config);
+  config.model = path;
+  const ft::GeneratedMotion a = ft::generate(timeline, config), b = ft::generate(timeline, config);
+  EXPECT_EQ(a.clip.rotations, b.clip.rotations);
+  EXPECT_GT((a.positions - plain.positions).cwiseAbs().maxCoeff(), 1e-3);
 }

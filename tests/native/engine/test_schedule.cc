@@ -151,6 +151,28 @@ TEST(Schedule, OneStepScheduleHasFiniteLogVariance) {
   EXPECT_EQ(s.posterior_mean_coef2[0], 0.0);
 }
 
+// A shifted schedule is the plain one at lower SNR: ᾱ/(1 − ᾱ) divided by shift² at every step, so
+// a step of a 50-step chain sits where the plain schedule is noisier; shift 1 is the plain one exactly.
+TEST(Schedule, ShiftDividesEveryStepsSignalToNoiseRatioBySquaredShift) {
+  const auto plain = ft::NoiseSchedule::cosine(1000), unit = ft::NoiseSchedule::cosine(1000, 0.999, 1.0);
+  EXPECT_EQ(unit.alphas_cumprod, plain.alphas_cumprod);
+  EXPECT_EQ(unit.betas, plain.betas);
+  const auto shifted = ft::NoiseSchedule::cosine(1000, 0.999, 4.0);
+  const auto snr = [](const ft::NoiseSchedule& s, int t) { return s.alphas_cumprod[t] / (1.0 - s.alphas_cumprod[t]); };
+  for (int t : {0, 1, 100, 500, 900, 970, 998, 999})
+    EXPECT_NEAR(snr(plain, t) / snr(shifted, t), 16.0, 16.0 * 1e-9) << "t = " << t;
+  EXPECT_NEAR(shifted.alphas_cumprod[500], 0.0573, 5e-4);   // plain 0.492: the middle step is mostly noise
+  for (int t = 1; t < 1000; ++t) {
+    ASSERT_GT(shifted.betas[t], 0.0);
+    ASSERT_LT(shifted.alphas_cumprod[t], shifted.alphas_cumprod[t - 1]);
+    ASSERT_GT(shifted.posterior_variance[t], 0.0);
+  }
+  // Respacing keeps the shifted ᾱ at the kept steps, as for the plain schedule.
+  const auto draft = shifted.respaced(ft::evenly_spaced_timesteps(1000, 50));
+  for (int k = 0; k < draft.num_steps(); ++k)
+    EXPECT_NEAR(draft.alphas_cumprod[k], shifted.alphas_cumprod[draft.timestep_map[k]], 1e-15);
+}
+
 TEST(Schedule, RejectsBadInput) {
   const auto base = ft::NoiseSchedule::cosine(10);
   expect_error([] { ft::NoiseSchedule::from_betas({}); }, "no betas");
@@ -159,6 +181,9 @@ TEST(Schedule, RejectsBadInput) {
   expect_error([] { ft::NoiseSchedule::from_betas({std::numeric_limits<double>::quiet_NaN()}); }, "beta[0]");
   expect_error([] { ft::NoiseSchedule::cosine(0); }, "steps");
   expect_error([] { ft::NoiseSchedule::cosine(10, 1.5); }, "max_beta");
+  expect_error([] { ft::NoiseSchedule::cosine(10, 0.999, 0.5); }, "shift");
+  expect_error([] { ft::NoiseSchedule::cosine(10, 0.999, 65.0); }, "shift");
+  expect_error([] { ft::NoiseSchedule::cosine(10, 0.999, std::numeric_limits<double>::quiet_NaN()); }, "shift");
   expect_error([&] { base.respaced({}); }, "no timesteps");
   expect_error([&] { base.respaced({0, 10}); }, "timestep 10");
   expect_error([&] { base.respaced({-1, 3}); }, "timestep -1");

@@ -188,6 +188,41 @@ TEST(Trainer, ResumesFromTheStoredStep) {
   EXPECT_EQ(fs::last_write_time(config.model), written);
 }
 
+// --noise-shift on a resumed model retunes it: same weights, the new schedule from this step on, the
+// change kept in the training record through later runs; 0 keeps whatever the model has.
+TEST(Trainer, ResumingWithANoiseShiftRetunesTheModelAndRecordsWhen) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 5;
+  ft::train(config);
+  const ft::ModelBundle plain = ft::load_model(config.model);
+  EXPECT_EQ(plain.config.noise_shift, 1.0);
+
+  config.steps = 8;
+  config.noise_shift = 4.0;
+  config.learning_rate = 1e-12;  // the weights stay put (to rounding) so the retune alone shows
+  ft::train(config);
+  const ft::ModelBundle shifted = ft::load_model(config.model);
+  EXPECT_EQ(shifted.config.noise_shift, 4.0);
+  EXPECT_TRUE(torch::allclose(shifted.denoiser->named_parameters()["motion_out.weight"],
+                              plain.denoiser->named_parameters()["motion_out.weight"], 0, 1e-6));
+  ASSERT_EQ(shifted.training["schedule_changes"].size(), 1u);
+  EXPECT_EQ(shifted.training["schedule_changes"][0]["step"], 5);
+  EXPECT_EQ(shifted.training["schedule_changes"][0]["noise_shift_to"], 4.0);
+  EXPECT_EQ(shifted.training["config"]["noise_shift"], 4.0);
+
+  config.steps = 10;
+  config.noise_shift = 0.0;
+  ft::train(config);
+  const ft::ModelBundle later = ft::load_model(config.model);
+  EXPECT_EQ(later.config.noise_shift, 4.0);
+  EXPECT_EQ(later.training["schedule_changes"].size(), 1u);
+
+  config.noise_shift = 0.5;
+  ft_test::expect_error([&] { ft::train(config); }, "noise_shift");
+}
+
 TEST(Trainer, ResumeRejectsADatasetOfOtherDims) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");

@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "freetalker/engine/schedule.h"
+
 namespace ft {
 
 struct DenoiserConfig {
@@ -40,7 +42,13 @@ struct DenoiserConfig {
   // (guidance.h goes beyond it by extrapolating against the ∅ branch). 0: no γ input. In the file only
   // when > 0.
   double guidance_max = 0.0;
+  // The cosine noise schedule's SNR shift (NoiseSchedule::cosine): the network is the same, but it is
+  // trained for, and must be sampled with, x_t this much noisier at every timestep. 1 = the plain
+  // cosine (every model before 2026-12-24). In the file only when ≠ 1.
+  double noise_shift = 1.0;
 
+  // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
+  NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, 0.999, noise_shift); }
   void validate() const;  // throws ft::Error naming the bad field
   // What DenoiserImpl::parameter_count() will be, without allocating the module (so an untrusted
   // model file can be checked against its config before anything big is built).

@@ -38,6 +38,10 @@ struct ModelBundle {
   int format_version = kModelFormatVersion;  // as read from the file; save_model always writes the current one
 
   static ModelBundle create(const DenoiserConfig& config, std::uint64_t seed);  // fresh random weights, unit stats
+  // The denoiser rebuilt for `config` (validated), keeping every tensor the two configs share: a grown
+  // path starts as its constructor leaves it (zero), a changed noise_shift keeps every weight. Same
+  // device and training mode as before.
+  void reshape(const DenoiserConfig& config);
 };
 // Modes: create() leaves the denoiser in training mode (it is made to be trained); load_model() returns it
 // in eval mode (dropout off), ready for sampling. Call ->train() / ->eval() to switch.

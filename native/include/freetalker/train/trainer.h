@@ -59,6 +59,11 @@ struct TrainerConfig {
   // A new model's view of the speech features (AudioFeatureConfig::normalization): "span" standardises
   // each training window's spectral and prosody columns (the default), "none" feeds them as computed.
   std::string speech_normalization = "span";
+  // The noise schedule's SNR shift (DenoiserConfig::noise_shift). 0: a new model takes
+  // denoiser.noise_shift, a resumed one keeps its own. > 0: a new model gets this one, and a resumed
+  // model is retuned to it — same weights, trained on from here at the new noise levels (the change is
+  // kept in its training record as "schedule_changes").
+  double noise_shift = 0.0;
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   // Few-step distillation (issue 20): when set, `model` is a student that starts as a copy of this
