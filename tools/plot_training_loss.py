@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
 """Loss curve of a FreeTalker model file's training record (the `training` section of its manifest).
 
-    /usr/bin/python3 tools/plot_training_loss.py assets/models/default.ftm --out docs/images/default_model_loss.png
+    /usr/bin/python3 tools/plot_training_loss.py MODEL.ftm --out loss.png [--run-ends 5522,6522,…]
+
+A run that stops off a multiple of log_every logs its last, shorter interval too, so a model trained in
+phases has more losses than steps / log_every. The record's loss_steps place each loss; a record written
+before they were kept needs the steps its runs ended at (--run-ends; docs/MODEL.md names the default
+model's), or the plot refuses rather than draw the curve on the wrong steps. A change of noise schedule
+(schedule_changes) is marked, since the loss jumps there.
 
 Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib).
 """
@@ -15,10 +21,25 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def logged_steps(training, losses, every, run_ends, path):
+    """The step each loss was logged at."""
+    if len(training.get("loss_steps", [])) == len(losses):
+        return np.array(training["loss_steps"])
+    last = training.get("step", len(losses) * every)
+    ends = [int(s) for s in run_ends.split(",")] if run_ends else []
+    steps = sorted(set(range(every, last + 1, every)) | {s for s in ends + [last] if s % every})
+    if len(steps) != len(losses):
+        raise SystemExit(f"{path}: {len(losses)} losses but {len(steps)} log steps up to step {last}; the record has "
+                         f"no loss_steps, so give the steps its runs ended at (--run-ends)")
+    return np.array(steps)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("model", help=".ftm file")
     p.add_argument("--out", required=True, help="PNG to write")
+    p.add_argument("--run-ends", help="for a record without loss_steps: the steps, comma-separated, its runs "
+                                      "ended at off a multiple of log_every")
     a = p.parse_args()
     manifest = json.loads(str(np.load(a.model)["manifest"]))
     training = manifest.get("training") or {}
@@ -26,10 +47,15 @@ def main():
     if not losses:
         raise SystemExit(f"{a.model}: no training record (losses) in the manifest")
     every = training.get("log_every", 1)
-    steps = np.arange(1, len(losses) + 1) * every
+    steps = logged_steps(training, losses, every, a.run_ends, a.model)
     config = training.get("config", {})
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
     ax.plot(steps, losses, lw=1.5)
+    for change in training.get("schedule_changes", []):
+        ax.axvline(change["step"], color="grey", ls="--", lw=1)
+        ax.annotate(f"noise shift {change['noise_shift_from']:g} → {change['noise_shift_to']:g}",
+                    (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -12),
+                    textcoords="offset points", fontsize=8, color="grey")
     ax.set_yscale("log")
     ax.set_xlabel("step")
     ax.set_ylabel(f"{config.get('loss', 'huber')} loss (mean per {every} steps)")

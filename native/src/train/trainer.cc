@@ -181,6 +181,8 @@ struct StartingPoint {
   bool resumed = false;
   int step = 0;
   std::vector<double> losses;  // one per log interval so far
+  std::vector<int> loss_steps; // the step each loss was logged at; shorter than losses for a record
+                               // written before the steps were kept (those are not guessed)
   double wall_before = 0;      // seconds spent training before this run
 };
 
@@ -220,6 +222,9 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
     if (history != model.training.end() && history->is_array())
       for (const auto& value : *history)
         if (value.is_number()) start.losses.push_back(value.get<double>());
+    const auto logged_at = model.training.find("loss_steps");
+    if (logged_at != model.training.end() && logged_at->is_array() && logged_at->size() == start.losses.size())
+      for (const auto& value : *logged_at) start.loss_steps.push_back(value.get<int>());
     const auto wall = model.training.find("wall_seconds");
     if (wall != model.training.end() && wall->is_number()) start.wall_before = wall->get<double>();
     retune_noise_shift(model, config, start.step);
@@ -413,14 +418,17 @@ TrainingProgress step_event(const LossInterval& interval, int step, int saved_st
 
 // The model file with the training state at `at_step`: what a resumed run starts from.
 void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
-                     int at_step, const std::vector<double>& losses, double wall_seconds, const torch::Device& device,
-                     const std::vector<std::string>& captions) {
+                     int at_step, const std::vector<double>& losses, const std::vector<int>& loss_steps,
+                     double wall_seconds, const torch::Device& device, const std::vector<std::string>& captions) {
   const nlohmann::json changes = model.training.value("schedule_changes", nlohmann::json::array());
   model.training = {{"step", at_step},          {"losses", losses},
                     {"log_every", config.log_every}, {"config", config_json(run)},
                     {"wall_seconds", wall_seconds},
                     {"device", device.str()},   {"captions", captions}};
   if (!changes.empty()) model.training["schedule_changes"] = changes;  // kept across every later run
+  // A run that ends off a multiple of log_every logs its last, shorter interval too, so the curve's
+  // x axis needs these steps; a record that lacks some of them keeps lacking them.
+  if (loss_steps.size() == losses.size()) model.training["loss_steps"] = loss_steps;
   model.card["steps"] = at_step;
   text_encoder.store_in(model);
   save_model(config.model, model);
@@ -539,8 +547,8 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
   LossInterval interval{torch::zeros({}, torch::TensorOptions().device(device)), 0, step, run_start};
   int saved_step = std::filesystem::exists(config.model) ? step : -1;
   const auto save = [&](int at_step) {
-    save_checkpoint(model, text_encoder, config, run, at_step, losses, start.wall_before + seconds_since(run_start), device,
-                    captions);
+    save_checkpoint(model, text_encoder, config, run, at_step, losses, start.loss_steps,
+                    start.wall_before + seconds_since(run_start), device, captions);
     saved_step = at_step;
   };
 
@@ -579,6 +587,7 @@ TrainingReport train(const TrainerConfig& config, const std::function<void(const
     TrainingProgress event = step_event(interval, step, saved_step, config);
     if (log_now) {
       losses.push_back(event.loss);
+      start.loss_steps.push_back(step);
       interval.restart(step);
     }
     if (checkpoint_now) save(step);

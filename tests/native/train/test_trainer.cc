@@ -257,6 +257,31 @@ TEST(Trainer, CancelSavesACheckpoint) {
   EXPECT_EQ(ft::load_model(config.model).training["step"], 3);
 }
 
+// A run that stops off a multiple of log_every logs its short last interval, so the loss curve of a
+// model trained in phases can only be drawn on the right steps if the record keeps them; one written
+// before they were kept stays without them rather than with guessed ones.
+TEST(Trainer, TheTrainingRecordKeepsTheStepOfEveryLoggedLossAcrossResumes) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.log_every = 2;
+  config.steps = 5;
+  ft::train(config);
+  config.steps = 8;
+  ft::train(config);
+  ft::ModelBundle model = ft::load_model(config.model);
+  EXPECT_EQ(model.training["loss_steps"].get<std::vector<int>>(), (std::vector<int>{2, 4, 5, 6, 8}));
+  EXPECT_EQ(model.training["losses"].size(), 5u);
+
+  model.training.erase("loss_steps");  // a record from before the steps were kept
+  ft::save_model(config.model, model);
+  config.steps = 10;
+  ft::train(config);
+  const ft::ModelBundle later = ft::load_model(config.model);
+  EXPECT_EQ(later.training["losses"].size(), 6u);
+  EXPECT_FALSE(later.training.contains("loss_steps"));
+}
+
 TEST(Trainer, UsesAudioAndTextAndCheckpointsPeriodically) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data", true);

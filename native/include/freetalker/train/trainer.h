@@ -8,8 +8,9 @@
 // A new model takes its feature sizes (motion/audio/text dims) from the dataset and its network shape
 // from cfg.denoiser, and stores the dataset's mean/std; a resumed one must match the dataset's dims.
 // A distilled student (distill_from) records its teacher and step grid in card.distillation.
-// model.training records step, losses (one per log interval), log_every, the config, wall_seconds and
-// the device. Same config + dataset + thread count on the CPU → identical weights.
+// model.training records step, losses (one per log interval) and loss_steps (the step each was logged
+// at: a run ending off a multiple of log_every logs its last, shorter interval too), log_every, the
+// config, wall_seconds and the device. Same config + dataset + thread count on the CPU → identical weights.
 //
 // Text (DESIGN §6): `text_encoder` = builtin trains the builtin encoder jointly from the clips' captions
 // (its vocabulary is built from the training split's captions when the model is created); precomputed
