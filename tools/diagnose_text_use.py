@@ -8,7 +8,8 @@ window's own caption, with ∅ and with another window's caption (docs/MODEL.md,
 If the own caption's error equals ∅'s at a timestep, the network reads x0 from x_t alone there and text
 cannot change what the sampler does at that step. Runs the network through a Python torch mirror of
 denoiser.cc (the one tools/diagnose_speech_motion.py verifies against `freetalker generate`), one thread,
-~10 s for 48 windows × 8 timesteps. Text-only windows only: their speech input is ∅ (zeros), as in training.
+under a minute for 48 windows × 8 timesteps; the captions are read by the model's own text encoder.
+Text-only windows only: their speech input is ∅ (zeros), as in training.
 """
 import argparse
 import json
@@ -17,7 +18,8 @@ import os
 
 import numpy as np
 
-ENCODER_CACHE = "caption_embeddings/minilm-all-MiniLM-L6-v2"   # what attach_caption_embeddings writes
+import freetalker as ft
+
 WINDOW = 120                                                     # the default model's frames
 
 
@@ -88,12 +90,13 @@ def main():
     args = parser.parse_args()
     import torch
     net = Network(args.model)
-    captions = json.load(open(os.path.join(args.data, ENCODER_CACHE + ".json")))["captions"]
-    rows = np.load(os.path.join(args.data, ENCODER_CACHE + ".npy")).astype(np.float32)
-    row_of = {caption: i for i, caption in enumerate(captions)}
     windows = text_windows(args.data, args.clips)
     if len(windows) < 2:
         raise SystemExit(f"{args.data}: fewer than two text-only training clips")
+    # The model's own text encoder, as generate and the trainer read the captions.
+    captions = sorted({caption for _, caption in windows})
+    rows = ft.text_embeddings(args.model, captions)
+    row_of = {caption: i for i, caption in enumerate(captions)}
     rng = np.random.default_rng(args.seed)
     print(f"{args.model}: noise_shift {net.config.get('noise_shift', 1.0)}, {len(windows)} text-only training windows")
     print(f"{'t':>5} {'log SNR':>8} {'own caption':>12} {'∅':>8} {'other':>8} {'text share':>11}")
