@@ -6,8 +6,9 @@
 #
 # WORK_DIR (default build-model/) gets the dataset (data/, ~1.8 GB), the model (default.ftm, the
 # checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
-# (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5; Ctrl-C saves a
-# checkpoint at any time. Needs the build (./setup.sh) and
+# (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5, then the same
+# weights retuned to a noisier schedule (--noise-shift 8) for 2 × FINE_STEPS at 1e-4 and FINE_STEPS at
+# each of 5e-5 and 2e-5 (11522 steps in all); Ctrl-C saves a checkpoint at any time. Needs the build (./setup.sh) and
 # ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
@@ -37,6 +38,19 @@ for lr in 1e-4 5e-5 2e-5; do
   phase=$((phase + 1))
   "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$((steps + phase * fine))" \
     --log-every 100 --checkpoint-every 500 --seed "$((7 + phase))" --loss mse \
+    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+done
+
+# Then the noise schedule is retuned: SNR divided by 8² at every step (--noise-shift 8), where the plain
+# cosine let the network read x0 from x_t until its last 3 % of steps, so text decided only those
+# (docs/MODEL.md, "Where text can act"). Same weights, 2000 steps at 1e-4, then 1000 each at 5e-5 and 2e-5.
+shifted=$((steps + 3 * fine))
+phase=0
+for lr in 1e-4 5e-5 2e-5; do
+  phase=$((phase + 1))
+  shifted=$((shifted + (phase == 1 ? 2 * fine : fine)))
+  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
+    --log-every 100 --checkpoint-every 500 --seed "$((10 + phase))" --loss mse \
     --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 done
 
