@@ -2,9 +2,9 @@
 
 "As trained" samples speech as the model hears it. "Lively" strengthens what speech adds to the upper
 body (speech guidance, docs/CONDITIONS.md) and smooths the finished motion to take off the jitter that
-guidance brings: with the bundled default model the hands on unseen speech move at 0.68× real speed
-instead of 0.26×, body jerk 1.4× real instead of 4.0×, but the feet slide in 0.9 % of steps instead of
-0.4 % on the held-out clips (measured in docs/CONDITIONS.md, "With smoothing, on the upper body").
+guidance brings: with the bundled default model the hands on unseen speech move at 0.82× real speed
+instead of 0.51×, body jerk 1.26× real instead of 4.9×, but the feet slide in 3.0 % of steps instead of
+1.8 % on the held-out clips (measured in docs/CONDITIONS.md, "On the current default").
 Text-only segments get the smoothing, not the guidance (they have no speech to strengthen), so they
 move a little less.
 """
