@@ -135,8 +135,8 @@ def main():
         "limitations": "Trained for under three hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
                        "one speaker (BEAT2) plus synthesised speech. On unseen speech its hands move at half of real speed "
                        "and its body jerk is 5x real's (Gestures: Lively brings it to 1.3x); held-out phrasings of actions "
-                       "are performed exactly one time in eight and in the right family one time in three; the feet slide "
-                       "in 1.8 % of steps (real motion 0.6 %). See docs/MODEL.md.",
+                       "are performed exactly one time in fifteen and in the right family two times in five (three seeds); "
+                       "the feet slide in 1.4 % of steps (real motion 0.6 %). See docs/MODEL.md.",
     }
     if a.draft is not None:
         card.update(draft_card(manifest, a.draft))
