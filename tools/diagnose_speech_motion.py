@@ -158,13 +158,17 @@ def mix_seed(seed, stream):  # base/seeds.cc: a clip's noise stream
 
 
 class Mirror:
-    def __init__(self, path):
+    """The denoiser's forward pass from a .ftm's weights (also used by tools/diagnose_text_use.py). Every
+    check here noises and samples on the plain cosine (respaced_schedule), so by default a model with
+    another noise_shift is refused; schedule_free=True is for a caller that brings its own schedule."""
+
+    def __init__(self, path, schedule_free=False):
         import torch
         self.torch = torch
         torch.set_num_threads(1)
         archive = np.load(path)
         self.config = json.loads(str(archive["manifest"]))["config"]
-        if self.config.get("noise_shift", 1.0) != 1.0:   # respaced_schedule below is the plain cosine
+        if not schedule_free and self.config.get("noise_shift", 1.0) != 1.0:
             raise SystemExit(f"{path}: noise_shift {self.config['noise_shift']}: this mirror samples the plain cosine only")
         self.mean = archive["stats/mean"].astype(np.float64)
         self.std = archive["stats/std"].astype(np.float64)
@@ -183,15 +187,19 @@ class Mirror:
     def linear(self, name, x):
         return self.torch.nn.functional.linear(x, self.w[name + ".weight"], self.w[name + ".bias"])
 
-    def forward(self, x, t, audio):
-        """x̂0 for x_t [1, N, 659] at network timestep t with ∅ text and audio [1, N, 1133]."""
+    def forward(self, x, t, audio, text=None):
+        """x̂0 for x_t [1, N, 659] at network timestep t with audio [1, N, 1133] and a text embedding
+        [1, text_dim] (None: ∅)."""
         torch = self.torch
         with torch.no_grad():
             table = self.w["positions"]
             time = self.linear("time_mlp.2", torch.nn.functional.silu(self.linear("time_mlp.0", table[t])))
-            text = self.linear("text_in", torch.zeros(1, self.config["text_dim"]))
-            first = self.linear("token_in", torch.cat([text, time], -1)).unsqueeze(1)
+            if text is None:
+                text = torch.zeros(1, self.config["text_dim"])
+            first = self.linear("token_in", torch.cat([self.linear("text_in", text), time], -1)).unsqueeze(1)
             frames = self.linear("token_in", torch.cat([self.linear("audio_in", audio), self.linear("motion_in", x)], -1))
+            if "text_frames_in.weight" in self.w:   # DenoiserConfig::text_frames: text scaled to unit rms
+                frames = frames + self.linear("text_frames_in", text * math.sqrt(text.shape[-1])).unsqueeze(1)
             h = torch.cat([first, frames], 1) + table[: x.shape[1] + 1].unsqueeze(0)
             for layer in self.layers:
                 h = layer(h)

@@ -19,6 +19,7 @@ import os
 import numpy as np
 
 import freetalker as ft
+from diagnose_speech_motion import Mirror   # the forward pass, verified against `freetalker generate`
 
 WINDOW = 120                                                     # the default model's frames
 
@@ -30,47 +31,6 @@ def cosine_alpha_bars(steps, shift, max_beta=0.999):
         return plain if shift == 1 else plain / (plain + shift * shift * (1 - plain))
     betas = [min(1 - alpha_bar((i + 1) / steps) / alpha_bar(i / steps), max_beta) for i in range(steps)]
     return np.cumprod(1 - np.array(betas))
-
-
-class Network:
-    """x̂0 = f(x_t, t, text, audio), the denoiser's forward pass from a .ftm's weights."""
-
-    def __init__(self, path):
-        import torch
-        self.torch = torch
-        torch.set_num_threads(1)
-        archive = np.load(path)
-        self.config = json.loads(str(archive["manifest"]))["config"]
-        self.mean, self.std = archive["stats/mean"], archive["stats/std"]
-        self.w = {k[len("weights/"):]: torch.from_numpy(archive[k].copy()) for k in archive.files
-                  if k.startswith("weights/")}
-        c = self.config
-        self.layers = []
-        for layer in range(c["layers"]):
-            prefix = f"encoder.layers.{layer}."
-            encoder = torch.nn.TransformerEncoderLayer(c["latent_dim"], c["heads"], c["ff_dim"], 0.0,
-                                                       activation="gelu", batch_first=True)
-            encoder.load_state_dict({k[len(prefix):]: v for k, v in self.w.items() if k.startswith(prefix)})
-            encoder.eval()
-            self.layers.append(encoder)
-        self.alpha_bars = cosine_alpha_bars(c["diffusion_steps"], c.get("noise_shift", 1.0))
-
-    def linear(self, name, x):
-        return self.torch.nn.functional.linear(x, self.w[name + ".weight"], self.w[name + ".bias"])
-
-    def x0(self, x_t, t, text, audio):
-        torch = self.torch
-        with torch.no_grad():
-            table = self.w["positions"]
-            time = self.linear("time_mlp.2", torch.nn.functional.silu(self.linear("time_mlp.0", table[t])))
-            first = self.linear("token_in", torch.cat([self.linear("text_in", text), time], -1)).unsqueeze(1)
-            frames = self.linear("token_in", torch.cat([self.linear("audio_in", audio), self.linear("motion_in", x_t)], -1))
-            if "text_frames_in.weight" in self.w:   # DenoiserConfig::text_frames: text scaled to unit rms
-                frames = frames + self.linear("text_frames_in", text * math.sqrt(text.shape[-1])).unsqueeze(1)
-            h = torch.cat([first, frames], 1) + table[: x_t.shape[1] + 1].unsqueeze(0)
-            for layer in self.layers:
-                h = layer(h)
-            return self.linear("motion_out", h[:, 1:])
 
 
 def text_windows(data, count):
@@ -89,7 +49,8 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     import torch
-    net = Network(args.model)
+    net = Mirror(args.model, schedule_free=True)
+    alpha_bars = cosine_alpha_bars(net.config["diffusion_steps"], net.config.get("noise_shift", 1.0))
     windows = text_windows(args.data, args.clips)
     if len(windows) < 2:
         raise SystemExit(f"{args.data}: fewer than two text-only training clips")
@@ -101,7 +62,7 @@ def main():
     print(f"{args.model}: noise_shift {net.config.get('noise_shift', 1.0)}, {len(windows)} text-only training windows")
     print(f"{'t':>5} {'log SNR':>8} {'own caption':>12} {'∅':>8} {'other':>8} {'text share':>11}")
     for t in [int(v) for v in args.timesteps.split(",")]:
-        alpha_bar = float(net.alpha_bars[t])
+        alpha_bar = float(alpha_bars[t])
         errors = {"own": [], "none": [], "other": []}
         for i, (motion, caption) in enumerate(windows):
             x0 = torch.from_numpy(((motion - net.mean) / net.std).astype(np.float32)).unsqueeze(0)
@@ -111,7 +72,7 @@ def main():
             own = torch.from_numpy(rows[row_of[caption]]).unsqueeze(0)
             other = torch.from_numpy(rows[row_of[windows[(i + len(windows) // 3) % len(windows)][1]]]).unsqueeze(0)
             for name, text in (("own", own), ("none", torch.zeros_like(own)), ("other", other)):
-                errors[name].append(float(((net.x0(x_t, torch.tensor([t]), text, audio) - x0) ** 2).mean()))
+                errors[name].append(float(((net.forward(x_t, torch.tensor([t]), audio, text) - x0) ** 2).mean()))
         own, none, other = (float(np.mean(errors[k])) for k in ("own", "none", "other"))
         log_snr = math.log(alpha_bar / (1 - alpha_bar)) if alpha_bar < 1 else float("inf")
         print(f"{t:5d} {log_snr:8.2f} {own:12.4f} {none:8.4f} {other:8.4f} {(none - own) / none:10.1%}")
