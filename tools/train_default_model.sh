@@ -8,8 +8,8 @@
 # checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
 # (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5, then the same
 # weights retuned to a noisier schedule (--noise-shift 8) for 2 × FINE_STEPS at 1e-4 and FINE_STEPS at
-# each of 5e-5 and 2e-5 (11522 steps in all); Ctrl-C saves a checkpoint at any time. Needs the build (./setup.sh) and
-# ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
+# each of 5e-5 and 2e-5 (11522 steps in all); Ctrl-C saves a checkpoint at any time. Needs the build
+# (./setup.sh) and ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
 set -euo pipefail

@@ -58,8 +58,8 @@ constexpr Panel kMetricPanels[] = {{"acceleration / ground truth", "/held_out/ac
                                    {"foot skating fraction", "/held_out/foot_skating", "/foot_skating"},
                                    {"SSIM, text clips", "/held_out/ssim/mean", "=1"},
                                    {"beat consistency", "/held_out/beat_consistency/mean", "/beat_consistency/ground_truth"},
-                                   {"action accuracy, held-out phrasings", "/phrasings/accuracy", "/action_accuracy/accuracy"},
-                                   {"seams: DoubleTake | naive (hatched)", "/seams/mean", ""}};
+                                   {"exact action, held-out phrasings", "/phrasings/accuracy", "/action_accuracy/accuracy"},
+                                   {"seams (hatched: naive join)", "/seams/mean", ""}};
 
 bool any_subject_has(const json& subjects, const std::vector<std::string>& names, const char* key) {
   bool any = false;
@@ -84,9 +84,12 @@ void draw_metric_panel(plstream& pls, const Panel& panel, const json& subjects, 
   if (seams)
     for (const auto& n : names) top = std::max(top, std::isfinite(number(subjects[n], "/seams/naive_mean")) ? number(subjects[n], "/seams/naive_mean") : 0.0);
   if (!(top > 0)) top = 1;
-  pls.vpor(0.12, 0.95, 0.22, 0.88);
+  // Room for four-digit ticks (an FD of 1454) and plain decimals for small ones (foot skating's 0.018):
+  // PLplot's default switches those to a ×10ⁿ label drawn over the neighbouring panel.
+  pls.vpor(0.17, 0.95, 0.22, 0.88);
   pls.wind(0, double(values.size()), 0, top * 1.15);
   pls.col0(1);
+  pls.syax(6, 0);
   pls.box("bc", 0, 0, "bcnstv", 0, 0);
   pls.lab("", "", panel.title);
   for (size_t i = 0; i < values.size(); ++i) {
@@ -105,7 +108,7 @@ void draw_metric_panel(plstream& pls, const Panel& panel, const json& subjects, 
         bar(pls, x, 0.6, values[i].second, colour);
       }
       char text[32];
-      std::snprintf(text, sizeof text, top >= 10 ? "%.1f" : "%.2f", values[i].second);
+      std::snprintf(text, sizeof text, top >= 10 ? "%.1f" : "%.3g", values[i].second);
       pls.col0(1);
       pls.ptex(x, values[i].second + top * 0.03, 1, 0, 0.5, text);
     }
