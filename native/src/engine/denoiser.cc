@@ -111,11 +111,15 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"latent_dim", &config.latent_dim}, {"layers", &config.layers},       {"heads", &config.heads},
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
       {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
+  const std::pair<const char*, double*> real_fields[] = {
+      {"dropout", &config.dropout}, {"guidance_max", &config.guidance_max}, {"noise_shift", &config.noise_shift}};
   for (const auto& [key, value] : j.items()) {
-    if (key == "dropout" || key == "guidance_max" || key == "noise_shift") {
+    double* real = nullptr;
+    for (const auto& [name, field] : real_fields)
+      if (key == name) real = field;
+    if (real) {
       if (!value.is_number()) throw Error("denoiser config: '" + key + "' must be a number");
-      (key == "dropout" ? config.dropout : key == "guidance_max" ? config.guidance_max : config.noise_shift) =
-          value.get<double>();
+      *real = value.get<double>();
       continue;
     }
     int* target = nullptr;

@@ -48,7 +48,7 @@ struct DenoiserConfig {
   double noise_shift = 1.0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
-  NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, 0.999, noise_shift); }
+  NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, kCosineMaxBeta, noise_shift); }
   void validate() const;  // throws ft::Error naming the bad field
   // What DenoiserImpl::parameter_count() will be, without allocating the module (so an untrusted
   // model file can be checked against its config before anything big is built).

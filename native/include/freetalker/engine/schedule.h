@@ -3,7 +3,7 @@
 //   ft::NoiseSchedule base = ft::NoiseSchedule::cosine(1000);       // β₀ = 4.128e-5, ᾱ[899] = 0.02409
 //   ft::NoiseSchedule draft = base.respaced(ft::evenly_spaced_timesteps(1000, 50));   // 50 steps
 //   int model_t = draft.timestep_map[k];   // the timestep the network sees at step k
-//   ft::NoiseSchedule noisier = ft::NoiseSchedule::cosine(1000, 0.999, 4.0);   // SNR ÷ 16 at every t
+//   ft::NoiseSchedule noisier = ft::NoiseSchedule::cosine(1000, ft::kCosineMaxBeta, 4.0);   // SNR ÷ 16 at every t
 //
 // A respaced schedule keeps the kept steps' ᾱ and derives new β from them (improved-diffusion's
 // space_timesteps), so DDPM and DDIM over any subset of steps use the same formulas as the full one.
@@ -13,6 +13,8 @@
 
 namespace ft {
 
+// The cosine schedule's cap on β (improved-diffusion's): the last step stays a finite one.
+inline constexpr double kCosineMaxBeta = 0.999;
 // The largest SNR shift a schedule takes (SNR ÷ 4096): beyond it every step but the first few is noise.
 inline constexpr double kMaxNoiseShift = 64.0;
 
@@ -31,7 +33,7 @@ struct NoiseSchedule {
   // 2 ln shift, the "shifted" schedules of Hoogeboom et al. 2023, simple diffusion): for data as
   // redundant as motion features, the plain schedule leaves x0 readable from x_t until its last few
   // percent of steps (docs/MODEL.md, "Where text can act"). shift = 1 is the plain cosine, bit for bit.
-  static NoiseSchedule cosine(int steps = 1000, double max_beta = 0.999, double shift = 1.0);
+  static NoiseSchedule cosine(int steps = 1000, double max_beta = kCosineMaxBeta, double shift = 1.0);
   static NoiseSchedule from_betas(const std::vector<double>& betas);  // throws ft::Error for β ∉ (0, 1]
   // A schedule over the given base timesteps (sorted, unique, within range).
   NoiseSchedule respaced(const std::vector<int>& use_timesteps) const;
