@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.h"
@@ -127,6 +128,7 @@ void add_eval_command(CLI::App& app) {
     std::string compare_method;       // empty: the same as --method
     double compare_eta = -1;          // < 0: the same as --eta
     double compare_smoothing = -1;    // < 0: the same as --smoothing
+    std::optional<bool> compare_foot_planting;  // unset: the same as --foot-planting
     bool no_plots = false, quiet = false, speech_only = false;
   };
   auto opt = std::make_shared<Options>();
@@ -143,6 +145,8 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--speech-guidance", opt->sampling.speech_guidance,
                   "strength of what speech adds (1 = off, > 1 stronger gestures; docs/CONDITIONS.md)")
+      ->capture_default_str();
+  sub->add_option("--foot-planting", opt->sampling.foot_planting, "on: feet on the floor do not slide (docs/MODEL.md)")
       ->capture_default_str();
   sub->add_option("--speech-guidance-from", opt->sampling.speech_guidance_from,
                   "speech guidance only at network timesteps ≥ this (0 = every step)")
@@ -163,6 +167,8 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--compare-method", opt->compare_method, "ddpm or ddim for the --compare model (default: --method)");
   sub->add_option("--compare-eta", opt->compare_eta, "DDIM's η for the --compare model (default: --eta)");
   sub->add_option("--compare-smoothing", opt->compare_smoothing, "--smoothing for the --compare model (default: --smoothing)");
+  sub->add_option("--compare-foot-planting", opt->compare_foot_planting,
+                  "--foot-planting for the --compare model (default: --foot-planting)");
   sub->add_option("--speech", opt->speech.speech_dir,
                   "folder of unseen speech (*.wav): audio-only motion measured against the dataset's beat2 clips")
       ->check(CLI::ExistingDirectory);
@@ -184,6 +190,7 @@ void add_eval_command(CLI::App& app) {
     if (!opt->compare_method.empty()) compare_sampling.method = opt->compare_method;
     if (opt->compare_eta >= 0) compare_sampling.eta = opt->compare_eta;
     if (opt->compare_smoothing >= 0) compare_sampling.smoothing = opt->compare_smoothing;
+    if (opt->compare_foot_planting) compare_sampling.foot_planting = *opt->compare_foot_planting;
     compare_sampling.validate();
     if (!opt->compare.empty())
       subjects.push_back(model_subject(std::filesystem::path(opt->compare).stem().string(), opt->compare, compare_sampling));
@@ -212,10 +219,12 @@ void add_eval_command(CLI::App& app) {
     report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta},
                           {"smoothing", opt->sampling.smoothing}, {"batch", opt->sampling.max_batch},
                           {"speech_guidance", opt->sampling.speech_guidance},
-                          {"speech_guidance_from", opt->sampling.speech_guidance_from}};
+                          {"speech_guidance_from", opt->sampling.speech_guidance_from},
+                          {"foot_planting", opt->sampling.foot_planting}};
     if (!opt->compare.empty())
       report["compare_sampling"] = {{"steps", compare_sampling.steps}, {"method", compare_sampling.method},
-                                    {"eta", compare_sampling.eta}, {"smoothing", compare_sampling.smoothing}};
+                                    {"eta", compare_sampling.eta}, {"smoothing", compare_sampling.smoothing},
+                                    {"foot_planting", compare_sampling.foot_planting}};
     report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::filesystem::create_directories(out);
     const std::string json_path = (std::filesystem::path(out) / "eval.json").string();

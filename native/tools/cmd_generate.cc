@@ -1,5 +1,5 @@
 // freetalker generate TIMELINE.json --out OUT.(npz|bvh|json) [--out …] [--model M] [--steps N] [--seed S]
-//   [--method ddpm|ddim] [--eta E] [--smoothing S] [--speech-guidance S] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
+//   [--method ddpm|ddim] [--eta E] [--smoothing S] [--speech-guidance S] [--foot-planting on|off] [--batch B] [--threads N] [--device cpu|cuda|auto] [--first-take-only] [-q]
 //   [--base EARLIER.npz --regenerate 1[,2…]]
 // A timeline of text/speech segments → one motion (DESIGN §9). Progress on stderr; Ctrl-C stops cleanly
 // (nothing is written) with exit code 130. With --base, only the listed segments are sampled again
@@ -159,6 +159,9 @@ void add_generate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--speech-guidance-from", opt->config.speech_guidance_from,
                   "speech guidance only at network timesteps ≥ this (0 = every step)")
+      ->capture_default_str();
+  sub->add_option("--foot-planting", opt->config.foot_planting,
+                  "on: a foot on the floor does not slide, the body moves over it (off: the model's root path as sampled)")
       ->capture_default_str();
   sub->add_option("--seed", opt->seed, "overrides the timeline's seed, in [0, 2^63)")
       ->check(CLI::Range(std::uint64_t(0), kMaxSeed));

@@ -13,6 +13,7 @@ void bind_motion_clip(py::module_& m);
 void bind_kinematics(py::module_& m);
 void bind_world_frame(py::module_& m);
 void bind_motion_features(py::module_& m);
+void bind_foot_planting(py::module_& m);
 void bind_humanml3d(py::module_& m);
 void bind_npy(py::module_& m);
 void bind_smplx_npz(py::module_& m);
@@ -36,6 +37,7 @@ PYBIND11_MODULE(_native, m) {
   bind_kinematics(m);
   bind_world_frame(m);
   bind_motion_features(m);
+  bind_foot_planting(m);
   bind_humanml3d(m);
   bind_npy(m);
   bind_smplx_npz(m);

@@ -30,7 +30,7 @@ struct CancelFlag {
 
 inline GenerateConfig generate_config(const PathText& model, int steps, const std::string& method, double eta,
                                       double smoothing, double speech_guidance, const py::object& seed, int max_batch, int threads,
-                                      const std::string& device, bool second_take) {
+                                      const std::string& device, bool second_take, bool foot_planting) {
   GenerateConfig config;
   config.model = model.path;
   config.steps = steps;
@@ -43,6 +43,7 @@ inline GenerateConfig generate_config(const PathText& model, int steps, const st
   config.threads = threads;
   config.device = device;
   config.second_take = second_take;
+  config.foot_planting = foot_planting;
   return config;
 }
 

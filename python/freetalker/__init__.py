@@ -49,6 +49,7 @@ from ._native import (  # noqa: F401  (re-exported API)
     Canonicalization,
     DecodedMotion,
     FeatureConfig,
+    FootPlantingConfig,
     MotionClip,
     Skeleton,
     SmplxModel,
@@ -64,6 +65,7 @@ from ._native import (  # noqa: F401  (re-exported API)
     feature_layout,
     forward_kinematics,
     matrix_from_quat,
+    plant_feet,
     quat_from_axis_angle,
     quat_from_rot6d,
     read_bvh,
@@ -118,7 +120,8 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), smoothing (σ in 20-fps frames of a
     Gaussian over the finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds to the
     upper body: livelier gestures, with more jitter; 4 with smoothing 1.6 is measured in
-    docs/CONDITIONS.md), seed, max_batch, threads, device, second_take, progress(stage, fraction), cancel
+    docs/CONDITIONS.md), foot_planting (a foot on the floor does not slide: the body moves over it;
+    docs/MODEL.md), seed, max_batch, threads, device, second_take, progress(stage, fraction), cancel
     (a CancelFlag), base_dir. The torch engine is loaded on first use.
 
     Regenerating segments: ``base`` = the dict an earlier generate returned and ``regenerate`` = the

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import os
 import typing
-__all__: list[str] = ['AUDIO_FEATURE_DIM', 'AUDIO_FEATURE_LAYOUT', 'BvhFile', 'BvhJoint', 'Canonicalization', 'ClipTokenizer', 'DecodedMotion', 'FeatureConfig', 'GAMMA_MAX', 'GAMMA_MIN', 'MAX_TEXT_TOKENS', 'MODEL_FPS', 'MotionClip', 'Skeleton', 'SmplxModel', 'SmplxMotion', 'TextVocabulary', 'assets_dir', 'audio_feature_config', 'audio_features', 'axis_angle_from_quat', 'bvh_world_positions', 'canonicalize', 'clip_clean_text', 'decode_audio', 'decode_features', 'default_model_path', 'detect_onsets', 'detect_up_axis', 'encode_features', 'encode_humanml3d', 'feature_layout', 'forward_kinematics', 'load_motion', 'load_timeline', 'matrix_from_quat', 'normalize_text', 'plan_timeline', 'quat_from_axis_angle', 'quat_from_rot6d', 'read_bvh', 'read_npy', 'read_npz', 'read_smplx_npz', 'recover_from_ric', 'resample', 'resample_audio', 'rot6d_from_quat', 'slerp', 'smplx_clip_from_bvh', 'stem_word', 'to_y_up', 'tokenize', 'track_pitch', 'transform_world', 'write_bvh', 'write_npy', 'write_npz', 'write_smplx_bvh', 'write_smplx_npz']
+__all__: list[str] = ['AUDIO_FEATURE_DIM', 'AUDIO_FEATURE_LAYOUT', 'BvhFile', 'BvhJoint', 'Canonicalization', 'ClipTokenizer', 'DecodedMotion', 'FeatureConfig', 'FootPlantingConfig', 'GAMMA_MAX', 'GAMMA_MIN', 'MAX_TEXT_TOKENS', 'MODEL_FPS', 'MotionClip', 'Skeleton', 'SmplxModel', 'SmplxMotion', 'TextVocabulary', 'assets_dir', 'audio_feature_config', 'audio_features', 'axis_angle_from_quat', 'bvh_world_positions', 'canonicalize', 'clip_clean_text', 'decode_audio', 'decode_features', 'default_model_path', 'detect_onsets', 'detect_up_axis', 'encode_features', 'encode_humanml3d', 'feature_layout', 'forward_kinematics', 'load_motion', 'load_timeline', 'matrix_from_quat', 'normalize_text', 'plan_timeline', 'plant_feet', 'quat_from_axis_angle', 'quat_from_rot6d', 'read_bvh', 'read_npy', 'read_npz', 'read_smplx_npz', 'recover_from_ric', 'resample', 'resample_audio', 'rot6d_from_quat', 'slerp', 'smplx_clip_from_bvh', 'stem_word', 'to_y_up', 'tokenize', 'track_pitch', 'transform_world', 'write_bvh', 'write_npy', 'write_npz', 'write_smplx_bvh', 'write_smplx_npz']
 class Skeleton:
     """
     Joint names, parents and rest joint positions (metres, Y up, facing +Z)
@@ -109,6 +109,36 @@ class DecodedMotion:
         ...
     @property
     def positions(self) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
+        ...
+class FootPlantingConfig:
+    """
+    When a foot counts as planted (motion/foot_planting.h)
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def contact_height(self) -> float:
+        """
+        m above the joint's rest height over the floor
+        """
+    @contact_height.setter
+    def contact_height(self, arg0: float) -> None:
+        ...
+    @property
+    def max_slip_speed(self) -> float:
+        """
+        m/s: faster is a swinging foot
+        """
+    @max_slip_speed.setter
+    def max_slip_speed(self, arg0: float) -> None:
+        ...
+    @property
+    def smoothing_frames(self) -> float:
+        """
+        σ of the Gaussian over the corrections
+        """
+    @smoothing_frames.setter
+    def smoothing_frames(self, arg0: float) -> None:
         ...
 class SmplxMotion:
     """
@@ -299,6 +329,11 @@ def plan_timeline(timeline: typing.Any, base_dir: str | os.PathLike = '', max_fr
     """
     How a timeline becomes model clips (20 fps): clips (start, length, segment, padded), notes on what
     was merged or padded, and the active segment per frame. The add-on shows the notes before generating.
+    """
+def plant_feet(skeleton: Skeleton, features: numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]], fps: float = 20.0, config: FootPlantingConfig = ...) -> tuple:
+    """
+    De-normalised (rows, 659) features → (the same with planted feet: only the ground velocity changes,
+    dict(steps, planted_steps, mean_slip_mm)). What generate() does with foot_planting=True.
     """
 def quat_from_axis_angle(axis_angle: numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]) -> numpy.ndarray[typing.Any, numpy.dtype[numpy.float64]]:
     """

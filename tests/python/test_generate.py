@@ -112,6 +112,26 @@ def test_speech_guidance_livens_the_hands_on_speech(shared):
         ft.generate(talk, steps=2, speech_guidance=-1, threads=1)
 
 
+def test_foot_planting_holds_the_stance_foot_of_a_walk():
+    """The default model's walks glide (docs/MODEL.md); foot_planting (on by default) holds the stance foot
+    and is ft.plant_feet on the sampled rows."""
+    walk = {"fps": 20, "seed": 1, "segments": [{"start": 0.0, "end": 6.0, "text": "a person walks forward", "gamma": 2.5}]}
+    def stance_slide(m):  # per frame, the least-moving foot joint's ground step; median, m/s
+        feet = m["joints"][:, [7, 8, 10, 11]][:, :, [0, 2]]
+        return np.median(np.linalg.norm(np.diff(feet, axis=0), axis=-1).min(axis=1)) * m["fps"]
+    loose = ft.generate(walk, steps=10, method="ddim", threads=2, foot_planting=False)
+    planted = ft.generate(walk, steps=10, method="ddim", threads=2)
+    assert planted["report"]["foot_planting"]["enabled"] and not loose["report"]["foot_planting"]["enabled"]
+    assert stance_slide(planted) < 0.7 * stance_slide(loose), (stance_slide(planted), stance_slide(loose))  # 0.34 vs 0.55
+    again, report = ft.plant_feet(ft.smplx_skeleton(), loose["features"].astype(np.float64))
+    assert report["planted_steps"] == planted["report"]["foot_planting"]["planted_steps"] > 0
+    np.testing.assert_allclose(again, planted["features"], atol=1e-5)
+    bad = ft.FootPlantingConfig()
+    bad.smoothing_frames = -1
+    with pytest.raises(ValueError, match="'smoothing_frames' must lie in"):
+        ft.plant_feet(ft.smplx_skeleton(), loose["features"].astype(np.float64), config=bad)
+
+
 def test_more_threads_than_cores_are_capped_and_said(timeline):
     asked = (os.cpu_count() or 1) + 1000
     m = ft.generate(timeline, model=str(TINY), steps=2, method="ddim", threads=asked)

@@ -57,6 +57,8 @@ def parser():
     p.add_argument("--gestures", type=str.upper, choices=tuple(gesture_styles.STYLES),
                    help="how strongly speech drives the motion (default: the scene's setting, As trained; "
                         "docs/ADDON.md)")
+    p.add_argument("--foot-planting", choices=("on", "off"),
+                   help="on: a foot on the floor stays put (default: the scene's Plant Feet, on)")
     p.add_argument("--seed", type=int, help="seed (default: the timeline's)")
     p.add_argument("--threads", type=int, help="CPU threads (0 = all)")
     p.add_argument("--model", help="model file (.ftm); default: preferences, else the bundled default model")
@@ -283,6 +285,8 @@ def run(args) -> None:
         load_segments(scene, timeline)
     if args.gestures:
         scene.freetalker.gestures = args.gestures
+    if args.foot_planting:
+        scene.freetalker.plant_feet = args.foot_planting == "on"
     outputs = declare_outputs(args, scene)
     size = parse_resolution(args.resolution) if args.render else None
     rig = prepare_rig(bpy.context, args.target)

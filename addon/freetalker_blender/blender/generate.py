@@ -39,6 +39,7 @@ class Request:
     rig_name: str
     smoothing: float = 0.0       # the Gestures style's or a distilled draft model's own (its card), else none
     speech_guidance: float = 1.0 # the Gestures style's (core/gesture_styles.py)
+    foot_planting: bool = True   # Plant Feet
     warnings: list = field(default_factory=list)
     base: dict | None = None     # Regenerate Segment: the take it changes (takes.py) …
     regenerate: list | None = None  # … and the positions of the segments sampled again
@@ -174,7 +175,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
         steps=sampling.steps, method=sampling.method, smoothing=style.smoothing,
-        speech_guidance=style.speech_guidance,
+        speech_guidance=style.speech_guidance, foot_planting=bool(settings.plant_feet),
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
         rig_name=rig.name, warnings=warnings)
@@ -205,7 +206,8 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           smoothing=request.smoothing, speech_guidance=request.speech_guidance, seed=request.seed,
+                           smoothing=request.smoothing, speech_guidance=request.speech_guidance,
+                           foot_planting=request.foot_planting, seed=request.seed,
                            threads=request.threads, progress=progress, cancel=cancel, base=request.base,
                            regenerate=request.regenerate)
     except (ValueError, OSError, RuntimeError) as e:  # OSError: a missing or unreadable model or audio file
@@ -297,7 +299,7 @@ def add_take_track(rig, action, slot, first_frame):
 def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
     return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing,
-            "speech_guidance": request.speech_guidance, "seed": request.seed,
+            "speech_guidance": request.speech_guidance, "foot_planting": request.foot_planting, "seed": request.seed,
             "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
             "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
@@ -311,7 +313,8 @@ def summary(request, result, frames, transitions) -> str:
     seconds = report.get("seconds", {}).get("total")
     text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
             f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}"
-            f"{f', speech guidance {request.speech_guidance:g}' if request.speech_guidance != 1 else ''}, "
+            f"{f', speech guidance {request.speech_guidance:g}' if request.speech_guidance != 1 else ''}"
+            f"{'' if request.foot_planting else ', feet not planted'}, "
             f"seed {request.seed}, {transitions} transitions")
     if seconds is not None:
         text += f", {seconds:.1f} s"

@@ -171,6 +171,7 @@ class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
             layout.prop(settings, "custom_steps")
         layout.prop(settings, "method")
         layout.prop(settings, "gestures")
+        layout.prop(settings, "plant_feet")
         layout.prop(settings, "default_gamma", slider=True)
         layout.prop(settings, "seed")
         layout.prop(settings, "threads")

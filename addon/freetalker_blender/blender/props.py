@@ -78,6 +78,9 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
                ("LIVELY", "Lively", "Stronger speech gestures, smoothed: livelier hands on speech, but the feet "
                                     "slide a little more and text segments move a little less (speech guidance 4, "
                                     "smoothing 1.6; docs/CONDITIONS.md)")))
+    plant_feet: BoolProperty(name="Plant Feet", default=True,
+                             description="A foot on the floor stays put and the body moves over it (off: the "
+                                         "model's own root path, whose feet glide; docs/MODEL.md)")
     default_gamma: FloatProperty(name="Default γ", soft_min=0.0, soft_max=2.0, default=1.0,
                                  description="γ given to new segments")
     seed: IntProperty(name="Seed", min=0, description="Seed of the whole generation (same seed, same motion)")

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
 #include "freetalker/engine/conditions.h"
 #include "freetalker/engine/generate.h"
@@ -15,6 +16,8 @@
 #include "freetalker/engine/model_file.h"
 #include "freetalker/engine/sampler.h"
 #include "freetalker/engine/threads.h"
+#include "freetalker/motion/foot_planting.h"
+#include "freetalker/motion/skeleton.h"
 
 namespace ft {
 namespace {
@@ -51,6 +54,7 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
   // trained on full windows (short clips zero-padded), so shorter sequences are out of its distribution.
   const int frames = net.max_frames;
   std::vector<Matrix> out(requests.size());
+  const Skeleton skeleton = Skeleton::smplx_neutral();
   const torch::Tensor mean = m.bundle.mean.to(torch::kFloat), std = m.bundle.std.to(torch::kFloat);
   for (size_t first = 0; first < requests.size(); first += size_t(config.max_batch)) {
     const size_t count = std::min(requests.size() - first, size_t(config.max_batch));
@@ -73,6 +77,10 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();
       out[first + k] = Eigen::Map<const Matrix>(one.data_ptr<double>(), requests[first + k].frames, net.motion_dim);
+      if (config.foot_planting) {
+        FootPlanting planting(skeleton, kModelFps);
+        plant_feet(planting, out[first + k]);
+      }
     }
   }
   return out;
@@ -94,6 +102,7 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
     g.max_batch = config.max_batch;
     g.threads = config.threads;
     g.handshakes = handshakes;
+    g.foot_planting = config.foot_planting;
     return generate(timeline, g);
   };
   return s;

@@ -18,6 +18,7 @@
 #include "freetalker/timeline/timeline_plan.h"
 #include "arrival_steering.h"
 #include "generate_stages.h"
+#include "planted_rows.h"
 #include "pose_keys.h"
 
 namespace ft {
@@ -69,6 +70,30 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   return take;
 }
 
+// Emitted rows → planted feet → exact arrivals, in that order: what `use(from, rows)` gets is final.
+struct FinishingRows {
+  PlantedRows& planted;
+  ArrivalSteering& steering;
+
+  template <typename Use>
+  void push(int from, const torch::Tensor& rows, Use&& use) {
+    auto [planted_from, planted_rows] = planted.push(from, rows);
+    if (!planted_rows.defined() || planted_rows.size(0) == 0) return;
+    auto [ready_from, ready] = steering.finish_rows(planted_from, planted_rows);
+    use(ready_from, ready);
+  }
+  template <typename Use>
+  void flush(Use&& use) {
+    auto [last_from, last] = planted.flush();
+    if (last.defined()) {
+      auto [ready_from, ready] = steering.finish_rows(last_from, last);
+      use(ready_from, ready);
+    }
+    auto [rest_from, rest] = steering.flush();
+    use(rest_from, rest);
+  }
+};
+
 // Samples the talk with DoubleTake, decoding each window's finished rows to the timeline's fps as they
 // come, and returns the posed motion with its model-rate feature rows (GeneratedMotion::features).
 GeneratedMotion sample_and_decode(const SampleInputs& in) {
@@ -90,6 +115,8 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
   const auto started = Clock::now();
   ArrivalSteering& steering = *in.steering;
   io.steer = steering.hook();
+  FinishingRows finishing{*in.planted, steering};
+  const auto discard = [](int, const torch::Tensor&) {};
 
   DoubleTakeHooks hooks = in.hooks;
   if (steering.needs_first_pass()) {  // targets in the talk's frame: find where their segments start
@@ -101,10 +128,12 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
       };
     };
     if (in.hooks.progress) hooks.progress = half(0.0);
-    io.emit = [&](int from, const torch::Tensor& rows) { steering.finish_rows(from, rows); };
+    io.emit = [&](int from, const torch::Tensor& rows) { finishing.push(from, rows, discard); };
     double_take(in.model.bundle.denoiser, in.model.bundle.config.noise_schedule(), in.clips, io,
                 in.take, hooks);
+    finishing.flush(discard);
     steering.learn_start_poses();
+    in.planted->restart();
     if (in.hooks.progress) hooks.progress = half(0.5);
   }
   const auto decode = [&](int from, torch::Tensor rows) {
@@ -123,14 +152,10 @@ GeneratedMotion sample_and_decode(const SampleInputs& in) {
     else if (in.sink->features) in.sink->features(from, features);
     in.seconds.decoding += seconds_since(started);
   };
-  io.emit = [&](int from, const torch::Tensor& rows) {
-    auto [ready_from, ready] = steering.finish_rows(from, rows);
-    decode(ready_from, ready);
-  };
+  io.emit = [&](int from, const torch::Tensor& rows) { finishing.push(from, rows, decode); };
   double_take(in.model.bundle.denoiser, in.model.bundle.config.noise_schedule(), in.clips, io, in.take,
               hooks);
-  auto [rest_from, rest] = steering.flush();
-  decode(rest_from, rest);
+  finishing.flush(decode);
   in.seconds.sampling = seconds_since(started) - in.seconds.decoding;
   out.fps = in.timeline.fps;
   decoder.finish(out.clip, out.positions);
@@ -258,7 +283,8 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   };
   const KeyConstraint keys = key_constraint(timeline, plan, clips, model.bundle.mean, model.bundle.std);
   ArrivalSteering steering(timeline, plan, clips, model.bundle.mean, model.bundle.std, keys.waypoints);
-  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink, &steering, &keys};
+  PlantedRows planted(model.bundle.mean, model.bundle.std, config.foot_planting);
+  const SampleInputs inputs{timeline, plan, model, conditions, clips, take, hooks, seconds, sink, &steering, &keys, &planted};
   GeneratedMotion out = stages.sample ? stages.sample(inputs) : sample_and_decode(inputs);
   report("decoding", 0.96);
   conditions.release_speech();
@@ -267,6 +293,7 @@ GeneratedMotion generate_with(const Timeline& timeline, const GenerateConfig& co
   out.report = generation_report(timeline, config, model, plan, take, conditions, seed, seconds, seconds_since(started));
   if (steering.active() && !stages.sample) out.report["arrivals"] = steering.report();
   if (!timeline.keys.empty() && !stages.sample) out.report["keys"] = keys.report;
+  if (!stages.sample) out.report["foot_planting"] = planted.report();
   out.report["model_reused"] = lease.reused();  // the pool's instance: no file read (model_pool.h)
   report("done", 1.0);
   return out;

@@ -15,6 +15,7 @@
 
 namespace ft {
 class ArrivalSteering;
+class PlantedRows;
 struct KeyConstraint;
 }
 
@@ -40,6 +41,7 @@ struct SampleInputs {
   const MotionSink* sink = nullptr;  // set: stream the motion there (generate.h)
   ArrivalSteering* steering = nullptr;  // the segments' "arrive" targets and keyed roots (generate's own sampling only)
   const KeyConstraint* keys = nullptr;  // the timeline's pose keys (generate's own sampling only)
+  PlantedRows* planted = nullptr;       // foot planting on the emitted rows (generate's own sampling only)
 };
 
 struct Stages {

@@ -9,6 +9,7 @@
 
 #include "freetalker/base/constants.h"
 #include "freetalker/base/error.h"
+#include "freetalker/motion/foot_planting.h"
 #include "freetalker/motion/motion_features.h"
 #include "freetalker/motion/motion_stream.h"
 #include "freetalker/motion/rotations.h"
@@ -112,9 +113,11 @@ void match_root_path(Matrix& rows, const MatrixF& base, const std::vector<double
   }
 }
 
-// The base's feature rows with the spans replaced by the new (de-normalised, root-matched) ones.
+// The base's feature rows with the spans replaced by the new (de-normalised, root-matched) ones; with
+// `plant_feet_in_spans`, their feet planted (the steps inside each span: the base's rows stay as they are).
 MatrixF splice_rows(const SampleInputs& in, const GeneratedMotion& base, const std::vector<double>& mask,
-                    const std::vector<RegeneratedSpan>& spans, const torch::Tensor& sampled, int offset) {
+                    const std::vector<RegeneratedSpan>& spans, const torch::Tensor& sampled, int offset,
+                    bool plant_feet_in_spans, FootPlantingStats& planted) {
   const Eigen::RowVectorXd mean = generate_stages::model_mean(in.model), std = generate_stages::model_std(in.model);
   const torch::Tensor cpu = sampled.contiguous();
   const Eigen::Map<const MatrixF> normalised(cpu.data_ptr<float>(), cpu.size(0), cpu.size(1));
@@ -123,6 +126,12 @@ MatrixF splice_rows(const SampleInputs& in, const GeneratedMotion& base, const s
     const int n = s.model_end - s.model_begin;
     rows.middleRows(s.model_begin, n) =
         (normalised.middleRows(s.model_begin - offset, n).cast<double>().array().rowwise() * std.array()).rowwise() + mean.array();
+    if (plant_feet_in_spans) {
+      FootPlanting planting(Skeleton::smplx_neutral(), kModelFps);
+      const FootPlantingStats span = plant_feet(planting, rows.middleRows(s.model_begin, n));
+      planted.steps += span.steps;
+      planted.planted_steps += span.planted_steps;
+    }
     if (s.model_end < in.plan.total_frames) match_root_path(rows, base.features, mask, s);
   }
   return rows.cast<float>();  // rows outside the spans are base.features cast there and back: exact
@@ -237,6 +246,7 @@ GeneratedMotion regenerate(const Timeline& timeline, const GenerateConfig& confi
   std::vector<double> mask;
   std::vector<RegeneratedSpan> spans;
   int lo = 0, hi = 0;
+  FootPlantingStats planted;
   generate_stages::Stages stages;
   stages.planned = [&](const TimelinePlan& plan) {
     check_base(timeline, plan, base);
@@ -249,12 +259,15 @@ GeneratedMotion regenerate(const Timeline& timeline, const GenerateConfig& confi
     const torch::Tensor sampled = sample_constrained(in, base, mask, lo, hi);
     in.seconds.sampling = generate_stages::seconds_since(started);
     const auto decoding = generate_stages::Clock::now();
-    GeneratedMotion out = decode_and_keep(in, base, spans, splice_rows(in, base, mask, spans, sampled, in.clips[size_t(lo)].start));
+    GeneratedMotion out = decode_and_keep(in, base, spans, splice_rows(in, base, mask, spans, sampled, in.clips[size_t(lo)].start,
+                                                                          config.foot_planting, planted));
     in.seconds.decoding = generate_stages::seconds_since(decoding);
     return out;
   };
   GeneratedMotion out = generate_stages::generate_with(timeline, config, stages, progress, cancel);
   out.report["regenerated"] = regeneration_report(timeline, positions, spans, lo, hi);
+  out.report["foot_planting"] = {{"enabled", config.foot_planting}, {"in", "the regenerated spans"},
+                                 {"model_steps", planted.steps}, {"planted_steps", planted.planted_steps}};
   const bool marked = std::any_of(timeline.segments.begin(), timeline.segments.end(), [](const TimelineSegment& s) { return bool(s.arrive); });
   if (!timeline.keys.empty() || marked)
     out.report["notes"].push_back("regenerate keeps the base's path and poses: the timeline's keys and marks ('arrive') are "

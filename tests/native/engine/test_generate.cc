@@ -8,6 +8,10 @@
 
 #include "freetalker/base/error.h"
 #include "freetalker/engine/model_file.h"
+#include "freetalker/eval/motion_metrics.h"
+#include "freetalker/motion/foot_planting.h"
+#include "freetalker/motion/motion_features.h"
+#include "freetalker/motion/skeleton.h"
 #include "freetalker/timeline/timeline.h"
 #include "test_support.h"
 
@@ -131,4 +135,37 @@ TEST(Generate, SamplesWithTheNoiseScheduleStoredInTheModel) {
   const ft::GeneratedMotion a = ft::generate(timeline, config), b = ft::generate(timeline, config);
   EXPECT_EQ(a.clip.rotations, b.clip.rotations);
   EXPECT_GT((a.positions - plain.positions).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// Foot planting in generate() is motion/foot_planting.h on the sampled rows, streamed as DoubleTake emits
+// them: the same rows as planting the unplanted talk at once, and feet that slide less.
+TEST(Generate, PlantedFeetAreTheSampledTalkWithItsStanceFeetHeld) {
+  const auto dir = ft_test::scratch_dir();
+  const ft::Timeline timeline = talk(dir);
+  ft::GenerateConfig config = fast();
+  config.model = ft_test::test_data_path("models/synth-small.ftm");
+  config.steps = 20;
+  config.foot_planting = false;
+  const ft::GeneratedMotion loose = ft::generate(timeline, config);
+  EXPECT_EQ(loose.report["foot_planting"]["enabled"], false);
+  config.foot_planting = true;
+  const ft::GeneratedMotion planted = ft::generate(timeline, config);
+
+  ft::Matrix expected = loose.features.cast<double>();
+  ft::FootPlanting planting(ft::Skeleton::smplx_neutral(), 20.0);
+  const ft::FootPlantingStats stats = ft::plant_feet(planting, expected);
+  ASSERT_GT(stats.planted_steps, 0);
+  EXPECT_EQ(planted.report["foot_planting"]["planted_steps"], stats.planted_steps);
+  EXPECT_EQ(planted.report["foot_planting"]["model_steps"], int(expected.rows()) - 1);
+  const ft::Matrix got = planted.features.cast<double>();
+  using L = ft::FeatureLayout;
+  EXPECT_LT((got.middleCols(L::kRootVelocity, 2) - expected.middleCols(L::kRootVelocity, 2)).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_EQ(got.col(L::kRootYawVelocity), expected.col(L::kRootYawVelocity));
+  EXPECT_EQ(got.rightCols(L::kDim - L::kRootHeight), expected.rightCols(L::kDim - L::kRootHeight));
+
+  const double before = ft::measure_foot_skating(loose.positions, timeline.fps).skating_fraction;
+  const double after = ft::measure_foot_skating(planted.positions, timeline.fps).skating_fraction;
+  std::printf("[ foot planting ] %d of %d model steps planted; feet slide in %.1f %% of frames, was %.1f %%\n",
+              stats.planted_steps, stats.steps, 100 * after, 100 * before);
+  EXPECT_LT(after, before);
 }

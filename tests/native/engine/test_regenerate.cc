@@ -97,8 +97,12 @@ TEST(Regenerate, ABaseOfAnotherLayoutIsRefusedNamingTheMismatch) {
 
 // On a trained model (a random one's every frame is a jump, test_seams.cc): the span's two ends stand out no
 // more than DoubleTake's own hand-overs, and far less than splicing a fresh take of the segment in.
-TEST(Regenerate, TheSpanEndsAreAsSmoothAsDoubleTakeSeams) {
-  const ft::GenerateConfig config = fast(ft_test::test_data_path("models/synth-small.ftm"), 50);
+// Foot planting is off for the comparison with the naive splice: it keeps both takes' roots near where
+// their feet stand, which shrinks the splice's jump (255 → 163 here) more than the regenerated seam's;
+// with planting on, the regenerated ends must still be no worse than the base's own frames there.
+void expect_span_ends_as_smooth_as_double_take_seams(bool foot_planting) {
+  ft::GenerateConfig config = fast(ft_test::test_data_path("models/synth-small.ftm"), 50);
+  config.foot_planting = foot_planting;
   const ft::GeneratedMotion base = ft::generate(three_segments(), config);
   const ft::GeneratedMotion again = ft::regenerate(three_segments(99), config, base, {1});
   const ft::GeneratedMotion fresh = ft::generate(three_segments(99), config);
@@ -117,12 +121,19 @@ TEST(Regenerate, TheSpanEndsAreAsSmoothAsDoubleTakeSeams) {
   const ft::SeamReport regenerated = ft::measure_seams(again.positions, again.fps, transitions, wide);
   const ft::SeamReport naive = ft::measure_seams(spliced, base.fps, transitions, wide);
   const ft::SeamReport before = ft::measure_seams(base.positions, base.fps, transitions, wide);  // the base there
-  std::printf("[ regenerate ] largest jump in a transition / median elsewhere, mean (worst): regenerated %.1f (%.1f), "
+  std::printf("[ regenerate, foot planting %s ] largest jump in a transition / median elsewhere, mean (worst): regenerated %.1f (%.1f), "
               "naive splice %.1f (%.1f), the base in the same windows %.1f (%.1f); DoubleTake's own hand-overs %.1f (%.1f)\n",
-              regenerated.mean_ratio, regenerated.worst_ratio, naive.mean_ratio, naive.worst_ratio, before.mean_ratio,
+              foot_planting ? "on" : "off", regenerated.mean_ratio, regenerated.worst_ratio, naive.mean_ratio, naive.worst_ratio, before.mean_ratio,
               before.worst_ratio, own.mean_ratio, own.worst_ratio);
-  EXPECT_LT(regenerated.worst_ratio, naive.worst_ratio);
-  EXPECT_LT(regenerated.mean_ratio, 0.8 * naive.mean_ratio);
+  if (!foot_planting) {
+    EXPECT_LT(regenerated.worst_ratio, naive.worst_ratio);
+    EXPECT_LT(regenerated.mean_ratio, 0.8 * naive.mean_ratio);
+  }
   EXPECT_LE(regenerated.mean_ratio, 1.25 * before.mean_ratio) << "no seam worse than the base had in those windows";
   EXPECT_LE(regenerated.worst_ratio, 1.25 * std::max(before.worst_ratio, own.worst_ratio));
+}
+
+TEST(Regenerate, TheSpanEndsAreAsSmoothAsDoubleTakeSeams) {
+  expect_span_ends_as_smooth_as_double_take_seams(false);
+  expect_span_ends_as_smooth_as_double_take_seams(true);
 }

@@ -42,6 +42,7 @@ struct GenerateConfig {
   std::string device = "cpu";        // cpu | cuda | auto
   bool second_take = true;
   bool handshakes = true;            // false = independently sampled clips joined as they are (naive baseline)
+  bool foot_planting = true;         // a foot on the floor does not slide: the body moves over it (motion/foot_planting.h)
   void validate() const;             // throws ft::Error naming the bad field
 };
 
