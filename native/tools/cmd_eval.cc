@@ -146,6 +146,9 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--speech-guidance", opt->sampling.speech_guidance,
                   "strength of what speech adds (1 = off, > 1 stronger gestures; docs/CONDITIONS.md)")
       ->capture_default_str();
+  sub->add_option("--text-guidance-from", opt->sampling.text_guidance_from,
+                  "a γ above 1 only at network timesteps ≥ this, 1 below (0 = every step; docs/MODEL.md)")
+      ->capture_default_str();
   sub->add_option("--foot-planting", opt->sampling.foot_planting, "on: feet on the floor do not slide (docs/MODEL.md)")
       ->capture_default_str();
   sub->add_option("--speech-guidance-from", opt->sampling.speech_guidance_from,
@@ -220,6 +223,7 @@ void add_eval_command(CLI::App& app) {
                           {"smoothing", opt->sampling.smoothing}, {"batch", opt->sampling.max_batch},
                           {"speech_guidance", opt->sampling.speech_guidance},
                           {"speech_guidance_from", opt->sampling.speech_guidance_from},
+                          {"text_guidance_from", opt->sampling.text_guidance_from},
                           {"foot_planting", opt->sampling.foot_planting}};
     if (!opt->compare.empty())
       report["compare_sampling"] = {{"steps", compare_sampling.steps}, {"method", compare_sampling.method},

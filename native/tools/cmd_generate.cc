@@ -160,6 +160,9 @@ void add_generate_command(CLI::App& app) {
   sub->add_option("--speech-guidance-from", opt->config.speech_guidance_from,
                   "speech guidance only at network timesteps ≥ this (0 = every step)")
       ->capture_default_str();
+  sub->add_option("--text-guidance-from", opt->config.text_guidance_from,
+                  "a segment's γ above 1 only at network timesteps ≥ this, 1 below (0 = every step; docs/MODEL.md)")
+      ->capture_default_str();
   sub->add_option("--foot-planting", opt->config.foot_planting,
                   "on: a foot on the floor does not slide, the body moves over it (off: the model's root path as sampled)")
       ->capture_default_str();

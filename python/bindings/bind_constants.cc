@@ -1,4 +1,4 @@
-// base/constants.h → ft.MODEL_FPS, ft.GAMMA_MIN, ft.GAMMA_MAX (Python and the add-on read them here).
+// base/constants.h → ft.MODEL_FPS, ft.GAMMA_MIN, ft.GAMMA_MAX, ft.DEFAULT_GAMMA (Python and the add-on read them here).
 #include <pybind11/pybind11.h>
 
 #include "freetalker/base/constants.h"
@@ -9,4 +9,5 @@ void bind_constants(py::module_& m) {
   m.attr("MODEL_FPS") = ft::kModelFps;
   m.attr("GAMMA_MIN") = ft::kGammaMin;
   m.attr("GAMMA_MAX") = ft::kGammaMax;
+  m.attr("DEFAULT_GAMMA") = ft::kDefaultGamma;
 }

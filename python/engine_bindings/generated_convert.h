@@ -30,7 +30,8 @@ struct CancelFlag {
 
 inline GenerateConfig generate_config(const PathText& model, int steps, const std::string& method, double eta,
                                       double smoothing, double speech_guidance, const py::object& seed, int max_batch, int threads,
-                                      const std::string& device, bool second_take, bool foot_planting) {
+                                      const std::string& device, bool second_take, bool foot_planting,
+                                      int text_guidance_from) {
   GenerateConfig config;
   config.model = model.path;
   config.steps = steps;
@@ -44,6 +45,7 @@ inline GenerateConfig generate_config(const PathText& model, int steps, const st
   config.device = device;
   config.second_take = second_take;
   config.foot_planting = foot_planting;
+  config.text_guidance_from = text_guidance_from;
   return config;
 }
 

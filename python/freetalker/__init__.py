@@ -24,6 +24,7 @@ from . import _native
 from ._native import (  # noqa: F401  (re-exported API)
     GAMMA_MAX,
     GAMMA_MIN,
+    DEFAULT_GAMMA,
     MODEL_FPS,
     default_model_path,
     load_motion,
@@ -121,7 +122,8 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     Gaussian over the finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds to the
     upper body: livelier gestures, with more jitter; 4 with smoothing 1.6 is measured in
     docs/CONDITIONS.md), foot_planting (a foot on the floor does not slide: the body moves over it;
-    docs/MODEL.md), seed, max_batch, threads, device, second_take, progress(stage, fraction), cancel
+    docs/MODEL.md), text_guidance_from (a γ above 1 only at network timesteps ≥ this, 1 below), seed,
+    max_batch, threads, device, second_take, progress(stage, fraction), cancel
     (a CancelFlag), base_dir. The torch engine is loaded on first use.
 
     Regenerating segments: ``base`` = the dict an earlier generate returned and ``regenerate`` = the

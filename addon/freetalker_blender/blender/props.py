@@ -20,8 +20,10 @@ class FREETALKER_PG_segment(bpy.types.PropertyGroup):
     audio: StringProperty(name="Audio", subtype="FILE_PATH", description="Speech for this segment (any WAV/FLAC/OGG)")
     audio_offset: FloatProperty(name="Audio offset", min=0.0, unit="TIME_ABSOLUTE", precision=2,
                                 description="Seconds into the audio file where this segment's speech starts")
-    gamma: FloatProperty(name="γ", soft_min=0.0, soft_max=2.0, default=1.0,  # limits: ft.GAMMA_MIN/MAX, in problems()
-                         description="How strongly the text steers the motion: 0 = speech only, 1 = text fully")
+    # default: ft.DEFAULT_GAMMA (a test checks they agree); limits: ft.GAMMA_MIN/MAX, in problems()
+    gamma: FloatProperty(name="γ", soft_min=0.0, soft_max=4.0, default=2.5,
+                         description="How strongly the text steers the motion: 0 = speech only, 1 = text "
+                                     "fully, above 1 stronger (2.5: docs/MODEL.md)")
     use_seed: BoolProperty(name="Own seed", description="Give this segment its own random seed")
     seed: IntProperty(name="Seed", min=0)
     # Walk to a mark (docs/TIMELINE.md): an object in the scene, or a point typed in.
@@ -81,7 +83,7 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
     plant_feet: BoolProperty(name="Plant Feet", default=True,
                              description="A foot on the floor stays put and the body moves over it (off: the "
                                          "model's own root path, whose feet glide; docs/MODEL.md)")
-    default_gamma: FloatProperty(name="Default γ", soft_min=0.0, soft_max=2.0, default=1.0,
+    default_gamma: FloatProperty(name="Default γ", soft_min=0.0, soft_max=4.0, default=2.5,  # ft.DEFAULT_GAMMA
                                  description="γ given to new segments")
     seed: IntProperty(name="Seed", min=0, description="Seed of the whole generation (same seed, same motion)")
     threads: IntProperty(name="Threads", min=0, max=256, description="CPU threads for generation (0 = all cores)")

@@ -228,7 +228,8 @@ void TakeRun::first_take(int window, int lo, int n) {
     };
   SamplerConfig sampler = config_.sampler;
   sampler.start_fraction = 1.0;
-  const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma, config_.speech_guidance, config_.speech_guidance_from}), {n, plan_.frames, D_},
+  const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma, config_.speech_guidance, config_.speech_guidance_from,
+                                                                config_.text_guidance_from}), {n, plan_.frames, D_},
                                        schedule_, sampler, s);
   for (int j = 0; j < n; ++j) first_[size_t(lo + j)] = sampled[j].narrow(0, 0, clips_[size_t(lo + j)].length).clone();
   boundary_tail_ = std::move(tails);

@@ -70,6 +70,7 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     GuidedConditions conditions = batch_conditions(m, batch, frames);
     conditions.speech_scale = config.speech_guidance;
     conditions.speech_from = config.speech_guidance_from;
+    conditions.text_from = config.text_guidance_from;
     const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, conditions),
                                     {int64_t(count), frames, net.motion_dim}, schedule,
                                     m.sampler(config.steps, config.method, config.eta, config.smoothing), hooks);
@@ -99,6 +100,7 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
     g.smoothing = config.smoothing;
     g.speech_guidance = config.speech_guidance;
     g.speech_guidance_from = config.speech_guidance_from;
+    g.text_guidance_from = config.text_guidance_from;
     g.max_batch = config.max_batch;
     g.threads = config.threads;
     g.handshakes = handshakes;
@@ -124,6 +126,7 @@ void EvalSamplingConfig::validate() const {
     throw Error("eval: 'smoothing' must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames");
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) throw Error("eval: 'speech_guidance' must be a finite number ≥ 0");
   if (max_batch < 1) throw Error("eval: 'max_batch' must be ≥ 1");
+  if (text_guidance_from < 0 || text_guidance_from > 1000) throw Error("eval: 'text_guidance_from' must be a network timestep in [0, 1000]");
   if (threads < 0) throw Error("eval: 'threads' must be 0 (all cores) or positive");
 }
 

@@ -31,6 +31,8 @@ void GenerateConfig::validate() const {
   if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames))
     bad("smoothing", "must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " + std::to_string(smoothing));
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
+  if (text_guidance_from < 0 || text_guidance_from > 1000)
+    bad("text_guidance_from", "must be a network timestep in [0, 1000], got " + std::to_string(text_guidance_from));
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) bad("speech_guidance", "must be a finite number ≥ 0");
   if (threads < 0) bad("threads", "must be 0 (all cores) or positive");
   if (device != "cpu" && device != "cuda" && device != "auto") bad("device", "must be cpu, cuda or auto");
@@ -67,6 +69,7 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   take.sampler = model.sampler(config.steps, config.method, config.eta, config.smoothing);
   take.speech_guidance = config.speech_guidance;
   take.speech_guidance_from = config.speech_guidance_from;
+  take.text_guidance_from = config.text_guidance_from;
   return take;
 }
 
@@ -234,6 +237,7 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"method", config.method},
           {"smoothing", config.smoothing},
           {"speech_guidance", {{"scale", config.speech_guidance}, {"from_timestep", config.speech_guidance_from}}},
+          {"text_guidance_from_timestep", config.text_guidance_from},
           {"second_take", config.second_take},
           {"segments", conditions.segment_report},
           {"clips", clips},

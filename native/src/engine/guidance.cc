@@ -72,6 +72,8 @@ struct GuidancePlan {
   torch::Tensor silent_index;
   double speech_scale = 1.0;
   int speech_from = 0;
+  int text_from = 0;                 // 0 for a guided student: its γ is an input, not a mix
+  bool mixed_all_above_one = false;  // every mixing item has γ > 1
   torch::Tensor text_rows;           // [B + M + S, text_dim]
   torch::Tensor audio_rows;          // [B + M + S, N, audio_dim]
   torch::Tensor gamma_rows;          // [B + M + S] for a guided student, else undefined
@@ -89,6 +91,7 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double 
   plan->batch = c.text.size(0);
   plan->speech_scale = c.speech_scale;
   plan->speech_from = c.speech_from;
+  plan->text_from = guidance_max > 0 ? 0 : c.text_from;
   const std::vector<bool> speech = items_with_speech(c);
   std::vector<double> gammas, row_gammas;
   std::vector<torch::Tensor> primary_text;
@@ -107,6 +110,8 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double 
     for (const int64_t item : plan->silent_items) row_gammas.push_back(row_gammas[static_cast<std::size_t>(item)]);
     plan->gamma_rows = torch::tensor(row_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options());
   }
+  plan->mixed_all_above_one = std::all_of(plan->mixed_items.begin(), plan->mixed_items.end(),
+                                          [&](int64_t item) { return c.gamma[static_cast<std::size_t>(item)] > 1.0; });
   const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
   const auto silent = static_cast<int64_t>(plan->silent_items.size());
   torch::Tensor text = torch::stack(primary_text);
@@ -163,33 +168,44 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     torch::NoGradGuard no_grad;
     if (plan->extra_rows() == 0) return net->forward(x_t, t, plan->text_rows, plan->audio_rows, plan->gamma_rows);
 
-    // Outside the speech guidance's interval its silent rows are left out of the forward.
-    const bool speech_now = !plan->silent_items.empty() && t.max().item<int64_t>() >= plan->speech_from;
-    std::vector<torch::Tensor> x_rows{x_t}, t_rows{t};
-    for (const torch::Tensor* index : {&plan->mixed_index, &plan->silent_index}) {
-      if (!index->defined() || (index == &plan->silent_index && !speech_now)) continue;
-      x_rows.push_back(x_t.index_select(0, index->to(x_t.device())));
-      t_rows.push_back(t.index_select(0, index->to(t.device())));
-    }
-    const int64_t rows = plan->batch + static_cast<int64_t>(plan->mixed_items.size()) +
-                         (speech_now ? static_cast<int64_t>(plan->silent_items.size()) : 0);
-    const torch::Tensor gamma_rows = plan->gamma_rows.defined() ? plan->gamma_rows.narrow(0, 0, rows) : torch::Tensor();
-    const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), plan->text_rows.narrow(0, 0, rows),
-                                           plan->audio_rows.narrow(0, 0, rows), gamma_rows);
+    // Outside a guidance interval its extra rows are left out of the forward: the silent rows below
+    // speech_from, the ∅ rows below text_from when every item that mixes has γ > 1 (capped at 1 there,
+    // such an item needs only its text branch).
+    const int64_t now = t.max().item<int64_t>();
+    const bool text_now = now >= plan->text_from;
+    const bool speech_now = !plan->silent_items.empty() && now >= plan->speech_from;
+    const bool mixed_now = !plan->mixed_items.empty() && (text_now || !plan->mixed_all_above_one);
+    const auto mixed = static_cast<int64_t>(plan->mixed_items.size()), silent = static_cast<int64_t>(plan->silent_items.size());
+    std::vector<torch::Tensor> x_rows{x_t}, t_rows{t}, text_rows{plan->text_rows.narrow(0, 0, plan->batch)},
+        audio_rows{plan->audio_rows.narrow(0, 0, plan->batch)}, gamma_rows;
+    if (plan->gamma_rows.defined()) gamma_rows.push_back(plan->gamma_rows.narrow(0, 0, plan->batch));
+    const auto add_rows = [&](const torch::Tensor& index, int64_t first, int64_t count) {
+      x_rows.push_back(x_t.index_select(0, index.to(x_t.device())));
+      t_rows.push_back(t.index_select(0, index.to(t.device())));
+      text_rows.push_back(plan->text_rows.narrow(0, first, count));
+      audio_rows.push_back(plan->audio_rows.narrow(0, first, count));
+      if (plan->gamma_rows.defined()) gamma_rows.push_back(plan->gamma_rows.narrow(0, first, count));
+    };
+    if (mixed_now) add_rows(plan->mixed_index, plan->batch, mixed);
+    if (speech_now) add_rows(plan->silent_index, plan->batch + mixed, silent);
+    if (x_rows.size() == 1 && !plan->gamma_rows.defined())  // nothing extra now: the primary rows alone
+      return net->forward(x_t, t, text_rows[0], audio_rows[0], torch::Tensor());
+    const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), torch::cat(text_rows), torch::cat(audio_rows),
+                                           gamma_rows.empty() ? torch::Tensor() : torch::cat(gamma_rows));
 
     const torch::Tensor primary = out.narrow(0, 0, plan->batch);
     torch::Tensor x0 = primary.clone();
-    const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
-    if (mixed > 0) {
+    if (mixed_now) {
       const torch::Tensor index = plan->mixed_index.to(out.device());
       const torch::Tensor with_text = primary.index_select(0, index);
       const torch::Tensor without_text = out.narrow(0, plan->batch, mixed);
-      const torch::Tensor gamma = plan->mixed_gamma.to(out.options());
+      torch::Tensor gamma = plan->mixed_gamma.to(out.options());
+      if (!text_now) gamma = gamma.clamp_max(1.0);
       x0.index_copy_(0, index, gamma * with_text + (1.0 - gamma) * without_text);
     }
     if (speech_now) {
       const torch::Tensor index = plan->silent_index.to(out.device());
-      const torch::Tensor on_silence = out.narrow(0, plan->batch + mixed, index.size(0));
+      const torch::Tensor on_silence = out.narrow(0, plan->batch + (mixed_now ? mixed : 0), index.size(0));
       const torch::Tensor speech_part = (primary.index_select(0, index) - on_silence) * plan->speech_columns.to(out.device());
       x0.index_add_(0, index, (plan->speech_scale - 1.0) * speech_part);
     }

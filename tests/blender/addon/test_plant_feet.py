@@ -39,3 +39,13 @@ def test_plant_feet_holds_the_stance_foot_and_off_is_said(fresh_scene):
     glide = stance_slide(fresh_scene, rig, range(1, 121))
     print(f"stance foot slides {1000 * held:.1f} mm a frame with Plant Feet, {1000 * glide:.1f} mm without")
     assert held < 0.5 * glide
+
+
+def test_new_segments_get_the_timelines_default_gamma(fresh_scene):
+    """A segment added in the add-on gets the γ a JSON segment without one gets (ft.DEFAULT_GAMMA)."""
+    import freetalker as ft
+    settings = fresh_scene.freetalker
+    assert settings.default_gamma == ft.DEFAULT_GAMMA == 2.5
+    bpy.ops.freetalker.segment_add_range()
+    assert settings.segments[-1].gamma == ft.DEFAULT_GAMMA
+    assert settings.segments.add().gamma == ft.DEFAULT_GAMMA   # the property's own default too

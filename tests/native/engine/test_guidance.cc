@@ -266,4 +266,31 @@ TEST(Guidance, SpeechGuidanceOnlyFromItsTimestepOn) {
   expect_error([&] { ft::guided_predictor(net, c); }, "speech_scale is not finite");
 }
 
+// A text guidance interval: γ > 1 extrapolates from text_from on; below it the item is its plain text
+// prediction (γ capped at 1), computed without the ∅ rows when every mixing item has γ > 1, while a
+// γ < 1 item keeps its mix on every step.
+TEST(Guidance, TextGuidanceAboveOneOnlyFromItsTimestepOn) {
+  auto net = small_net();
+  Batch b = random_batch(net, 2);
+  ft::GuidedConditions strong = conditions(b, {true, true}, {2.5, 4.0});
+  strong.text_from = 500;
+  const auto predict = ft::guided_predictor(net, strong);
+  const torch::Tensor low = torch::full({2}, 499, torch::kInt64), high = torch::full({2}, 500, torch::kInt64);
+  Batch at_low = b, at_high = b;
+  at_low.t = low;
+  at_high.t = high;
+  EXPECT_TRUE(torch::equal(predict(b.x_t, low), forward(net, at_low, b.text)));  // one branch, bit-exact
+  const torch::Tensor with_text = forward(net, at_high, b.text), without_text = forward(net, at_high, torch::zeros_like(b.text));
+  const torch::Tensor got = predict(b.x_t, high);
+  EXPECT_TRUE(torch::allclose(got[0], 2.5 * with_text[0] - 1.5 * without_text[0], 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(got[1], 4.0 * with_text[1] - 3.0 * without_text[1], 1e-5, 1e-5));
+
+  ft::GuidedConditions mixed = conditions(b, {true, true}, {0.5, 2.5});
+  mixed.text_from = 500;
+  const torch::Tensor below = ft::guided_predictor(net, mixed)(b.x_t, low);
+  const torch::Tensor low_with = forward(net, at_low, b.text), low_without = forward(net, at_low, torch::zeros_like(b.text));
+  EXPECT_TRUE(torch::allclose(below[0], 0.5 * low_with[0] + 0.5 * low_without[0], 1e-5, 1e-5));  // γ < 1 kept
+  EXPECT_TRUE(torch::allclose(below[1], low_with[1], 1e-5, 1e-5));                                 // γ 2.5 capped
+}
+
 }  // namespace

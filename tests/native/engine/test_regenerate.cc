@@ -16,15 +16,19 @@ namespace {
 const std::string kTiny = std::string(FT_ASSETS_DIR) + "/models/tiny-random.ftm";
 
 // Three 5-s text segments; `middle_seed` set = the regenerated take of segment 1.
+// γ 1 on every segment: the seam comparison below is calibrated there. At the default γ (2.5) the test's
+// small synthetic model jumps everywhere — its own DoubleTake hand-overs score 260 against 76 — and a
+// regenerated seam (227) is still no worse than the base in the same windows (274), but the naive
+// splice (210) is as jumpy as the rest and no longer a bar to beat.
 ft::Timeline three_segments(std::optional<std::uint64_t> middle_seed = {}, double fps = 30, double last_end = 15) {
-  nlohmann::json middle = {{"start", 5.0}, {"end", 10.0}, {"text", "a person bows"}};
+  nlohmann::json middle = {{"start", 5.0}, {"end", 10.0}, {"text", "a person bows"}, {"gamma", 1.0}};
   if (middle_seed) middle["seed"] = *middle_seed;
   nlohmann::json j = {{"fps", fps},
                       {"seed", 7},
                       {"segments",
-                       {{{"start", 0.0}, {"end", 5.0}, {"text", "a person waves with the right hand"}},
+                       {{{"start", 0.0}, {"end", 5.0}, {"text", "a person waves with the right hand"}, {"gamma", 1.0}},
                         middle,
-                        {{"start", 10.0}, {"end", last_end}, {"text", "a person claps"}}}}};
+                        {{"start", 10.0}, {"end", last_end}, {"text", "a person claps"}, {"gamma", 1.0}}}}};
   return ft::parse_timeline(j, "", "three.json");
 }
 

@@ -46,7 +46,7 @@ TEST(Timeline, ExampleParsesWithItsValues) {
   EXPECT_EQ(wave.text, "walks to the podium and waves");
   EXPECT_TRUE(wave.has_text());
   EXPECT_FALSE(wave.has_audio());
-  EXPECT_EQ(wave.gamma, 1.0);  // default
+  EXPECT_EQ(wave.gamma, ft::kDefaultGamma);  // default
   EXPECT_FALSE(wave.seed.has_value());
   const ft::TimelineSegment& talk = t.segments[1];
   EXPECT_EQ(talk.start, 4.0);

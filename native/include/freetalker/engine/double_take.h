@@ -57,6 +57,7 @@ struct DoubleTakeConfig {
   SamplerConfig sampler;           // steps, method, device; sampler.seed is unused (clips carry seeds)
   double speech_guidance = 1.0;    // GuidedConditions::speech_scale of both takes (1 = off)
   int speech_guidance_from = 0;    // GuidedConditions::speech_from
+  int text_guidance_from = 0;      // GuidedConditions::text_from of the first take
   void validate() const;           // throws ft::Error naming the bad field
 };
 

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <string>
 
+#include "freetalker/engine/generate.h"
 #include "freetalker/eval/evaluation.h"
 
 namespace ft {
@@ -26,6 +27,7 @@ struct EvalSamplingConfig {
   double smoothing = 0.0;       // σ in frames of the Gaussian over the finished motion (sampler.h)
   double speech_guidance = 1.0; // GuidedConditions::speech_scale (1 = off)
   int speech_guidance_from = 0; // GuidedConditions::speech_from
+  int text_guidance_from = GenerateConfig{}.text_guidance_from;  // GuidedConditions::text_from
   bool foot_planting = true;    // GenerateConfig::foot_planting, on sampled clips too
   int max_batch = 8;
   int threads = 0;              // 0 = all cores

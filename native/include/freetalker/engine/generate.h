@@ -36,6 +36,7 @@ struct GenerateConfig {
   double smoothing = 0.0;            // σ (model frames) of the Gaussian over the finished motion (sampler.h)
   double speech_guidance = 1.0;      // > 1 strengthens what speech adds to the motion (guidance.h); 1 = off
   int speech_guidance_from = 0;      // ... only at network timesteps ≥ this (0 = all steps)
+  int text_guidance_from = 500;      // a segment's γ > 1 only at network timesteps ≥ this, 1 below (guidance.h; 0 = all)
   std::optional<std::uint64_t> seed; // overrides the timeline's seed
   int max_batch = 8;                 // clips per batched forward
   int threads = 0;                   // 0 = all cores

@@ -12,6 +12,11 @@
 // contacts stay as the model predicts them, so livelier gestures do not make the feet slide
 // (docs/CONDITIONS.md, s 4 with smoothing 1.6: feet skating in 3.8 % of validation steps with the whole
 // body amplified, 2.1 % without the legs).
+// text_from is the same kind of interval for text: γ > 1 extrapolates only at the noisier steps, where
+// text decides what the body does (docs/MODEL.md, "Where text can act"); below it an item's γ is capped
+// at 1, the plain text prediction, so the fine steps are not pushed off real motion (docs/MODEL.md,
+// "Text guidance on the noisier steps only"). γ ≤ 1 mixes, not extrapolates, and is kept. A guided
+// student ignores it: its γ is an input it learnt, not a mix.
 //
 //   ft::GuidedConditions cond{text, has_text, audio, gamma};     // per batch item (conditions.h builds them)
 //   torch::Tensor x0 = ft::sample(ft::guided_predictor(net, cond), {B, N, 659}, schedule, config, hooks);
@@ -34,6 +39,7 @@ struct GuidedConditions {
   std::vector<double> gamma;    // per item; 0 = speech only, 1 = text fully, > 1 extrapolates
   double speech_scale = 1.0;    // s: 1 = the plain prediction, > 1 strengthens what the speech adds
   int speech_from = 0;          // speech guidance only at network timesteps ≥ this (0 = every step)
+  int text_from = 0;            // γ > 1 only at network timesteps ≥ this, capped at 1 below (0 = every step)
 };
 
 // The predictor runs `net` under torch::NoGradGuard but does not change its mode: call net->eval()

@@ -33,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/base/types.h"
 #include "freetalker/data/training_dataset.h"
 #include "freetalker/eval/seam_metrics.h"
@@ -68,7 +69,7 @@ struct EvalConfig {
   int frame_quantum = 20;                  // clip lengths rounded down to this many frames (batching)
   std::string prompts_file;                // held-out phrasings; "" = assets/eval/heldout_prompts.json
   int prompts_per_action = 2;              // phrasings used per action (≤ the file's)
-  double text_gamma = 1.0;                 // γ of text-only requests (> 1: classifier-free guidance over ∅)
+  double text_gamma = kDefaultGamma;       // γ of text-only requests: a segment's default (> 1: guidance over ∅)
   // γ sweep: 0 … 1 is the paper's range (speech only → text fully); 2 and 4 extrapolate past the text
   // branch (classifier-free guidance), which a small model needs to follow a prompt closely.
   std::vector<double> gammas = {0.0, 0.25, 0.5, 0.75, 1.0, 2.0, 4.0};

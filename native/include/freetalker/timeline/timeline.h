@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "freetalker/base/constants.h"
 #include "freetalker/base/types.h"
 
 namespace ft {
@@ -56,7 +57,7 @@ struct TimelineSegment {
   std::string text;           // "" = no text
   std::string audio;          // "" = no audio; else an absolute path (relative ones resolved against the JSON's folder)
   double audio_offset = 0;    // seconds into the audio file where this segment's speech starts (>= 0)
-  double gamma = 1.0;         // text guidance weight (paper eq. 2): 0 = speech only, 1 = text fully, > 1 extrapolates; in [0, 10]
+  double gamma = kDefaultGamma;  // text guidance weight (paper eq. 2): 0 = speech only, 1 = text fully, > 1 extrapolates; in [0, 10]
   std::optional<std::uint64_t> seed;  // per-segment seed (optional)
   std::optional<ArrivalTarget> arrive;  // "arrive", "arrive_in", "arrive_facing" (optional)
 
