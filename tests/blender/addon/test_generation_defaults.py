@@ -1,5 +1,6 @@
-"""Plant Feet (the scene setting, on by default): with the shipped model a walking rig's stance foot stays
-where it stepped instead of gliding with the body; switched off, the take and its report say so."""
+"""The defaults a new scene generates with: Plant Feet (on: with the shipped model a walking rig's stance
+foot stays where it stepped instead of gliding with the body; switched off, the take and its report say
+so) and the γ of a new segment (the native timeline's default, ft.DEFAULT_GAMMA)."""
 import json
 
 import bpy
