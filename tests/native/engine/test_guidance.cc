@@ -249,6 +249,13 @@ TEST(Guidance, SpeechGuidanceStrengthensTheUpperBodyAndLeavesRootLegsAndFeetAlon
   ft_test::expect_error([] { ft::joint_feature_columns(55); }, "joint 55");
 }
 
+// The batch with every item at network timestep t: either side of a guidance interval's bound.
+Batch at_timestep(const Batch& b, int64_t t) {
+  Batch out = b;
+  out.t = torch::full({b.x_t.size(0)}, t, torch::kInt64);
+  return out;
+}
+
 TEST(Guidance, SpeechGuidanceOnlyFromItsTimestepOn) {
   auto net = small_net();
   Batch b = random_batch(net, 2);
@@ -256,10 +263,8 @@ TEST(Guidance, SpeechGuidanceOnlyFromItsTimestepOn) {
   c.speech_scale = 3.0;
   c.speech_from = 500;
   const auto predict = ft::guided_predictor(net, c);
-  const torch::Tensor low = torch::full({2}, 499, torch::kInt64), high = torch::full({2}, 500, torch::kInt64);
-  Batch at_low = b, at_high = b;
-  at_low.t = low;
-  at_high.t = high;
+  const Batch at_low = at_timestep(b, 499), at_high = at_timestep(b, 500);
+  const torch::Tensor &low = at_low.t, &high = at_high.t;
   EXPECT_TRUE(torch::equal(predict(b.x_t, low), forward(net, at_low, torch::zeros_like(b.text))));
   EXPECT_FALSE(torch::allclose(predict(b.x_t, high), forward(net, at_high, torch::zeros_like(b.text))));
   c.speech_scale = std::numeric_limits<double>::quiet_NaN();
@@ -275,10 +280,8 @@ TEST(Guidance, TextGuidanceAboveOneOnlyFromItsTimestepOn) {
   ft::GuidedConditions strong = conditions(b, {true, true}, {2.5, 4.0});
   strong.text_from = 500;
   const auto predict = ft::guided_predictor(net, strong);
-  const torch::Tensor low = torch::full({2}, 499, torch::kInt64), high = torch::full({2}, 500, torch::kInt64);
-  Batch at_low = b, at_high = b;
-  at_low.t = low;
-  at_high.t = high;
+  const Batch at_low = at_timestep(b, 499), at_high = at_timestep(b, 500);
+  const torch::Tensor &low = at_low.t, &high = at_high.t;
   EXPECT_TRUE(torch::equal(predict(b.x_t, low), forward(net, at_low, b.text)));  // one branch, bit-exact
   const torch::Tensor with_text = forward(net, at_high, b.text), without_text = forward(net, at_high, torch::zeros_like(b.text));
   const torch::Tensor got = predict(b.x_t, high);
