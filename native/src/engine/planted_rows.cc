@@ -21,13 +21,12 @@ std::unique_ptr<FootPlanting> fresh_planting() {
 }  // namespace
 
 PlantedRows::PlantedRows(const torch::Tensor& mean, const torch::Tensor& std, bool enabled)
-    : enabled_(enabled),
-      planting_(enabled ? fresh_planting() : nullptr),
+    : planting_(enabled ? fresh_planting() : nullptr),
       mean_(mean.to(torch::kCPU, torch::kDouble)),
       std_(std.to(torch::kCPU, torch::kDouble)) {}
 
 std::pair<int, torch::Tensor> PlantedRows::push(int from, const torch::Tensor& rows) {
-  if (!enabled_ || !rows.defined() || rows.size(0) == 0) return {from, rows};
+  if (!planting_ || !rows.defined() || rows.size(0) == 0) return {from, rows};
   if (from != next_)
     throw Error("foot planting: rows emitted out of order (got row " + std::to_string(from) + ", expected " +
                 std::to_string(next_) + ")");
@@ -39,7 +38,7 @@ std::pair<int, torch::Tensor> PlantedRows::push(int from, const torch::Tensor& r
 }
 
 std::pair<int, torch::Tensor> PlantedRows::flush() {
-  if (!enabled_) return {next_, torch::Tensor()};
+  if (!planting_) return {next_, torch::Tensor()};
   return release(planting_->finish());
 }
 
@@ -57,14 +56,14 @@ std::pair<int, torch::Tensor> PlantedRows::release(const FootPlanting::Ready& re
 }
 
 void PlantedRows::restart() {
-  if (!enabled_) return;
+  if (!planting_) return;
   held_ = torch::Tensor();
   next_ = 0;
   planting_ = fresh_planting();
 }
 
 nlohmann::json PlantedRows::report() const {
-  if (!enabled_) return {{"enabled", false}};
+  if (!planting_) return {{"enabled", false}};
   const FootPlantingStats& s = planting_->stats();
   return {{"enabled", true}, {"model_steps", s.steps}, {"planted_steps", s.planted_steps}, {"mean_slip_mm", s.mean_slip_mm}};
 }

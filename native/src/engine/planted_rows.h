@@ -34,8 +34,7 @@ class PlantedRows {
  private:
   std::pair<int, torch::Tensor> release(const FootPlanting::Ready& ready);
 
-  bool enabled_;
-  std::unique_ptr<FootPlanting> planting_;
+  std::unique_ptr<FootPlanting> planting_;  // none: planting is off and rows pass through
   torch::Tensor mean_, std_;   // CPU double
   torch::Tensor held_;         // rows pushed, normalised, not yet released (from FootPlanting's first unready row)
   int next_ = 0;               // the row after the last one pushed
