@@ -147,6 +147,7 @@ void add_bench_generate_command(CLI::App& bench) {
   struct Options {
     std::string layout = "demo", audio, model, method = "ddpm";
     double minutes = 1, eta = 0, smoothing = 0;
+    double speech_guidance = GenerateConfig{}.speech_guidance, speech_smoothing = GenerateConfig{}.speech_smoothing;
     int steps = 50, threads = 0, batch = 8, repeats = 3;
   };
   auto opt = std::make_shared<Options>();
@@ -159,6 +160,9 @@ void add_bench_generate_command(CLI::App& bench) {
   sub->add_option("--method", opt->method, "ddpm or ddim")->capture_default_str();
   sub->add_option("--eta", opt->eta, "DDIM's stochasticity, 0 to 1")->capture_default_str();
   sub->add_option("--smoothing", opt->smoothing, "σ in model frames of a Gaussian over the finished motion")->capture_default_str();
+  sub->add_option("--speech-guidance", opt->speech_guidance, "strength of what speech adds (1 = off)")->capture_default_str();
+  sub->add_option("--speech-smoothing", opt->speech_smoothing, "σ in model frames over the frames with speech (0 = off)")
+      ->capture_default_str();
   sub->add_option("--audio", opt->audio, "speech file for the audio segments")->required()->check(CLI::ExistingFile);
   sub->add_option("--model", opt->model, ".ftm (default: paper-size config, random weights)");
   sub->add_option("--threads", opt->threads, "torch threads (0 = all cores)")->capture_default_str();
@@ -180,6 +184,8 @@ void add_bench_generate_command(CLI::App& bench) {
     config.method = opt->method;
     config.eta = opt->eta;
     config.smoothing = opt->smoothing;
+    config.speech_guidance = opt->speech_guidance;
+    config.speech_smoothing = opt->speech_smoothing;
     config.threads = opt->threads;
     config.max_batch = opt->batch;
     const auto timed = [&](int threads, GeneratedMotion& out) {

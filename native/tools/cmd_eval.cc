@@ -143,6 +143,9 @@ void add_eval_command(CLI::App& app) {
   sub->add_option("--eta", opt->sampling.eta, "DDIM's stochasticity, 0 (deterministic) to 1 (DDPM's variance)")->capture_default_str();
   sub->add_option("--smoothing", opt->sampling.smoothing, "σ in model frames of a Gaussian over the finished motion (0 = off)")
       ->capture_default_str();
+  sub->add_option("--speech-smoothing", opt->sampling.speech_smoothing,
+                  "σ in model frames of a Gaussian over the frames with speech only (0 = off; docs/CONDITIONS.md)")
+      ->capture_default_str();
   sub->add_option("--speech-guidance", opt->sampling.speech_guidance,
                   "strength of what speech adds (1 = off, > 1 stronger gestures; docs/CONDITIONS.md)")
       ->capture_default_str();

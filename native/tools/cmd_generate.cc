@@ -154,6 +154,9 @@ void add_generate_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--smoothing", opt->config.smoothing, "σ in model frames (20 fps) of a Gaussian over the finished motion (0 = off)")
       ->capture_default_str();
+  sub->add_option("--speech-smoothing", opt->config.speech_smoothing,
+                  "σ in model frames of a Gaussian over the frames with speech only (0 = off; docs/CONDITIONS.md)")
+      ->capture_default_str();
   sub->add_option("--speech-guidance", opt->config.speech_guidance,
                   "strength of what speech adds to the motion (1 = off, > 1 larger gestures; docs/CONDITIONS.md)")
       ->capture_default_str();

@@ -22,12 +22,12 @@ void bind_generate(py::module_& m) {
       .def("is_set", [](const CancelFlag& f) { return f.value.load(); });
   m.def(
       "generate",
-      [](const py::object& timeline, const ft::py_convert::PathText& model, int steps, const std::string& method, double eta, double smoothing, double speech_guidance,
+      [](const py::object& timeline, const ft::py_convert::PathText& model, int steps, const std::string& method, double eta, double smoothing, double speech_smoothing, double speech_guidance,
          const py::object& seed, int max_batch, int threads, const std::string& device, bool second_take, bool foot_planting, int text_guidance_from,
          const py::object& progress, std::shared_ptr<CancelFlag> cancel, const ft::py_convert::PathText& base_dir) {
         const ft::Timeline t = ft::py_convert::timeline_from_python(timeline, base_dir.path);
         const ft::GenerateConfig config =
-            ft::py_convert::generate_config(model, steps, method, eta, smoothing, speech_guidance, seed, max_batch, threads, device, second_take, foot_planting, text_guidance_from);
+            ft::py_convert::generate_config(model, steps, method, eta, smoothing, speech_smoothing, speech_guidance, seed, max_batch, threads, device, second_take, foot_planting, text_guidance_from);
         const auto report = ft::py_convert::progress_callback(progress);
         ft::GeneratedMotion motion;
         {
@@ -36,7 +36,8 @@ void bind_generate(py::module_& m) {
         }
         return ft::py_convert::motion_to_dict(motion);
       },
-      py::arg("timeline"), py::arg("model") = ft::py_convert::PathText{}, py::arg("steps") = 50, py::arg("method") = "ddpm", py::arg("eta") = 0.0, py::arg("smoothing") = 0.0, py::arg("speech_guidance") = 1.0,
+      py::arg("timeline"), py::arg("model") = ft::py_convert::PathText{}, py::arg("steps") = 50, py::arg("method") = "ddpm", py::arg("eta") = 0.0, py::arg("smoothing") = ft::GenerateConfig{}.smoothing,
+      py::arg("speech_smoothing") = ft::GenerateConfig{}.speech_smoothing, py::arg("speech_guidance") = ft::GenerateConfig{}.speech_guidance,
       py::arg("seed") = py::none(), py::arg("max_batch") = 8, py::arg("threads") = 0, py::arg("device") = "cpu",
       py::arg("second_take") = true, py::arg("foot_planting") = ft::GenerateConfig{}.foot_planting,
       py::arg("text_guidance_from") = ft::GenerateConfig{}.text_guidance_from, py::arg("progress") = py::none(), py::arg("cancel") = nullptr,

@@ -29,7 +29,7 @@ struct CancelFlag {
 };
 
 inline GenerateConfig generate_config(const PathText& model, int steps, const std::string& method, double eta,
-                                      double smoothing, double speech_guidance, const py::object& seed, int max_batch, int threads,
+                                      double smoothing, double speech_smoothing, double speech_guidance, const py::object& seed, int max_batch, int threads,
                                       const std::string& device, bool second_take, bool foot_planting,
                                       int text_guidance_from) {
   GenerateConfig config;
@@ -38,6 +38,7 @@ inline GenerateConfig generate_config(const PathText& model, int steps, const st
   config.method = method;
   config.eta = eta;
   config.smoothing = smoothing;
+  config.speech_smoothing = speech_smoothing;
   config.speech_guidance = speech_guidance;
   if (!seed.is_none()) config.seed = seed_from_python(seed);
   config.max_batch = max_batch;

@@ -25,6 +25,8 @@ from ._native import (  # noqa: F401  (re-exported API)
     GAMMA_MAX,
     GAMMA_MIN,
     DEFAULT_GAMMA,
+    DEFAULT_SPEECH_GUIDANCE,
+    DEFAULT_SPEECH_SMOOTHING,
     MODEL_FPS,
     default_model_path,
     load_motion,
@@ -119,9 +121,10 @@ def generate(timeline, model: str | os.PathLike = "", steps: int = 50, base=None
     (the model's frames at 20 fps × 659, float32) and report (per-segment frames, gamma, unknown words;
     clips; timings).
     Options: method ("ddpm"/"ddim"), eta (DDIM's stochasticity, 0 to 1), smoothing (σ in 20-fps frames of a
-    Gaussian over the finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds to the
-    upper body: livelier gestures, with more jitter; 4 with smoothing 1.6 is measured in
-    docs/CONDITIONS.md), foot_planting (a foot on the floor does not slide: the body moves over it;
+    Gaussian over the whole finished motion, 0 = off), speech_guidance (> 1 strengthens what speech adds
+    to the upper body: livelier gestures, with more jitter; default DEFAULT_SPEECH_GUIDANCE, 1 = off) and
+    speech_smoothing (σ of a Gaussian over the frames with speech only, which takes that jitter off;
+    default DEFAULT_SPEECH_SMOOTHING, 0 = off; docs/CONDITIONS.md), foot_planting (a foot on the floor does not slide: the body moves over it;
     docs/MODEL.md), text_guidance_from (a γ above 1 only at network timesteps ≥ this, 1 below), seed,
     max_batch, threads, device, second_take, progress(stage, fraction), cancel
     (a CancelFlag), base_dir. The torch engine is loaded on first use.

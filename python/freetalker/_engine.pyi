@@ -40,7 +40,7 @@ def clear_model_pool() -> None:
     """
     Forget the loaded models kept between generations (the next generate reads its .ftm again).
     """
-def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', eta: float = 0.0, smoothing: float = 0.0, speech_guidance: float = 1.0, seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, foot_planting: bool = True, text_guidance_from: int = 500, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
+def generate(timeline: typing.Any, model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', eta: float = 0.0, smoothing: float = 0.0, speech_smoothing: float = 1.6, speech_guidance: float = 3.0, seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, foot_planting: bool = True, text_guidance_from: int = 500, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
     """
     Generate a motion for a timeline (path or dict). Returns dict(fps, rotations (T, 55, 4) wxyz,
     translation (T, 3), poses (T, 165) axis-angle, joints (T, 55, 3), segment (T,), transitions (seconds
@@ -56,7 +56,7 @@ def pretrained_text_embeddings(prompts: list[str], name: str = 'all-MiniLM-L6-v2
     """
     The installed pretrained sentence encoder (./setup.sh) applied to prompts: (N, 384) float32, unit rows.
     """
-def regenerate(timeline: typing.Any, base: dict, segments: list[int], model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', eta: float = 0.0, smoothing: float = 0.0, speech_guidance: float = 1.0, seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, foot_planting: bool = True, text_guidance_from: int = 500, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
+def regenerate(timeline: typing.Any, base: dict, segments: list[int], model: str | os.PathLike = '', steps: int = 50, method: str = 'ddpm', eta: float = 0.0, smoothing: float = 0.0, speech_smoothing: float = 1.6, speech_guidance: float = 3.0, seed: typing.Any = None, max_batch: int = 8, threads: int = 0, device: str = 'cpu', second_take: bool = True, foot_planting: bool = True, text_guidance_from: int = 500, progress: typing.Any = None, cancel: CancelFlag = None, base_dir: str | os.PathLike = '') -> dict:
     """
     Sample the timeline's segments (JSON positions) again and keep the rest of `base` (the dict an earlier
     generate returned): every frame outside the segments and their 1-s transitions is bit-identical to

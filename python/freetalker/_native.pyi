@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import os
 import typing
-__all__: list[str] = ['AUDIO_FEATURE_DIM', 'AUDIO_FEATURE_LAYOUT', 'BvhFile', 'BvhJoint', 'Canonicalization', 'ClipTokenizer', 'DEFAULT_GAMMA', 'DecodedMotion', 'FeatureConfig', 'FootPlantingConfig', 'GAMMA_MAX', 'GAMMA_MIN', 'MAX_TEXT_TOKENS', 'MODEL_FPS', 'MotionClip', 'Skeleton', 'SmplxModel', 'SmplxMotion', 'TextVocabulary', 'assets_dir', 'audio_feature_config', 'audio_features', 'axis_angle_from_quat', 'bvh_world_positions', 'canonicalize', 'clip_clean_text', 'decode_audio', 'decode_features', 'default_model_path', 'detect_onsets', 'detect_up_axis', 'encode_features', 'encode_humanml3d', 'feature_layout', 'forward_kinematics', 'load_motion', 'load_timeline', 'matrix_from_quat', 'normalize_text', 'plan_timeline', 'plant_feet', 'quat_from_axis_angle', 'quat_from_rot6d', 'read_bvh', 'read_npy', 'read_npz', 'read_smplx_npz', 'recover_from_ric', 'resample', 'resample_audio', 'rot6d_from_quat', 'slerp', 'smplx_clip_from_bvh', 'stem_word', 'to_y_up', 'tokenize', 'track_pitch', 'transform_world', 'write_bvh', 'write_npy', 'write_npz', 'write_smplx_bvh', 'write_smplx_npz']
+__all__: list[str] = ['AUDIO_FEATURE_DIM', 'AUDIO_FEATURE_LAYOUT', 'BvhFile', 'BvhJoint', 'Canonicalization', 'ClipTokenizer', 'DEFAULT_GAMMA', 'DEFAULT_SPEECH_GUIDANCE', 'DEFAULT_SPEECH_SMOOTHING', 'DecodedMotion', 'FeatureConfig', 'FootPlantingConfig', 'GAMMA_MAX', 'GAMMA_MIN', 'MAX_TEXT_TOKENS', 'MODEL_FPS', 'MotionClip', 'Skeleton', 'SmplxModel', 'SmplxMotion', 'TextVocabulary', 'assets_dir', 'audio_feature_config', 'audio_features', 'axis_angle_from_quat', 'bvh_world_positions', 'canonicalize', 'clip_clean_text', 'decode_audio', 'decode_features', 'default_model_path', 'detect_onsets', 'detect_up_axis', 'encode_features', 'encode_humanml3d', 'feature_layout', 'forward_kinematics', 'load_motion', 'load_timeline', 'matrix_from_quat', 'normalize_text', 'plan_timeline', 'plant_feet', 'quat_from_axis_angle', 'quat_from_rot6d', 'read_bvh', 'read_npy', 'read_npz', 'read_smplx_npz', 'recover_from_ric', 'resample', 'resample_audio', 'rot6d_from_quat', 'slerp', 'smplx_clip_from_bvh', 'stem_word', 'to_y_up', 'tokenize', 'track_pitch', 'transform_world', 'write_bvh', 'write_npy', 'write_npz', 'write_smplx_bvh', 'write_smplx_npz']
 class Skeleton:
     """
     Joint names, parents and rest joint positions (metres, Y up, facing +Z)
@@ -416,6 +416,8 @@ def write_smplx_npz(path: str | os.PathLike, motion: SmplxMotion) -> None:
 AUDIO_FEATURE_DIM: int = 1133
 AUDIO_FEATURE_LAYOUT: dict = {'mfcc': (0, 40), 'log_mel': (40, 104), 'energy': 104, 'delta_energy': 105, 'pitch': 106, 'delta_pitch': 107, 'wavlm': (108, 1132), 'onset': 1132}
 DEFAULT_GAMMA: float = 2.5
+DEFAULT_SPEECH_GUIDANCE: float = 3.0
+DEFAULT_SPEECH_SMOOTHING: float = 1.6
 GAMMA_MAX: float = 10.0
 GAMMA_MIN: float = 0.0
 MAX_TEXT_TOKENS: int = 64

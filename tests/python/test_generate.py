@@ -87,8 +87,9 @@ def test_smoothing_calms_jitter_and_a_distilled_model_asks_for_its_own(tmp_path,
                                                  "sampling": {"method": "ddim", "steps": 3, "smoothing": 0.6}}}))
     subprocess.run([str(CLI), "card", str(TINY), "--out", str(student), "--merge", str(card)], check=True,
                    capture_output=True)
-    rough = ft.generate(timeline, model=str(student), steps=3, method="ddim", threads=1)
-    smooth = ft.generate(timeline, model=str(student), steps=3, method="ddim", smoothing=0.6, threads=1)
+    plain_speech = dict(speech_guidance=1, speech_smoothing=0)   # the whole-motion smoothing alone
+    rough = ft.generate(timeline, model=str(student), steps=3, method="ddim", threads=1, **plain_speech)
+    smooth = ft.generate(timeline, model=str(student), steps=3, method="ddim", smoothing=0.6, threads=1, **plain_speech)
     jerk = lambda m: np.abs(np.diff(m["features"], 3, axis=0)).mean()   # random weights: frame-to-frame noise
     assert jerk(smooth) < 0.6 * jerk(rough)
     assert smooth["report"]["smoothing"] == 0.6
@@ -99,17 +100,25 @@ def test_smoothing_calms_jitter_and_a_distilled_model_asks_for_its_own(tmp_path,
         ft.generate(timeline, model=str(TINY), steps=2, smoothing=-1, threads=1)
 
 
-def test_speech_guidance_livens_the_hands_on_speech(shared):
-    """The default model's gestures on speech are small (docs/MODEL.md); speech_guidance strengthens them."""
+def test_speech_gestures_are_livelier_and_smoother_by_default_than_as_trained(shared):
+    """The default model's gestures on speech are small and rough as trained (docs/MODEL.md); by default
+    speech guidance strengthens them and speech smoothing takes the jitter off (docs/CONDITIONS.md)."""
     talk = {"fps": 20, "seed": 3, "segments": [
         {"start": 0.0, "end": 6.0, "audio": str(shared / "data/beat/wav/2_scott_0_14_14.wav"), "audio_offset": 10.0}]}
-    hand_speed = lambda m: np.median(np.linalg.norm(np.diff(m["joints"][:, 25:55], axis=0), axis=-1)) * m["fps"]
-    plain = ft.generate(talk, steps=10, threads=2)
-    lively = ft.generate(talk, steps=10, speech_guidance=4, smoothing=1.6, threads=2)
+    hands = lambda m: m["joints"][:, 25:55]
+    hand_speed = lambda m: np.median(np.linalg.norm(np.diff(hands(m), axis=0), axis=-1)) * m["fps"]
+    hand_jerk = lambda m: np.median(np.linalg.norm(np.diff(hands(m), n=3, axis=0), axis=-1)) * m["fps"] ** 3
+    plain = ft.generate(talk, steps=10, speech_guidance=1, speech_smoothing=0, threads=2)
+    lively = ft.generate(talk, steps=10, threads=2)
     assert hand_speed(lively) > 1.5 * hand_speed(plain), (hand_speed(lively), hand_speed(plain))
-    assert (plain["report"]["speech_guidance"]["scale"], lively["report"]["speech_guidance"]["scale"]) == (1.0, 4.0)
+    assert hand_jerk(lively) < hand_jerk(plain), (hand_jerk(lively), hand_jerk(plain))
+    report = lively["report"]
+    assert (report["speech_guidance"]["scale"], report["speech_smoothing"]) == (ft.DEFAULT_SPEECH_GUIDANCE, ft.DEFAULT_SPEECH_SMOOTHING)
+    assert (plain["report"]["speech_guidance"]["scale"], plain["report"]["speech_smoothing"]) == (1.0, 0.0)
     with pytest.raises(ValueError, match="'speech_guidance' must be a finite number"):
         ft.generate(talk, steps=2, speech_guidance=-1, threads=1)
+    with pytest.raises(ValueError, match="'speech_smoothing' must lie in"):
+        ft.generate(talk, steps=2, speech_smoothing=11, threads=1)
 
 
 def test_foot_planting_holds_the_stance_foot_of_a_walk():

@@ -37,8 +37,9 @@ class Request:
     seed: int
     threads: int
     rig_name: str
-    smoothing: float = 0.0       # the Gestures style's or a distilled draft model's own (its card), else none
-    speech_guidance: float = 1.0 # the Gestures style's (core/gesture_styles.py)
+    smoothing: float = 0.0       # over the whole motion: a distilled draft model's own (its card), else none
+    speech_guidance: float = 1.0 # the Gestures style's (core/gesture_styles.py) …
+    speech_smoothing: float = 0.0  # … and its smoothing of the frames with speech
     foot_planting: bool = True   # Plant Feet
     warnings: list = field(default_factory=list)
     base: dict | None = None     # Regenerate Segment: the take it changes (takes.py) …
@@ -175,7 +176,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
         steps=sampling.steps, method=sampling.method, smoothing=style.smoothing,
-        speech_guidance=style.speech_guidance, foot_planting=bool(settings.plant_feet),
+        speech_guidance=style.speech_guidance, speech_smoothing=style.speech_smoothing, foot_planting=bool(settings.plant_feet),
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
         rig_name=rig.name, warnings=warnings)
@@ -207,6 +208,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
                            smoothing=request.smoothing, speech_guidance=request.speech_guidance,
+                           speech_smoothing=request.speech_smoothing,
                            foot_planting=request.foot_planting, seed=request.seed,
                            threads=request.threads, progress=progress, cancel=cancel, base=request.base,
                            regenerate=request.regenerate)
@@ -299,7 +301,8 @@ def add_take_track(rig, action, slot, first_frame):
 def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
     return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing,
-            "speech_guidance": request.speech_guidance, "foot_planting": request.foot_planting, "seed": request.seed,
+            "speech_guidance": request.speech_guidance, "speech_smoothing": request.speech_smoothing,
+            "foot_planting": request.foot_planting, "seed": request.seed,
             "model": request.model,
             "fps": request.fps, "first_frame": request.origin_frame, "frames": frames,
             "transitions": [[t[0], t[1]] for t in transitions], "notes": report.get("notes", []),
@@ -314,6 +317,7 @@ def summary(request, result, frames, transitions) -> str:
     text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
             f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}"
             f"{f', speech guidance {request.speech_guidance:g}' if request.speech_guidance != 1 else ''}"
+            f"{f', speech smoothing {request.speech_smoothing:g}' if request.speech_smoothing else ''}"
             f"{'' if request.foot_planting else ', feet not planted'}, "
             f"seed {request.seed}, {transitions} transitions")
     if seconds is not None:

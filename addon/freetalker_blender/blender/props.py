@@ -75,11 +75,11 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
                          items=(("DDPM", "DDPM", "Ancestral sampling on the respaced steps"),
                                 ("DDIM", "DDIM", "Deterministic DDIM (η = 0)")))
     gestures: EnumProperty(
-        name="Gestures", default="AS_TRAINED",
-        items=(("AS_TRAINED", "As trained", "Speech drives the motion as the model learnt it"),
-               ("LIVELY", "Lively", "Stronger speech gestures, smoothed: livelier hands on speech, but the feet "
-                                    "slide a little more and text segments move a little less (speech guidance 4, "
-                                    "smoothing 1.6; docs/CONDITIONS.md)")))
+        name="Gestures", default="LIVELY",   # core/gesture_styles.DEFAULT
+        items=(("AS_TRAINED", "As trained", "Speech drives the motion as the model learnt it: smaller, rougher "
+                                            "gestures (no speech guidance, no smoothing)"),
+               ("LIVELY", "Lively", "Stronger speech gestures with their jitter smoothed off, on the frames with "
+                                    "speech only (speech guidance 3, speech smoothing 1.6; docs/CONDITIONS.md)")))
     plant_feet: BoolProperty(name="Plant Feet", default=True,
                              description="A foot on the floor stays put and the body moves over it (off: the "
                                          "model's own root path, whose feet glide; docs/MODEL.md)")

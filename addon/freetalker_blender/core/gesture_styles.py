@@ -1,12 +1,11 @@
 """The Gestures setting: how strongly a segment's speech drives the motion (docs/ADDON.md, "In the UI").
 
-"As trained" samples speech as the model hears it. "Lively" strengthens what speech adds to the upper
-body (speech guidance, docs/CONDITIONS.md) and smooths the finished motion to take off the jitter that
-guidance brings: with the bundled default model the hands on unseen speech move at 0.82× real speed
-instead of 0.51×, body jerk 1.26× real instead of 4.9×, but the feet slide in 3.0 % of steps instead of
-1.8 % on the held-out clips (measured in docs/CONDITIONS.md, "On the current default").
-Text-only segments get the smoothing, not the guidance (they have no speech to strengthen), so they
-move a little less.
+"Lively" (the default) strengthens what speech adds to the upper body (speech guidance) and smooths the
+frames with speech to take off the jitter that guidance brings (speech smoothing, docs/CONDITIONS.md):
+the engine's own defaults (ft.DEFAULT_SPEECH_GUIDANCE and ft.DEFAULT_SPEECH_SMOOTHING; a test checks they
+agree). With the bundled default model the hands on unseen speech move at two thirds of real speed
+with body jerk 1.1× real, where "As trained" (speech as the model hears it) gives half of real speed and
+jerk 4.9×. Text-only segments are the same either way.
 """
 from __future__ import annotations
 
@@ -16,19 +15,21 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class GestureStyle:
     speech_guidance: float   # GenerateConfig::speech_guidance: 1 = off
-    smoothing: float         # σ (20-fps frames) of the Gaussian over the finished motion
+    speech_smoothing: float  # GenerateConfig::speech_smoothing: σ (20-fps frames) over the frames with speech
+    smoothing: float = 0.0   # GenerateConfig::smoothing: σ over the whole motion (a distilled model's own)
 
 
+DEFAULT = "LIVELY"
 STYLES = {
-    "AS_TRAINED": GestureStyle(speech_guidance=1.0, smoothing=0.0),
-    "LIVELY": GestureStyle(speech_guidance=4.0, smoothing=1.6),
+    "AS_TRAINED": GestureStyle(speech_guidance=1.0, speech_smoothing=0.0),
+    "LIVELY": GestureStyle(speech_guidance=3.0, speech_smoothing=1.6),
 }
 
 
 def sampling_options(style: str, model_smoothing: float = 0.0) -> GestureStyle:
-    """The speech guidance and smoothing a Generate runs with: the style's, and at least the smoothing a
-    distilled model's card asks for (sampling_presets.Sampling.smoothing)."""
+    """The speech guidance and smoothing a Generate runs with: the style's, and over the whole motion the
+    smoothing a distilled model's card asks for (sampling_presets.Sampling.smoothing)."""
     if style not in STYLES:
         raise ValueError(f"Gestures: unknown style {style!r} (one of {', '.join(STYLES)})")
     chosen = STYLES[style]
-    return GestureStyle(chosen.speech_guidance, max(chosen.smoothing, float(model_smoothing)))
+    return GestureStyle(chosen.speech_guidance, chosen.speech_smoothing, float(model_smoothing))

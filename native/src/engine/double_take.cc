@@ -228,6 +228,7 @@ void TakeRun::first_take(int window, int lo, int n) {
     };
   SamplerConfig sampler = config_.sampler;
   sampler.start_fraction = 1.0;
+  if (sampler.weighted_smoothing > 0.0) s.smoothing_weight = speech_smoothing_weight(batch_audio);
   const torch::Tensor sampled = sample(guided_predictor(net_, {text, has_text, batch_audio, gamma, config_.speech_guidance, config_.speech_guidance_from,
                                                                 config_.text_guidance_from}), {n, plan_.frames, D_},
                                        schedule_, sampler, s);
@@ -267,6 +268,7 @@ void TakeRun::second_take(int lo, int n) {
   s2.x_start = first_take_rows;
   SamplerConfig sampler2 = config_.sampler;
   sampler2.start_fraction = config_.second_take_fraction;
+  if (sampler2.weighted_smoothing > 0.0) s2.smoothing_weight = speech_smoothing_weight(pair_audio);
   // Speech-only guidance, as the official second take (text zeroed, scale 0).
   const GuidedConditions speech{torch::zeros({count, model_.text_dim}, options_), std::vector<bool>(size_t(count), false),
                                 pair_audio, std::vector<double>(size_t(count), 0.0), config_.speech_guidance,

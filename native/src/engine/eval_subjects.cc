@@ -71,9 +71,11 @@ std::vector<Matrix> sample_requests(InferenceModel& m, const EvalSamplingConfig&
     conditions.speech_scale = config.speech_guidance;
     conditions.speech_from = config.speech_guidance_from;
     conditions.text_from = config.text_guidance_from;
+    SamplerConfig sampler = m.sampler(config.steps, config.method, config.eta, config.smoothing);
+    sampler.weighted_smoothing = config.speech_smoothing;
+    if (config.speech_smoothing > 0.0) hooks.smoothing_weight = speech_smoothing_weight(conditions.audio);
     const torch::Tensor x0 = sample(guided_predictor(m.bundle.denoiser, conditions),
-                                    {int64_t(count), frames, net.motion_dim}, schedule,
-                                    m.sampler(config.steps, config.method, config.eta, config.smoothing), hooks);
+                                    {int64_t(count), frames, net.motion_dim}, schedule, sampler, hooks);
     const torch::Tensor rows = (x0 * std + mean).to(torch::kDouble).contiguous();
     for (size_t k = 0; k < count; ++k) {
       const torch::Tensor one = rows[int64_t(k)].narrow(0, 0, requests[first + k].frames).contiguous();
@@ -98,6 +100,7 @@ EvalSubject subject_for(const std::string& name, std::shared_ptr<LoadedModel> m,
     g.method = config.method;
     g.eta = config.eta;
     g.smoothing = config.smoothing;
+    g.speech_smoothing = config.speech_smoothing;
     g.speech_guidance = config.speech_guidance;
     g.speech_guidance_from = config.speech_guidance_from;
     g.text_guidance_from = config.text_guidance_from;
@@ -124,6 +127,8 @@ void EvalSamplingConfig::validate() const {
   if (!(eta >= 0.0 && eta <= 1.0)) throw Error("eval: 'eta' must lie in [0, 1], got " + std::to_string(eta));
   if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames))
     throw Error("eval: 'smoothing' must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames");
+  if (!(speech_smoothing >= 0.0 && speech_smoothing <= kMaxSmoothingFrames))
+    throw Error("eval: 'speech_smoothing' must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames");
   if (!(speech_guidance >= 0 && std::isfinite(speech_guidance))) throw Error("eval: 'speech_guidance' must be a finite number ≥ 0");
   if (max_batch < 1) throw Error("eval: 'max_batch' must be ≥ 1");
   if (text_guidance_from < 0 || text_guidance_from > 1000) throw Error("eval: 'text_guidance_from' must be a network timestep in [0, 1000]");

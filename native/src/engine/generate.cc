@@ -30,6 +30,8 @@ void GenerateConfig::validate() const {
   if (!(eta >= 0.0 && eta <= 1.0)) bad("eta", "must lie in [0, 1], got " + std::to_string(eta));
   if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames))
     bad("smoothing", "must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " + std::to_string(smoothing));
+  if (!(speech_smoothing >= 0.0 && speech_smoothing <= kMaxSmoothingFrames))
+    bad("speech_smoothing", "must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " + std::to_string(speech_smoothing));
   if (max_batch < 1) bad("max_batch", "must be ≥ 1");
   if (text_guidance_from < 0 || text_guidance_from > 1000)
     bad("text_guidance_from", "must be a network timestep in [0, 1000], got " + std::to_string(text_guidance_from));
@@ -67,6 +69,7 @@ DoubleTakeConfig take_config(const GenerateConfig& config, const TimelinePlan& p
   take.second_take = config.second_take && config.handshakes;
   take.handshakes = config.handshakes;
   take.sampler = model.sampler(config.steps, config.method, config.eta, config.smoothing);
+  take.sampler.weighted_smoothing = config.speech_smoothing;
   take.speech_guidance = config.speech_guidance;
   take.speech_guidance_from = config.speech_guidance_from;
   take.text_guidance_from = config.text_guidance_from;
@@ -236,6 +239,7 @@ nlohmann::json generation_report(const Timeline& timeline, const GenerateConfig&
           {"steps", take.sampler.steps},
           {"method", config.method},
           {"smoothing", config.smoothing},
+          {"speech_smoothing", config.speech_smoothing},
           {"speech_guidance", {{"scale", config.speech_guidance}, {"from_timestep", config.speech_guidance_from}}},
           {"text_guidance_from_timestep", config.text_guidance_from},
           {"second_take", config.second_take},

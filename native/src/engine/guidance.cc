@@ -147,6 +147,14 @@ torch::Tensor speech_guidance_columns(int64_t motion_dim) {
   return torch::tensor(columns);
 }
 
+torch::Tensor speech_smoothing_weight(const torch::Tensor& audio) {
+  if (audio.dim() != 3) throw Error("speech smoothing: audio must be [B, N, audio_dim]");
+  const torch::Tensor speech = (audio.abs().amax(-1, /*keepdim=*/true) > 0).to(torch::kFloat);
+  // Twice the blurred indicator, capped: 1 on every frame with speech (the blur is ½ at its edge), then
+  // falling smoothly to 0 outside.
+  return (2.0 * smooth_over_time(speech, kSpeechSmoothingFeatherFrames)).clamp_max(1.0).to(audio.options());
+}
+
 int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max) {
   validate(conditions);
   int64_t rows = 0;

@@ -107,6 +107,16 @@ Inpainting prepare_inpainting(const SampleHooks& hooks, at::IntArrayRef shape, t
   return in;
 }
 
+// hooks.smoothing_weight on the chain's device, checked: [B, N, 1] with values in [0, 1].
+torch::Tensor smoothing_weight(const SampleHooks& hooks, at::IntArrayRef shape, const torch::TensorOptions& options) {
+  const torch::Tensor& w = hooks.smoothing_weight;
+  if (w.dim() != 3 || w.size(0) != shape[0] || w.size(1) != shape[1] || w.size(2) != 1)
+    throw Error("sampler: smoothing_weight must be [" + std::to_string(shape[0]) + ", " + std::to_string(shape[1]) +
+                ", 1], got " + shape_text(w.sizes()));
+  if (w.min().item<double>() < 0.0 || w.max().item<double>() > 1.0) throw Error("sampler: smoothing_weight values must lie in [0, 1]");
+  return w.to(options);
+}
+
 // The step index the chain starts from: the last one for pure noise, else the partial re-noising
 // point (0.9 of 1000 steps → index 899, the official second take's "skip 100").
 int start_index(const SamplerConfig& config, int steps) {
@@ -160,6 +170,10 @@ void SamplerConfig::validate() const {
   if (!(smoothing >= 0.0 && smoothing <= kMaxSmoothingFrames)) {
     throw Error("sampler config: smoothing must lie in [0, " + std::to_string(kMaxSmoothingFrames) + "] frames, got " +
                 std::to_string(smoothing));
+  }
+  if (!(weighted_smoothing >= 0.0 && weighted_smoothing <= kMaxSmoothingFrames)) {
+    throw Error("sampler config: weighted_smoothing must lie in [0, " + std::to_string(kMaxSmoothingFrames) +
+                "] frames, got " + std::to_string(weighted_smoothing));
   }
   if (method != SamplerMethod::ddpm && method != SamplerMethod::ddim) {
     throw Error("sampler config: unknown method");
@@ -239,10 +253,13 @@ torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape_ref, cons
       hooks.progress(progress);
     }
   }
-  if (config.smoothing > 0.0) {
-    x = smooth_over_time(x, config.smoothing);
-    if (inpaint.enabled()) x = inpaint.free * x + inpaint.keep * inpaint.target;
+  const bool weighted = config.weighted_smoothing > 0.0 && hooks.smoothing_weight.defined();
+  if (weighted) {
+    const torch::Tensor w = smoothing_weight(hooks, shape, options);
+    x = x + w * (smooth_over_time(x, config.weighted_smoothing) - x);
   }
+  if (config.smoothing > 0.0) x = smooth_over_time(x, config.smoothing);
+  if ((weighted || config.smoothing > 0.0) && inpaint.enabled()) x = inpaint.free * x + inpaint.keep * inpaint.target;
   return x;
 }
 

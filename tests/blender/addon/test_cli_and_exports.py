@@ -44,16 +44,16 @@ def ft_strips(scene):
     return [s for s in sequencer_strips.our_strips(scene) if s.type == "SOUND"]
 
 
-def test_cli_gestures_lively_runs_stronger_speech_and_the_take_says_so(talk, tmp_path):
+def test_cli_gestures_as_trained_runs_plain_speech_and_the_take_says_so(talk, tmp_path):
     blend = tmp_path / "out.blend"
-    done = run_blender(CLI, [talk, "--save", blend, "--gestures", "lively", *FAST_ARGS])
+    done = run_blender(CLI, [talk, "--save", blend, "--gestures", "as_trained", *FAST_ARGS])
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    assert "speech guidance 4" in done.stdout
+    assert "speech guidance" not in done.stdout
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     scene = bpy.context.scene
-    assert scene.freetalker.gestures == "LIVELY"   # saved with the scene
+    assert scene.freetalker.gestures == "AS_TRAINED"   # saved with the scene
     info = json.loads(scene.freetalker.target.animation_data.action["freetalker"])
-    assert (info["speech_guidance"], info["smoothing"]) == (4.0, 1.6)
+    assert (info["speech_guidance"], info["speech_smoothing"], info["smoothing"]) == (1.0, 0.0, 0.0)
     bad = run_blender(CLI, [talk, "--gestures", "wild", *FAST_ARGS])
     assert bad.returncode != 0 and "invalid choice: 'WILD'" in bad.stderr
 

@@ -47,21 +47,24 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
         ("default.ftm", 50, "ddpm", 0.0)
 
 
-def test_lively_gestures_strengthen_speech_and_smooth_and_the_take_says_so(fresh_scene, tmp_path):
+def test_gestures_lively_by_default_as_trained_plain_and_the_take_says_which(fresh_scene, tmp_path):
     bpy.ops.freetalker.add_rig()
     fresh_scene.frame_start = 1
     add_segment(fresh_scene, 1, 49, text="a person waves")
     settings = fresh_scene.freetalker
-    assert settings.gestures == "AS_TRAINED"
-    plain = generate.gather(fresh_scene, model=TINY_MODEL)
-    assert (plain.speech_guidance, plain.smoothing) == (1.0, 0.0)
-    settings.gestures = "LIVELY"
+    assert settings.gestures == "LIVELY"   # the engine's own default (core/gesture_styles.py)
+    settings.steps_preset = "DRAFT"
     card = student_card("tiny-random.ftm", steps=3)
-    card["sampling"]["smoothing"] = 0.6   # less than Lively's: Lively's wins
+    card["sampling"]["smoothing"] = 0.6   # a draft model's whole-motion smoothing runs beside Lively's
     student = tiny_model_with_distillation(tmp_path / "student.ftm", card)
     lively = generate.gather(fresh_scene, model=student)
-    assert lively.speech_guidance == 4.0 and lively.smoothing == 1.6
+    assert (lively.speech_guidance, lively.speech_smoothing, lively.smoothing) == (3.0, 1.6, 0.6)
     action = generate.generate_now(fresh_scene, model=student, threads=1)
     info = json.loads(action["freetalker"])
-    assert (info["speech_guidance"], info["smoothing"]) == (4.0, 1.6)
-    assert "speech guidance 4" in settings.last_report
+    assert (info["speech_guidance"], info["speech_smoothing"], info["smoothing"]) == (3.0, 1.6, 0.6)
+    assert "speech guidance 3, speech smoothing 1.6" in settings.last_report
+    settings.gestures = "AS_TRAINED"
+    plain = generate.gather(fresh_scene, model=TINY_MODEL)
+    assert (plain.speech_guidance, plain.speech_smoothing, plain.smoothing) == (1.0, 0.0, 0.0)
+    generate.generate_now(fresh_scene, model=TINY_MODEL, threads=1)
+    assert "speech guidance" not in settings.last_report and "speech smoothing" not in settings.last_report

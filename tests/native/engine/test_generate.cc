@@ -8,6 +8,7 @@
 
 #include "freetalker/base/error.h"
 #include "freetalker/engine/model_file.h"
+#include "freetalker/engine/sampler.h"
 #include "freetalker/eval/motion_metrics.h"
 #include "freetalker/motion/foot_planting.h"
 #include "freetalker/motion/motion_features.h"
@@ -168,4 +169,38 @@ TEST(Generate, PlantedFeetAreTheSampledTalkWithItsStanceFeetHeld) {
   std::printf("[ foot planting ] %d of %d model steps planted; feet slide in %.1f %% of frames, was %.1f %%\n",
               stats.planted_steps, stats.steps, 100 * after, 100 * before);
   EXPECT_LT(after, before);
+}
+
+namespace {
+
+// Mean |second difference| of the model rows [from, to): the frame-to-frame jitter smoothing removes.
+double jitter(const ft::MatrixF& rows, int from, int to) {
+  const ft::MatrixF d2 = rows.middleRows(from + 2, to - from - 2) - 2 * rows.middleRows(from + 1, to - from - 2) +
+                         rows.middleRows(from, to - from - 2);
+  return d2.cwiseAbs().mean();
+}
+
+}  // namespace
+
+// Speech smoothing takes the jitter off the frames with speech and leaves a text segment away from
+// them as it was sampled.
+TEST(Generate, SpeechSmoothingSmoothsTheSpeechAndLeavesTheTextAlone) {
+  const ft::Timeline timeline = talk(ft_test::scratch_dir());
+  ft::GenerateConfig config = fast();
+  config.foot_planting = false;   // compare the sampled rows themselves
+  config.speech_guidance = 1.0;   // the smoothing alone
+  config.speech_smoothing = 0.0;
+  const ft::GeneratedMotion plain = ft::generate(timeline, config);
+  config.speech_smoothing = 1.6;
+  const ft::GeneratedMotion smoothed = ft::generate(timeline, config);
+  EXPECT_EQ(smoothed.report["speech_smoothing"], 1.6);
+  // Model rows at 20 fps: the speech is 4–12 s (rows 80–240), the text before it 0–4 s.
+  const double speech_before = jitter(plain.features, 90, 230), speech_after = jitter(smoothed.features, 90, 230);
+  const double text_before = jitter(plain.features, 0, 40), text_after = jitter(smoothed.features, 0, 40);
+  std::printf("[ speech smoothing ] jitter on speech %.4f -> %.4f, on the text before it %.4f -> %.4f\n", speech_before,
+              speech_after, text_before, text_after);
+  EXPECT_LT(speech_after, 0.5 * speech_before);
+  EXPECT_NEAR(text_after, text_before, 0.05 * text_before);
+  config.speech_smoothing = ft::kMaxSmoothingFrames + 1;
+  ft_test::expect_error([&] { ft::generate(timeline, config); }, "speech_smoothing");
 }

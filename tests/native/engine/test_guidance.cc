@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -297,3 +298,24 @@ TEST(Guidance, TextGuidanceAboveOneOnlyFromItsTimestepOn) {
 }
 
 }  // namespace
+
+TEST(Guidance, SpeechSmoothingCoversTheFramesWithSpeechAndFadesOutsideThem) {
+  // Item 0 speaks on frames 10–19 of 40; item 1 is silent.
+  torch::Tensor audio = torch::zeros({2, 40, 5});
+  audio[0].narrow(0, 10, 10).uniform_(-1.0, 1.0);
+  audio[0][15].zero_();   // a silent frame inside the speech is still covered
+  const torch::Tensor w = ft::speech_smoothing_weight(audio);
+  ASSERT_EQ(w.sizes(), (std::vector<int64_t>{2, 40, 1}));
+  const torch::Tensor mine = w[0].squeeze(1);
+  EXPECT_TRUE(torch::allclose(mine.narrow(0, 10, 5), torch::ones({5})));
+  EXPECT_TRUE(torch::allclose(mine.narrow(0, 16, 4), torch::ones({4})));
+  EXPECT_GT(mine[15].item<double>(), 0.9);
+  // Outside the speech it falls steadily to nothing within 3σ of the fade.
+  const int fade = static_cast<int>(std::ceil(3 * ft::kSpeechSmoothingFeatherFrames));
+  for (int f = 20; f < 20 + fade; ++f) EXPECT_GE(mine[f].item<double>(), mine[f + 1].item<double>());
+  EXPECT_GT(mine[20].item<double>(), 0.5);
+  EXPECT_EQ(mine.narrow(0, 20 + fade, 40 - 20 - fade).abs().max().item<double>(), 0.0);
+  EXPECT_EQ(mine.narrow(0, 0, 10 - fade).abs().max().item<double>(), 0.0);
+  EXPECT_EQ(w[1].abs().max().item<double>(), 0.0);
+  ft_test::expect_error([] { ft::speech_smoothing_weight(torch::zeros({40, 5})); }, "[B, N, audio_dim]");
+}

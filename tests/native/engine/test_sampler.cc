@@ -189,6 +189,31 @@ TEST(Sampler, SmoothingKeepsInpaintedFramesExact) {
   EXPECT_GT((smoothed - plain).narrow(1, 4, 8).abs().max().item<double>(), 1e-3);
 }
 
+TEST(Sampler, WeightedSmoothingActsOnlyWhereItsWeightIs) {
+  // Item 0 is smoothed on its last six frames only, item 1 everywhere: weight 0 leaves a frame as the
+  // chain made it, weight 1 gives the full filter, and `smoothing` then applies on top.
+  const std::vector<int64_t> shape{2, 12, 3};
+  auto config = config_for(5, ft::SamplerMethod::ddpm, torch::kFloat64);
+  config.seed = 4;
+  const torch::Tensor plain = ft::sample(analytic_x0, shape, base_schedule(), config);
+  ft::SampleHooks hooks;
+  hooks.smoothing_weight = torch::zeros({2, 12, 1}, torch::kFloat64);
+  hooks.smoothing_weight[0].narrow(0, 6, 6).fill_(1.0);
+  hooks.smoothing_weight[1].fill_(1.0);
+  config.weighted_smoothing = 1.2;
+  const torch::Tensor weighted = ft::sample(analytic_x0, shape, base_schedule(), config, hooks);
+  const torch::Tensor full = ft::smooth_over_time(plain, 1.2);
+  EXPECT_TRUE(torch::equal(weighted[0].narrow(0, 0, 6), plain[0].narrow(0, 0, 6)));
+  EXPECT_TRUE(torch::allclose(weighted[0].narrow(0, 6, 6), full[0].narrow(0, 6, 6), 0, 1e-12));
+  EXPECT_TRUE(torch::allclose(weighted[1], full[1], 0, 1e-12));
+  EXPECT_GT((full - plain).abs().max().item<double>(), 1e-3);   // the filter changes this chain
+  // Without a weight the setting does nothing (generate only gives one where there is speech).
+  EXPECT_TRUE(torch::equal(ft::sample(analytic_x0, shape, base_schedule(), config), plain));
+  config.smoothing = 0.8;
+  const torch::Tensor both = ft::sample(analytic_x0, shape, base_schedule(), config, hooks);
+  EXPECT_TRUE(torch::allclose(both, ft::smooth_over_time(weighted, 0.8), 0, 1e-12));
+}
+
 TEST(Sampler, SameSeedSameMotionOtherSeedOther) {
   auto config = config_for(20, ft::SamplerMethod::ddpm, torch::kFloat32);
   config.seed = 11;
@@ -322,6 +347,15 @@ TEST(Sampler, RejectsBadConfigurationClearly) {
     stochastic.smoothing = bad;
     expect_error([&] { run(stochastic); }, "smoothing must lie in [0, 10");
   }
+  stochastic.smoothing = 0.0;
+  stochastic.weighted_smoothing = ft::kMaxSmoothingFrames + 1;
+  expect_error([&] { run(stochastic); }, "weighted_smoothing must lie in [0, 10");
+  stochastic.weighted_smoothing = 1.0;
+  ft::SampleHooks weights;
+  weights.smoothing_weight = torch::ones({2, 3, 1});
+  expect_error([&] { run(stochastic, weights); }, "smoothing_weight must be [2, 4, 1]");
+  weights.smoothing_weight = torch::full({2, 4, 1}, 1.5);
+  expect_error([&] { run(stochastic, weights); }, "smoothing_weight values must lie in [0, 1]");
   partial.start_fraction = 0.01;  // rounds to zero of 10 steps
   ft::SampleHooks with_start;
   with_start.x_start = torch::zeros({2, 4, 3});

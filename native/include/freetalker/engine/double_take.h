@@ -54,7 +54,8 @@ struct DoubleTakeConfig {
   int max_batch = 8;               // clips per batched forward
   bool second_take = true;         // false = first take only (for comparisons)
   bool handshakes = true;          // false (with second_take false) = independent clips: the naive baseline
-  SamplerConfig sampler;           // steps, method, device; sampler.seed is unused (clips carry seeds)
+  SamplerConfig sampler;           // steps, method, device; sampler.seed is unused (clips carry seeds);
+                                   // its weighted_smoothing applies to the frames with speech (speech_smoothing_weight)
   double speech_guidance = 1.0;    // GuidedConditions::speech_scale of both takes (1 = off)
   int speech_guidance_from = 0;    // GuidedConditions::speech_from
   int text_guidance_from = 0;      // GuidedConditions::text_from of the first take

@@ -25,8 +25,9 @@ struct EvalSamplingConfig {
   std::string method = "ddpm";  // ddpm | ddim
   double eta = 0.0;             // DDIM's stochasticity in [0, 1] (sampler.h)
   double smoothing = 0.0;       // σ in frames of the Gaussian over the finished motion (sampler.h)
-  double speech_guidance = 1.0; // GuidedConditions::speech_scale (1 = off)
-  int speech_guidance_from = 0; // GuidedConditions::speech_from
+  double speech_smoothing = GenerateConfig{}.speech_smoothing;  // GenerateConfig::speech_smoothing
+  double speech_guidance = GenerateConfig{}.speech_guidance;    // GuidedConditions::speech_scale (1 = off)
+  int speech_guidance_from = GenerateConfig{}.speech_guidance_from;  // GuidedConditions::speech_from
   int text_guidance_from = GenerateConfig{}.text_guidance_from;  // GuidedConditions::text_from
   bool foot_planting = true;    // GenerateConfig::foot_planting, on sampled clips too
   int max_batch = 8;

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "freetalker/base/assets.h"
+#include "freetalker/base/constants.h"
 #include "freetalker/timeline/generated_motion.h"
 #include "freetalker/timeline/timeline.h"
 
@@ -34,7 +35,9 @@ struct GenerateConfig {
   std::string method = "ddpm";       // ddpm | ddim
   double eta = 0.0;                  // DDIM's stochasticity in [0, 1] (sampler.h); ignored by DDPM
   double smoothing = 0.0;            // σ (model frames) of the Gaussian over the finished motion (sampler.h)
-  double speech_guidance = 1.0;      // > 1 strengthens what speech adds to the motion (guidance.h); 1 = off
+  double speech_smoothing = kDefaultSpeechSmoothing;  // σ (model frames) of a Gaussian over the frames with speech only
+                                                      // (guidance.h, speech_smoothing_weight); 0 = off
+  double speech_guidance = kDefaultSpeechGuidance;    // > 1 strengthens what speech adds to the upper body (guidance.h); 1 = off
   int speech_guidance_from = 0;      // ... only at network timesteps ≥ this (0 = all steps)
   int text_guidance_from = 500;      // a segment's γ > 1 only at network timesteps ≥ this, 1 below (guidance.h; 0 = all)
   std::optional<std::uint64_t> seed; // overrides the timeline's seed

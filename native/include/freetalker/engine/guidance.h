@@ -55,6 +55,13 @@ inline constexpr int kSpeechGuidanceFreeJoints[] = {0, 1, 2, 4, 5, 7, 8, 10, 11}
 // (motion_features.h) has no joints to tell apart: all ones.
 torch::Tensor speech_guidance_columns(int64_t motion_dim);
 
+// Speech smoothing's weight (SampleHooks::smoothing_weight) for a batch's audio [B, N, audio_dim]:
+// [B, N, 1], 1 on the frames with speech (a row not all zero) and easing to 0 over the
+// kSpeechSmoothingFeatherFrames outside them, so where a text-only segment takes over the filter fades
+// out instead of stopping in a frame.
+inline constexpr double kSpeechSmoothingFeatherFrames = 3.0;  // σ of the fade (20-fps frames): 0 at ~0.5 s
+torch::Tensor speech_smoothing_weight(const torch::Tensor& audio);
+
 // How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
 // item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch, γ = 0 only the ∅ branch), plus one
 // silent row for each item with speech when speech_scale ≠ 1. For a guided student (its

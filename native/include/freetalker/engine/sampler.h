@@ -41,6 +41,11 @@ struct SamplerConfig {
   // kMaxSmoothingFrames). A few-step distilled model leaves frame-to-frame jitter a 50-step chain does
   // not; σ 0.6 removes it (docs/MODEL.md, "The draft model"). Inpainted frames stay exact.
   double smoothing = 0.0;
+  // σ in frames of a second Gaussian, blended in frame by frame by SampleHooks::smoothing_weight and
+  // applied before `smoothing` (0 or no weight = off; at most kMaxSmoothingFrames). generate and eval
+  // give it the frames with speech (speech_smoothing_weight, guidance.h): the jitter speech guidance
+  // brings is taken off there, and text-only motion keeps its own (docs/CONDITIONS.md).
+  double weighted_smoothing = 0.0;
   std::uint64_t seed = 0;
   // Partial re-noising (DoubleTake's second take): start from q(x_t | x_start) at this fraction of the
   // chain: step index round(start_fraction·steps) − 1, so 0.9 of 1000 starts at t = 899 (the official
@@ -75,6 +80,9 @@ struct SampleHooks {
   // step k > 0 in sampling order. DDIM with η = 0 and every final step k = 0 draw nothing.
   std::function<torch::Tensor(at::IntArrayRef shape)> noise;
   torch::Tensor x_start;  // required when start_fraction < 1: the motion to re-noise
+  // [B, N, 1], values in [0, 1]: how much of SamplerConfig::weighted_smoothing each frame takes
+  // (x ← x + w·(smooth(x) − x)); empty = none.
+  torch::Tensor smoothing_weight;
 };
 
 // x [B, N, D] filtered along N by a normalised Gaussian of σ = sigma frames (radius ⌈3σ⌉, edges
@@ -82,7 +90,8 @@ struct SampleHooks {
 torch::Tensor smooth_over_time(const torch::Tensor& x, double sigma);
 
 // Runs the chain and returns x_0 ([B, N, D], config.dtype on config.device); the last step returns
-// the (inpainted, edited) x̂0 itself, smoothed when config.smoothing > 0. Throws ft::Error for bad
+// the (inpainted, edited) x̂0 itself, smoothed where hooks.smoothing_weight says when
+// config.weighted_smoothing > 0, then everywhere when config.smoothing > 0. Throws ft::Error for bad
 // shapes/config, ft::Cancelled on cancel.
 torch::Tensor sample(const X0Predictor& predict, at::IntArrayRef shape, const NoiseSchedule& base,
                      const SamplerConfig& config, const SampleHooks& hooks = {});
