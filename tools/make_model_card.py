@@ -126,17 +126,20 @@ def main():
                   "train --latent 256 --layers 4 --heads 4 --ff 512 --frames 120 --batch 16 --loss mse --text-encoder "
                   "minilm --stats windows --speech-normalization span: 4522 steps at lr 3e-4 (seed 7), then 1000 each "
                   "at 1e-4, 5e-5 and 2e-5 (seeds 8, 9, 10); then retuned to the noise schedule with SNR / 64 (--noise-shift 8): "
-                  "2000 steps at 1e-4 (seed 11), 1000 each at 5e-5 and 2e-5 (seeds 12, 13))",
+                  "2000 steps at 1e-4 (seed 11), 1000 each at 5e-5 and 2e-5 (seeds 12, 13); then a second cycle on it: "
+                  "4000 steps at 1e-4, 1500 each at 5e-5 and 2e-5 (seeds 14, 15, 16))",
         "steps": training.get("step"),
         "training_hours": round(training.get("wall_seconds", 0) / 3600, 2),
         "training_device": training.get("device"),
         "final_loss": (training.get("losses") or [None])[-1],
         "metrics": metrics,
-        "limitations": "Trained for under three hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
-                       "one speaker (BEAT2) plus synthesised speech. On unseen speech its hands move at half of real speed "
-                       "and its body jerk is 5x real's (Gestures: Lively brings it to 1.3x); held-out phrasings of actions "
-                       "are performed exactly one time in fifteen and in the right family two times in five (three seeds); "
-                       "the feet slide in 1.4 % of steps (real motion 0.6 %). See docs/MODEL.md.",
+        "limitations": "Trained for about four hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
+                       "one speaker (BEAT2) plus synthesised speech. Measured as generate runs it by default (gamma 2.5 from "
+                       "timestep 500, speech guidance 3 with speech smoothing 1.6, feet planted): on unseen speech its hands "
+                       "move at four fifths of real speed with body jerk 1.2x real's, but its beats are not timed to the "
+                       "speech; held-out phrasings of actions are performed exactly one time in five and in the right family "
+                       "four times in five (three seeds); the feet slide in 1.6 % of held-out steps (real motion 0.6 %) and "
+                       "walks glide. See docs/MODEL.md.",
     }
     if a.draft is not None:
         card.update(draft_card(manifest, a.draft))

@@ -8,7 +8,8 @@
 # checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
 # (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5, then the same
 # weights retuned to a noisier schedule (--noise-shift 8) for 2 × FINE_STEPS at 1e-4 and FINE_STEPS at
-# each of 5e-5 and 2e-5 (11522 steps in all); Ctrl-C saves a checkpoint at any time. Needs the build
+# each of 5e-5 and 2e-5, then a second such cycle of 4, 1.5 and 1.5 × FINE_STEPS (18522 steps in all);
+# Ctrl-C saves a checkpoint at any time. Needs the build
 # (./setup.sh) and ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
@@ -54,7 +55,19 @@ for lr in 1e-4 5e-5 2e-5; do
     --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 done
 
-"$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --text-gamma 1 --sweep-clips 2 \
+# Then a second cycle of falling rates on the shifted schedule (a warm restart): 4 × FINE_STEPS at 1e-4,
+# then 1.5 × FINE_STEPS each at 5e-5 and 2e-5. It doubled the held-out phrasings performed exactly and took
+# the same kind from 60 % to 83 % (docs/MODEL.md, "The 18522-step default").
+phase=0
+for lr in 1e-4 5e-5 2e-5; do
+  phase=$((phase + 1))
+  shifted=$((shifted + (phase == 1 ? 4 * fine : 3 * fine / 2)))
+  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
+    --log-every 100 --checkpoint-every 500 --seed "$((13 + phase))" --loss mse \
+    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+done
+
+"$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --sweep-clips 2 \
   --baselines none --threads "${FT_THREADS:-0}"
 "$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval-speech" --speech "$work/unseen-speech" --speech-seconds 30 \

@@ -225,6 +225,7 @@ void add_eval_command(CLI::App& app) {
     report["sampling"] = {{"steps", opt->sampling.steps}, {"method", opt->sampling.method}, {"eta", opt->sampling.eta},
                           {"smoothing", opt->sampling.smoothing}, {"batch", opt->sampling.max_batch},
                           {"speech_guidance", opt->sampling.speech_guidance},
+                          {"speech_smoothing", opt->sampling.speech_smoothing},
                           {"speech_guidance_from", opt->sampling.speech_guidance_from},
                           {"text_guidance_from", opt->sampling.text_guidance_from},
                           {"foot_planting", opt->sampling.foot_planting}};
