@@ -3,9 +3,9 @@
 "Lively" (the default) strengthens what speech adds to the upper body (speech guidance) and smooths the
 frames with speech to take off the jitter that guidance brings (speech smoothing, docs/CONDITIONS.md):
 the engine's own defaults (ft.DEFAULT_SPEECH_GUIDANCE and ft.DEFAULT_SPEECH_SMOOTHING; a test checks they
-agree). With the bundled default model the hands on unseen speech move at two thirds of real speed
-with body jerk 1.1× real, where "As trained" (speech as the model hears it) gives half of real speed and
-jerk 4.9×. Text-only segments are the same either way.
+agree). With the bundled default model the body jerk on unseen speech is 1.2× real's and the hands move
+at four fifths of real speed, where "As trained" (speech as the model hears it) gives jerk 5.6× real's
+and two thirds of real hand speed. Text-only segments are the same either way.
 """
 from __future__ import annotations
 
