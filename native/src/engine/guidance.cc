@@ -196,8 +196,8 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     };
     if (mixed_now) add_rows(plan->mixed_index, plan->batch, mixed);
     if (speech_now) add_rows(plan->silent_index, plan->batch + mixed, silent);
-    if (x_rows.size() == 1 && !plan->gamma_rows.defined())  // nothing extra now: the primary rows alone
-      return net->forward(x_t, t, text_rows[0], audio_rows[0], torch::Tensor());
+    if (x_rows.size() == 1)  // nothing extra now: the primary rows alone
+      return net->forward(x_t, t, text_rows[0], audio_rows[0], gamma_rows.empty() ? torch::Tensor() : gamma_rows[0]);
     const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), torch::cat(text_rows), torch::cat(audio_rows),
                                            gamma_rows.empty() ? torch::Tensor() : torch::cat(gamma_rows));
 
