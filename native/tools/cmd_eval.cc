@@ -91,7 +91,7 @@ void print_table(const nlohmann::json& report) {
 
 void print_speech_table(const nlohmann::json& realism) {
   const char* keys[] = {"body_speed", "hand_speed", "body_acceleration", "body_jerk", "fast_frames", "beat_consistency",
-                        "energy_follow"};
+                        "beat_alignment", "energy_follow"};
   std::printf("\nunseen speech (%s, first %.0f s, %zu seeds), against %s motion on its own speech:\n%-20s %12s",
               realism["speech_dir"].get<std::string>().c_str(), realism["max_seconds"].get<double>(), realism["seeds"].size(),
               realism["reference"]["source"].get<std::string>().c_str(), "metric", "reference");
@@ -105,9 +105,11 @@ void print_speech_table(const nlohmann::json& realism) {
     std::printf("\n");
   }
   if (realism["reference"].contains("beat_chance"))
-    std::printf("%-20s %12s   (%s motion on this speech instead of its own: the metric's chance level here)\n",
+    std::printf("%-20s %12s   (%s motion on this speech instead of its own: the metric's chance level here;"
+                " its beat_alignment %s)\n",
                 "beat_consistency", cell(realism["reference"]["beat_chance"]["mean"], "%.3f").c_str(),
-                realism["reference"]["source"].get<std::string>().c_str());
+                realism["reference"]["source"].get<std::string>().c_str(),
+                cell(at(realism, "/reference/beat_chance/alignment_mean"), "%.3f").c_str());
   for (const auto& s : realism["subjects"].items()) {
     std::printf("targets, %s:", s.key().c_str());
     for (const auto& t : s.value()["targets"].items()) std::printf(" %s %s;", t.key().c_str(), t.value().get<bool>() ? "yes" : "NO");

@@ -52,41 +52,88 @@ void BeatConfig::validate() const {
   if (!(sigma > 0) || !std::isfinite(sigma)) throw Error("BeatConfig: 'sigma' must be > 0");
 }
 
-BeatReport beat_consistency(const Matrix& positions, double fps, const std::vector<double>& onset_seconds,
-                            const BeatConfig& config) {
-  config.validate();
-  check_metric_positions(positions, fps, 3, "beat_consistency", "positions");
+namespace {
+
+// Onset seconds → sorted frames; throws naming the bad entry.
+std::vector<double> onset_frames(const std::vector<double>& onset_seconds, double fps, const std::string& where) {
   std::vector<double> onsets;
   onsets.reserve(onset_seconds.size());
   for (size_t i = 0; i < onset_seconds.size(); ++i) {
     if (!std::isfinite(onset_seconds[i]))
-      throw Error("beat_consistency: 'onset_seconds[" + std::to_string(i) + "]' is not finite");
-    onsets.push_back(onset_seconds[i] * fps);  // in frames
+      throw Error(where + ": 'onset_seconds[" + std::to_string(i) + "]' is not finite");
+    onsets.push_back(onset_seconds[i] * fps);
   }
   std::sort(onsets.begin(), onsets.end());
+  return onsets;
+}
 
+// The strict local minima of the smoothed mean joint speed.
+std::vector<int> motion_beats(const Matrix& positions, double fps, const BeatConfig& config) {
   // The shared Gaussian filter works on Vec3; the speed rides in x.
   const std::vector<double> raw = mean_joint_speed(positions, fps);
   std::vector<Vec3> packed(raw.size(), Vec3::Zero());
   for (size_t t = 0; t < raw.size(); ++t) packed[t].x() = raw[t];
   packed = detail::gaussian_smooth(packed, config.speed_smoothing_sigma);
-
-  BeatReport report;
-  report.onsets = int(onsets.size());
+  std::vector<int> beats;
   for (size_t t = 1; t + 1 < packed.size(); ++t)
-    if (packed[t].x() < packed[t - 1].x() && packed[t].x() <= packed[t + 1].x()) report.beat_frames.push_back(int(t));
-  report.motion_beats = int(report.beat_frames.size());
-  if (onsets.empty() || report.beat_frames.empty()) return report;
+    if (packed[t].x() < packed[t - 1].x() && packed[t].x() <= packed[t + 1].x()) beats.push_back(int(t));
+  return beats;
+}
+
+// Mean over beats of exp(−d² / 2σ²), d = frames to the nearest onset (sorted); 0 without beats or onsets.
+double score_beats(const std::vector<int>& beats, const std::vector<double>& onsets, double sigma) {
+  if (onsets.empty() || beats.empty()) return 0.0;
   double total = 0;
-  for (int beat : report.beat_frames) {
+  for (int beat : beats) {
     const auto next = std::lower_bound(onsets.begin(), onsets.end(), double(beat));
     double d = std::numeric_limits<double>::infinity();
     if (next != onsets.end()) d = *next - beat;
     if (next != onsets.begin()) d = std::min(d, beat - *std::prev(next));
-    total += std::exp(-d * d / (2.0 * config.sigma * config.sigma));
+    total += std::exp(-d * d / (2.0 * sigma * sigma));
   }
-  report.score = total / double(report.motion_beats);
+  return total / double(beats.size());
+}
+
+}  // namespace
+
+BeatReport beat_consistency(const Matrix& positions, double fps, const std::vector<double>& onset_seconds,
+                            const BeatConfig& config) {
+  config.validate();
+  check_metric_positions(positions, fps, 3, "beat_consistency", "positions");
+  const std::vector<double> onsets = onset_frames(onset_seconds, fps, "beat_consistency");
+  BeatReport report;
+  report.onsets = int(onsets.size());
+  report.beat_frames = motion_beats(positions, fps, config);
+  report.motion_beats = int(report.beat_frames.size());
+  report.score = score_beats(report.beat_frames, onsets, config.sigma);
   return report;
+}
+
+BeatAlignment beat_alignment(const Matrix& positions, double fps, const std::vector<double>& onset_seconds,
+                             double min_shift_seconds, const BeatConfig& config) {
+  config.validate();
+  check_metric_positions(positions, fps, 3, "beat_alignment", "positions");
+  if (!(min_shift_seconds > 0) || !std::isfinite(min_shift_seconds))
+    throw Error("beat_alignment: 'min_shift_seconds' must be > 0");
+  const std::vector<double> onsets = onset_frames(onset_seconds, fps, "beat_alignment");
+  const std::vector<int> beats = motion_beats(positions, fps, config);
+  BeatAlignment out;
+  out.score = score_beats(beats, onsets, config.sigma);
+  if (beats.empty() || onsets.empty()) return out;
+  const double frames = double(positions.rows());
+  const int first = int(std::ceil(min_shift_seconds * fps)), last = int(std::floor(frames - min_shift_seconds * fps));
+  double sum = 0;
+  std::vector<double> moved(onsets.size());
+  for (int shift = first; shift <= last; ++shift) {
+    for (size_t i = 0; i < onsets.size(); ++i) moved[i] = std::fmod(onsets[i] + shift, frames);
+    std::sort(moved.begin(), moved.end());
+    sum += score_beats(beats, moved, config.sigma);
+    ++out.shifts;
+  }
+  if (out.shifts == 0) return out;
+  out.shifted = sum / double(out.shifts);
+  out.alignment = out.score - out.shifted;
+  return out;
 }
 
 void FootSkatingConfig::validate() const {

@@ -79,11 +79,11 @@ json mean_of(const std::vector<SpeechMotionMetrics>& all) {
   for (const auto& x : all) {
     m.body_speed += x.body_speed, m.hand_speed += x.hand_speed, m.body_acceleration += x.body_acceleration;
     m.body_jerk += x.body_jerk, m.fast_frames += x.fast_frames, m.beat_consistency += x.beat_consistency;
-    m.energy_follow += x.energy_follow;
+    m.beat_alignment += x.beat_alignment, m.energy_follow += x.energy_follow;
   }
   const double n = std::max<size_t>(1, all.size());
   for (double* v : {&m.body_speed, &m.hand_speed, &m.body_acceleration, &m.body_jerk, &m.fast_frames, &m.beat_consistency,
-                    &m.energy_follow})
+                    &m.beat_alignment, &m.energy_follow})
     *v /= n;
   return m.to_json();
 }
@@ -102,7 +102,9 @@ json ratios_and_targets(const json& mean, const json& reference) {
       {"body_jerk_at_most_2x", ratios["body_jerk"].get<double>() <= kJerkRatioMax},
       {"fast_frames_at_most_1pc", mean["fast_frames"].get<double>() <= kFastFramesMax},
       {"beat_consistency_at_least_reference_minus_0.02",
-       mean["beat_consistency"].get<double>() >= reference["beat_consistency"].get<double>() - kBeatMargin}};
+       mean["beat_consistency"].get<double>() >= reference["beat_consistency"].get<double>() - kBeatMargin},
+      {"beat_alignment_at_least_reference_minus_0.02",
+       mean["beat_alignment"].get<double>() >= reference["beat_alignment"].get<double>() - kBeatMargin}};
   return {{"ratio_to_reference", ratios}, {"targets", targets}};
 }
 
@@ -163,10 +165,10 @@ json reference_metrics(const SpeechRealismConfig& config, const TrainingDataset&
 // file's, over the frames both have. Speech onsets are dense, so beat consistency is high by chance
 // (BeatConfig's note), and how high depends on the speech: this is that level on the very speech the
 // subjects hear, the floor to read their scores against (issue 16's bar compares with real motion on
-// its OWN speech, a different recording).
+// its OWN speech, a different recording). Its beat alignment is the same check for that measure: ≈ 0.
 json beat_chance(const std::vector<Matrix>& real, const std::vector<SpeechFile>& speech) {
   json files = json::array();
-  double sum = 0;
+  double sum = 0, alignment_sum = 0;
   for (const SpeechFile& heard : speech)
     for (const Matrix& positions : real) {
       const Eigen::Index frames = std::min<Eigen::Index>(positions.rows(), Eigen::Index(heard.seconds * kFps));
@@ -174,11 +176,13 @@ json beat_chance(const std::vector<Matrix>& real, const std::vector<SpeechFile>&
       std::vector<double> onsets;
       for (const double t : heard.onsets)
         if (t * kFps < double(frames)) onsets.push_back(t);
-      const double score = beat_consistency(positions.topRows(frames), kFps, onsets).score;
-      files.push_back({{"file", heard.path.filename().string()}, {"beat_consistency", score}});
-      sum += score;
+      const BeatAlignment beats = beat_alignment(positions.topRows(frames), kFps, onsets);
+      files.push_back({{"file", heard.path.filename().string()}, {"beat_consistency", beats.score},
+                       {"beat_alignment", beats.alignment}});
+      sum += beats.score, alignment_sum += beats.alignment;
     }
-  return {{"files", files}, {"mean", files.empty() ? 0.0 : sum / double(files.size())}};
+  const double n = double(std::max<size_t>(1, files.size()));
+  return {{"files", files}, {"mean", sum / n}, {"alignment_mean", alignment_sum / n}};
 }
 
 }  // namespace
@@ -192,7 +196,7 @@ void SpeechRealismConfig::validate() const {
 json SpeechMotionMetrics::to_json() const {
   return {{"body_speed", body_speed},       {"hand_speed", hand_speed},   {"body_acceleration", body_acceleration},
           {"body_jerk", body_jerk},         {"fast_frames", fast_frames}, {"beat_consistency", beat_consistency},
-          {"energy_follow", energy_follow}};
+          {"beat_alignment", beat_alignment},       {"energy_follow", energy_follow}};
 }
 
 SpeechMotionMetrics measure_speech_motion(const Matrix& p, const MatrixF& speech, const std::vector<double>& onsets) {
@@ -216,7 +220,9 @@ SpeechMotionMetrics measure_speech_motion(const Matrix& p, const MatrixF& speech
   m.body_acceleration = body_difference(p, 2);
   m.body_jerk = body_difference(p, 3);
   m.fast_frames = double(fast) / double(p.rows() - 1);
-  m.beat_consistency = beat_consistency(p, kFps, onsets).score;
+  const BeatAlignment beats = beat_alignment(p, kFps, onsets);
+  m.beat_consistency = beats.score;
+  m.beat_alignment = beats.alignment;
   std::vector<double> voice;
   for (Eigen::Index t = 0; t < std::min<Eigen::Index>(speech.rows(), Eigen::Index(motion_energy.size())); ++t)
     voice.push_back(speech(t, kAudioEnergy));

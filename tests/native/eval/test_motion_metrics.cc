@@ -256,6 +256,35 @@ TEST(MotionMetrics, BeatConsistencyIsHighOnBeatAndLowHalfABeatOff) {
   expect_error([&] { ft::beat_consistency(motion, fps, on_beat, bad); }, "'sigma'");
 }
 
+// Dense onsets score high by chance; beat alignment takes that level away. Beats on the onsets stand far
+// above the same onsets shifted; dense random onsets score high on the raw score yet align at ≈ 0.
+TEST(MotionMetrics, BeatAlignmentIsTheScoreAboveShiftedOnsetsAndNoneForUnrelatedOnsets) {
+  const double fps = 20.0;
+  const int period = 20;
+  const ft::Matrix motion = beating_motion(400, period, fps);
+  std::vector<double> on_beat, dense;
+  for (int k = 0; k * period < 400; ++k) on_beat.push_back(k * period / fps);
+  const ft::BeatAlignment aligned = ft::beat_alignment(motion, fps, on_beat);
+  EXPECT_GT(aligned.score, 0.99);
+  EXPECT_EQ(aligned.shifts, 400 - 2 * 20 + 1);   // every frame from 1 s to 19 s
+  EXPECT_GT(aligned.shifted, 0.2);                // a circular shift moves the beat train off phase
+  EXPECT_LT(aligned.shifted, 0.5);
+  EXPECT_NEAR(aligned.alignment, aligned.score - aligned.shifted, 1e-12);
+
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> when(0.0, 400 / fps);
+  for (int i = 0; i < 80; ++i) dense.push_back(when(rng));   // 4 per second, as aubio finds in speech
+  const ft::BeatAlignment unrelated = ft::beat_alignment(motion, fps, dense);
+  EXPECT_GT(unrelated.score, 0.6);                 // the raw score calls this motion well on the beat
+  EXPECT_LT(std::abs(unrelated.alignment), 0.06);  // it is not
+
+  const ft::BeatAlignment too_short = ft::beat_alignment(motion.topRows(30), fps, on_beat);
+  EXPECT_EQ(too_short.shifts, 0);
+  EXPECT_EQ(too_short.alignment, 0.0);
+  expect_error([&] { ft::beat_alignment(motion, fps, on_beat, 0.0); }, "'min_shift_seconds'");
+  expect_error([&] { ft::beat_alignment(motion, fps, {0.5, std::nan("")}); }, "beat_alignment: 'onset_seconds[1]'");
+}
+
 // ---------------------------------------------------------------------------------- foot skating
 
 // The neutral skeleton standing still, with its whole body moved by `root(t)` (seconds → metres).
@@ -468,4 +497,12 @@ TEST(SpeechRealism, ReportsTheBeatScoreRealMotionGetsByChanceOnTheSameSpeech) {
   const double own = report["reference"]["mean"]["beat_consistency"].get<double>();
   std::printf("beat consistency: BEAT2 motion on its own speech %.3f, on another take (20 s) %.3f\n", own, replay_beat);
   EXPECT_GT(replay_beat, own - 0.1);   // high by chance: the bar (own − 0.02) is within reach of unrelated motion
+  // Beat alignment removes that chance level: unrelated motion aligns at ≈ 0, in the subject's figures
+  // and in the chance block alike.
+  const double replay_alignment = report["subjects"]["replay"]["mean"]["beat_alignment"].get<double>();
+  EXPECT_NEAR(chance["alignment_mean"].get<double>(), replay_alignment, 1e-3);
+  EXPECT_LT(std::abs(replay_alignment), 0.03);
+  std::printf("beat alignment: BEAT2 motion on its own speech %.3f, on another take %.3f\n",
+              report["reference"]["mean"]["beat_alignment"].get<double>(), replay_alignment);
+  EXPECT_TRUE(report["subjects"]["replay"]["targets"].contains("beat_alignment_at_least_reference_minus_0.02"));
 }

@@ -16,6 +16,7 @@
 //   double div = ft::diversity(ft::apply_feature_scale(kin_gen, scale)); // same units as the FD
 //
 //   ft::BeatReport b = ft::beat_consistency(gen, 20.0, ft::detect_onsets(audio.samples));
+//   ft::BeatAlignment a = ft::beat_alignment(gen, 20.0, onsets);        // a.alignment: above chance
 //   ft::FootSkatingReport f = ft::measure_foot_skating(gen, 20.0);
 //   double ssim = ft::feature_ssim(gen_feats, gt_feats, model_mean, model_std);
 //
@@ -136,6 +137,22 @@ struct BeatReport {
 };
 BeatReport beat_consistency(const Matrix& positions, double fps, const std::vector<double>& onset_seconds,
                             const BeatConfig& config = {});
+
+// Beat alignment: how much of beat_consistency is the motion's timing rather than the speech's onset
+// density. Dense onsets score high by chance, and how high depends on the recording (0.33 to 0.84 over
+// six files of unseen speech for the same real motion), so scores on different speech do not compare.
+// Here the same motion's beats are scored again against the onsets shifted circularly by every whole
+// frame from min_shift_seconds to T/fps − min_shift_seconds (an onset pushed past the end re-enters at
+// the start: the density stays), and alignment = score − the mean of those shifted scores. Motion that
+// ignores the speech scores ≈ 0 on any speech; motion whose beats sit on the onsets scores > 0.
+struct BeatAlignment {
+  double score = 0;       // beat_consistency on the onsets as they are
+  double shifted = 0;     // its mean over the circular shifts
+  double alignment = 0;   // score − shifted
+  int shifts = 0;         // 0 when the motion is too short for any shift (alignment 0) or has no beats
+};
+BeatAlignment beat_alignment(const Matrix& positions, double fps, const std::vector<double>& onset_seconds,
+                             double min_shift_seconds = 1.0, const BeatConfig& config = {});
 
 // ---------------------------------------------------------------------------------------------------
 // Foot skating. For each foot joint (SMPL-X left_ankle 7, right_ankle 8, left_foot 10, right_foot 11),

@@ -13,14 +13,18 @@
 //   body_acceleration        mean |second difference| · fps² over body samples, m/s²
 //   body_jerk                mean |third difference| · fps³ over body samples, m/s³
 //   fast_frames              share of frames where any of the 55 joints moves faster than 5 m/s
-//   beat_consistency         motion_metrics.h's score against the speech's onsets
+//   beat_consistency         motion_metrics.h's score against the speech's onsets (high by chance:
+//                            how high depends on the recording's onset density)
+//   beat_alignment           motion_metrics.h's: that score minus its mean over circularly shifted
+//                            onsets, so ≈ 0 for motion that ignores the speech, on any recording
 //   energy_follow            Pearson r between speech energy (the energy feature) and body + hand mean
 //                            joint speed, both averaged over a sliding 1-s window: does the motion
 //                            grow with the voice?
 // The reference is every clip of `reference_source` in the dataset (real motion with its own speech);
 // each subject gets per-file values, their mean, the ratios of the mean to the reference's, and a
 // `targets` block with issue 16's bars (speeds within 0.5–2×, jerk ≤ 2×, fast frames ≤ 1 %, beat
-// consistency ≥ reference − 0.02).
+// consistency ≥ reference − 0.02, read literally and as beat alignment ≥ reference − 0.02: the reference
+// hears other speech, so only the alignment compares like with like).
 #pragma once
 
 #include <atomic>
@@ -47,7 +51,7 @@ struct SpeechRealismConfig {
 
 struct SpeechMotionMetrics {
   double body_speed = 0, hand_speed = 0, body_acceleration = 0, body_jerk = 0, fast_frames = 0;
-  double beat_consistency = 0, energy_follow = 0;
+  double beat_consistency = 0, beat_alignment = 0, energy_follow = 0;
   nlohmann::json to_json() const;
 };
 
