@@ -196,7 +196,8 @@ class Mirror:
             time = self.linear("time_mlp.2", torch.nn.functional.silu(self.linear("time_mlp.0", table[t])))
             if text is None:
                 text = torch.zeros(1, self.config["text_dim"])
-            first = self.linear("token_in", torch.cat([self.linear("text_in", text), time], -1)).unsqueeze(1)
+            gain = self.config.get("text_gain", 1.0)  # DenoiserConfig::text_gain
+            first = self.linear("token_in", torch.cat([self.linear("text_in", text * gain), time], -1)).unsqueeze(1)
             frames = self.linear("token_in", torch.cat([self.linear("audio_in", audio), self.linear("motion_in", x)], -1))
             if "text_frames_in.weight" in self.w:   # DenoiserConfig::text_frames: text scaled to unit rms
                 frames = frames + self.linear("text_frames_in", text * math.sqrt(text.shape[-1])).unsqueeze(1)

@@ -112,6 +112,11 @@ void add_train_command(CLI::App& app) {
                   "divide the noise schedule's SNR by this squared at every step (1 = plain cosine); a resumed model is "
                   "retuned to it (0 = a new model's 1, a resumed model's own; docs/MODEL.md)")
       ->capture_default_str();
+  sub->add_option("--text-gain", c.text_gain,
+                  "token 0 reads the text embedding times this (√384 ≈ 19.6 puts MiniLM's at the other inputs' pace); "
+                  "a resumed model is regrown to it as the same function (0 = a new model's 1, a resumed model's own; "
+                  "docs/MODEL.md)")
+      ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();
   sub->add_option("--distill-from", c.distill_from,

@@ -78,6 +78,9 @@ void DenoiserConfig::validate() const {
   if (!(noise_shift >= 1.0 && noise_shift <= kMaxNoiseShift))  // also rejects NaN
     throw Error("denoiser config: 'noise_shift' = " + std::to_string(noise_shift) + " must be in [1, " +
                 std::to_string(static_cast<int>(kMaxNoiseShift)) + "]");
+  if (!(text_gain > 0.0 && text_gain <= kMaxTextGain))
+    throw Error("denoiser config: 'text_gain' = " + std::to_string(text_gain) + " must be in (0, " +
+                std::to_string(static_cast<int>(kMaxTextGain)) + "]");
   if (!(guidance_max >= 0.0 && guidance_max <= kMaxGuidance))
     throw Error("denoiser config: 'guidance_max' = " + std::to_string(guidance_max) + " must be in [0, " +
                 std::to_string(static_cast<int>(kMaxGuidance)) + "]");
@@ -100,6 +103,7 @@ nlohmann::json DenoiserConfig::to_json() const {
   if (text_frames) j["text_frames"] = text_frames;  // absent: the files of models without it stay as they were
   if (guidance_max > 0) j["guidance_max"] = guidance_max;
   if (noise_shift != 1.0) j["noise_shift"] = noise_shift;
+  if (text_gain != 1.0) j["text_gain"] = text_gain;
   return j;
 }
 
@@ -112,7 +116,8 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
       {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
   const std::pair<const char*, double*> real_fields[] = {
-      {"dropout", &config.dropout}, {"guidance_max", &config.guidance_max}, {"noise_shift", &config.noise_shift}};
+      {"dropout", &config.dropout}, {"guidance_max", &config.guidance_max}, {"noise_shift", &config.noise_shift},
+      {"text_gain", &config.text_gain}};
   for (const auto& [key, value] : j.items()) {
     double* real = nullptr;
     for (const auto& [name, field] : real_fields)
@@ -234,7 +239,7 @@ torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tenso
     guidance_token = guidance_mlp_->forward(sinusoids_at(gamma * kGuidanceEmbeddingScale, config_.latent_dim));
     time_token = time_token + guidance_token;
   }
-  const torch::Tensor text_token = text_in_->forward(text);
+  const torch::Tensor text_token = text_in_->forward(config_.text_gain == 1.0 ? text : text * config_.text_gain);
   const torch::Tensor first = token_in_->forward(torch::cat({text_token, time_token}, -1)).unsqueeze(1);
   torch::Tensor frame_tokens = token_in_->forward(torch::cat({audio_in_->forward(audio), motion_in_->forward(x_t)}, -1));
   // γ reaches every frame token directly too: through token 0 alone (as text does) the measured

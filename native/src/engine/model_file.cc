@@ -212,6 +212,17 @@ void ModelBundle::reshape(const DenoiserConfig& new_config) {
   denoiser = rebuilt;
 }
 
+void ModelBundle::set_text_gain(double gain) {
+  DenoiserConfig regained = config;
+  regained.text_gain = gain;
+  regained.validate();
+  {
+    torch::NoGradGuard no_grad;
+    denoiser->named_parameters()["text_in.weight"].mul_(config.text_gain / gain);
+  }
+  reshape(regained);
+}
+
 ModelBundle load_model(const std::string& path) {
   const NpzFile archive = read_archive(path);
   const nlohmann::json manifest = read_manifest(path, archive);

@@ -48,6 +48,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
     j["distill"] = {{"teacher", c.distill_from}, {"steps", c.distill_steps}, {"substeps", c.distill_substeps}};
   if (c.distill_guidance > 0) j["distill"]["guidance"] = c.distill_guidance;
   if (c.noise_shift > 0) j["noise_shift"] = c.noise_shift;
+  if (c.text_gain > 0) j["text_gain"] = c.text_gain;
   return j;
 }
 
@@ -200,6 +201,15 @@ void retune_noise_shift(ModelBundle& model, const TrainerConfig& config, int ste
   model.reshape(shifted);
 }
 
+// A resumed model asked for another text gain starts as the same function and learns text at the new
+// pace from here on; the record says from which step.
+void regain_text(ModelBundle& model, const TrainerConfig& config, int step) {
+  if (config.text_gain <= 0 || config.text_gain == model.config.text_gain) return;
+  model.training["text_gain_changes"].push_back(
+      {{"step", step}, {"text_gain_from", model.config.text_gain}, {"text_gain_to", config.text_gain}});
+  model.set_text_gain(config.text_gain);
+}
+
 StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDataset& data) {
   StartingPoint start;
   start.resumed = std::filesystem::exists(config.model);
@@ -228,10 +238,12 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
     const auto wall = model.training.find("wall_seconds");
     if (wall != model.training.end() && wall->is_number()) start.wall_before = wall->get<double>();
     retune_noise_shift(model, config, start.step);
+    regain_text(model, config, start.step);
   } else {
     // The data decides the feature sizes; the caller's config decides the network's shape.
     DenoiserConfig shape = config.denoiser;
     if (config.noise_shift > 0) shape.noise_shift = config.noise_shift;
+    if (config.text_gain > 0) shape.text_gain = config.text_gain;
     shape.motion_dim = data.motion_dim;
     shape.audio_dim = data.audio_dim;
     shape.text_dim = data.text_dim;
@@ -421,11 +433,13 @@ void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const 
                      int at_step, const std::vector<double>& losses, const std::vector<int>& loss_steps,
                      double wall_seconds, const torch::Device& device, const std::vector<std::string>& captions) {
   const nlohmann::json changes = model.training.value("schedule_changes", nlohmann::json::array());
+  const nlohmann::json gain_changes = model.training.value("text_gain_changes", nlohmann::json::array());
   model.training = {{"step", at_step},          {"losses", losses},
                     {"log_every", config.log_every}, {"config", config_json(run)},
                     {"wall_seconds", wall_seconds},
                     {"device", device.str()},   {"captions", captions}};
   if (!changes.empty()) model.training["schedule_changes"] = changes;  // kept across every later run
+  if (!gain_changes.empty()) model.training["text_gain_changes"] = gain_changes;
   // A run that ends off a multiple of log_every logs its last, shorter interval too, so the curve's
   // x axis needs these steps; a record that lacks some of them keeps lacking them.
   if (loss_steps.size() == losses.size()) model.training["loss_steps"] = loss_steps;
@@ -486,6 +500,8 @@ void TrainerConfig::validate() const {
   if (distill_guidance > 0 && distill_from.empty()) bad("distill_guidance", "needs distill_from (a teacher)");
   if (!(noise_shift == 0.0 || (noise_shift >= 1.0 && noise_shift <= kMaxNoiseShift)))
     bad("noise_shift", "must be 0 (the model's own) or in [1, " + std::to_string(static_cast<int>(kMaxNoiseShift)) + "]");
+  if (!(text_gain >= 0.0 && text_gain <= kMaxTextGain))
+    bad("text_gain", "must be 0 (the model's own) or in (0, " + std::to_string(static_cast<int>(kMaxTextGain)) + "]");
   builtin_text.validate();
   denoiser.validate();
 }

@@ -266,6 +266,31 @@ TEST(Denoiser, TheNoiseShiftIsPartOfTheConfigButNotOfTheNetwork) {
   expect_error([&] { ft::DenoiserConfig::from_json(bad); }, "'noise_shift' must be a number");
 }
 
+// The text gain multiplies what token 0 reads of the text (so the text embedding moves the output as
+// much as a gain-1 net's embedding times the gain would), adds no weight, is stored only when it is
+// not 1, and is range-checked.
+TEST(Denoiser, TheTextGainScalesTheTextToken0Reads) {
+  ft::Denoiser plain = tiny_net(5);
+  ft::DenoiserConfig config = tiny_config();
+  EXPECT_FALSE(config.to_json().contains("text_gain"));
+  config.text_gain = 4.0;
+  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).text_gain, 4.0);
+  EXPECT_EQ(config.parameter_count(), tiny_config().parameter_count());
+  torch::manual_seed(5);
+  ft::Denoiser gained(config);
+  gained->eval();
+  Inputs in = random_inputs(tiny_config(), 2, 6, 8);
+  const torch::Tensor from_gained = run(gained, in);
+  EXPECT_FALSE(torch::allclose(from_gained, run(plain, in), 1e-4, 1e-4));
+  in.text = in.text * 4.0;
+  EXPECT_TRUE(torch::allclose(from_gained, run(plain, in), 1e-5, 1e-5));
+  nlohmann::json bad = config.to_json();
+  bad["text_gain"] = 0.0;
+  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'text_gain' = 0.0");
+  bad["text_gain"] = "4";
+  expect_error([&] { ft::DenoiserConfig::from_json(bad); }, "'text_gain' must be a number");
+}
+
 TEST(Denoiser, BadInputsThrowClearErrors) {
   ft::Denoiser net = tiny_net();
   const ft::DenoiserConfig& c = net->config();

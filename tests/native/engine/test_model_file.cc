@@ -122,6 +122,26 @@ TEST_F(ModelFile, RoundTripKeepsEverythingAndGivesBitwiseEqualOutputs) {
                            sample_output(original.denoiser, original.config)));
 }
 
+// Regrowing to another text gain keeps the function (only how fast training moves text changes), and the
+// file keeps the gain.
+TEST_F(ModelFile, SetTextGainKeepsEveryOutputAndIsSaved) {
+  ft::ModelBundle model = small_model();
+  model.denoiser->eval();
+  const torch::Tensor before = sample_output(model.denoiser, model.config);
+  model.set_text_gain(16.0);
+  EXPECT_EQ(model.config.text_gain, 16.0);
+  EXPECT_EQ(model.denoiser->config().text_gain, 16.0);
+  EXPECT_FALSE(model.denoiser->is_training());
+  EXPECT_TRUE(torch::allclose(sample_output(model.denoiser, model.config), before, 1e-5, 1e-5));
+  const std::string path = (dir_ / "gained.ftm").string();
+  ft::save_model(path, model);
+  ft::ModelBundle loaded = ft::load_model(path);
+  EXPECT_EQ(loaded.config.text_gain, 16.0);
+  EXPECT_TRUE(torch::allclose(sample_output(loaded.denoiser, loaded.config), before, 1e-5, 1e-5));
+  ft_test::expect_error([&] { model.set_text_gain(-1.0); }, "'text_gain'");
+  EXPECT_EQ(model.config.text_gain, 16.0);
+}
+
 TEST_F(ModelFile, CreateIsReproducibleFromTheSeed) {
   ft::ModelBundle a = ft::ModelBundle::create(small_config(), 5), b = ft::ModelBundle::create(small_config(), 5);
   ft::ModelBundle c = ft::ModelBundle::create(small_config(), 6);

@@ -223,6 +223,36 @@ TEST(Trainer, ResumingWithANoiseShiftRetunesTheModelAndRecordsWhen) {
   ft_test::expect_error([&] { ft::train(config); }, "noise_shift");
 }
 
+// A resumed model asked for a text gain is regrown to it as the same function; the record keeps when.
+TEST(Trainer, ResumingWithATextGainRegrowsTheModelAndRecordsIt) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 4;
+  ft::train(config);
+  const ft::ModelBundle plain = ft::load_model(config.model);
+  EXPECT_EQ(plain.config.text_gain, 1.0);
+
+  config.steps = 6;
+  config.text_gain = 8.0;
+  config.learning_rate = 1e-12;  // the weights stay put (to rounding) so the regrowing alone shows
+  ft::train(config);
+  const ft::ModelBundle gained = ft::load_model(config.model);
+  EXPECT_EQ(gained.config.text_gain, 8.0);
+  const torch::Tensor before = plain.denoiser->named_parameters()["text_in.weight"];
+  EXPECT_TRUE(torch::allclose(gained.denoiser->named_parameters()["text_in.weight"] * 8.0, before, 1e-5, 1e-6));
+  ASSERT_EQ(gained.training["text_gain_changes"].size(), 1u);
+  EXPECT_EQ(gained.training["text_gain_changes"][0]["step"], 4);
+  EXPECT_EQ(gained.training["text_gain_changes"][0]["text_gain_to"], 8.0);
+
+  config.steps = 7;
+  config.text_gain = 0.0;
+  ft::train(config);
+  EXPECT_EQ(ft::load_model(config.model).config.text_gain, 8.0);
+  config.text_gain = -2.0;
+  ft_test::expect_error([&] { ft::train(config); }, "text_gain");
+}
+
 TEST(Trainer, ResumeRejectsADatasetOfOtherDims) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");

@@ -9,7 +9,7 @@
 //   // A guided student (guidance_max > 0, issue 20) also takes each row's text guidance γ ([B] float):
 //   torch::Tensor guided = net->forward(x_t, t, text, audio, gamma);
 //
-// Token 0 = in(text, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
+// Token 0 = in(text × text_gain, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
 // encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4).
 #pragma once
 
@@ -20,6 +20,8 @@
 #include "freetalker/engine/schedule.h"
 
 namespace ft {
+
+inline constexpr double kMaxTextGain = 1000.0;  // DenoiserConfig::text_gain's upper bound
 
 struct DenoiserConfig {
   int motion_dim = 659;
@@ -46,6 +48,12 @@ struct DenoiserConfig {
   // trained for, and must be sampled with, x_t this much noisier at every timestep. 1 = the plain
   // cosine (every model before 2026-12-24). In the file only when ≠ 1.
   double noise_shift = 1.0;
+  // Token 0 reads the text embedding times this. Sentence embeddings are unit length (values of rms
+  // 1/√dim), so at 1 the text weights change the token ~√dim times slower under Adam than the other
+  // inputs' weights change theirs; √text_dim puts text at the others' pace. A model regrown to another
+  // gain (ModelBundle::set_text_gain) has its text weights divided by the change, so it starts as the
+  // same function. 1 = every model before 2026-12-25. In the file only when ≠ 1.
+  double text_gain = 1.0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
   NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, kCosineMaxBeta, noise_shift); }

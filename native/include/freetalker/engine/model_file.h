@@ -42,6 +42,10 @@ struct ModelBundle {
   // path starts as its constructor leaves it (zero), a changed noise_shift keeps every weight. Same
   // device and training mode as before.
   void reshape(const DenoiserConfig& config);
+  // The same network reading text × `gain` (DenoiserConfig::text_gain): token 0's text weights are
+  // divided by the change, so every output stays as it was (to float rounding) and only how fast
+  // training moves text changes.
+  void set_text_gain(double gain);
 };
 // Modes: create() leaves the denoiser in training mode (it is made to be trained); load_model() returns it
 // in eval mode (dropout off), ready for sampling. Call ->train() / ->eval() to switch.

@@ -65,6 +65,11 @@ struct TrainerConfig {
   // model is retuned to it — same weights, trained on from here at the new noise levels (the change is
   // kept in its training record as "schedule_changes").
   double noise_shift = 0.0;
+  // Token 0's text gain (DenoiserConfig::text_gain). 0: a new model takes denoiser.text_gain, a resumed
+  // one keeps its own. > 0: a new model gets this one, and a resumed model is regrown to it — the same
+  // function (ModelBundle::set_text_gain), trained on from here with text at the new pace (kept in its
+  // training record as "text_gain_changes").
+  double text_gain = 0.0;
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   // Few-step distillation (issue 20): when set, `model` is a student that starts as a copy of this
