@@ -8,7 +8,8 @@
 # checkpoint: run the script again to resume it) and the evaluation (eval/). Training runs to STEPS
 # (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5, then the same
 # weights retuned to a noisier schedule (--noise-shift 8) for 2 × FINE_STEPS at 1e-4 and FINE_STEPS at
-# each of 5e-5 and 2e-5, then a second such cycle of 4, 1.5 and 1.5 × FINE_STEPS (18522 steps in all);
+# each of 5e-5 and 2e-5, then a second such cycle of 4, 1.5 and 1.5 × FINE_STEPS (18522 steps), then a
+# third with the text gain raised to √384 (--text-gain 19.6; 25522 steps in all);
 # Ctrl-C saves a checkpoint at any time. Needs the build
 # (./setup.sh) and ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
@@ -64,6 +65,19 @@ for lr in 1e-4 5e-5 2e-5; do
   shifted=$((shifted + (phase == 1 ? 4 * fine : 3 * fine / 2)))
   "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
     --log-every 100 --checkpoint-every 500 --seed "$((13 + phase))" --loss mse \
+    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+done
+
+# Then a third such cycle with the model regrown to text gain √384 (--text-gain 19.6: token 0 reads the
+# sentence embedding at the other inputs' scale; the same function at the start, so only how fast text
+# learns changes). The same cycle without it left the phrasings where they were; with it, a third more
+# were performed exactly (docs/MODEL.md, "Text at the other inputs' pace").
+phase=0
+for lr in 1e-4 5e-5 2e-5; do
+  phase=$((phase + 1))
+  shifted=$((shifted + (phase == 1 ? 4 * fine : 3 * fine / 2)))
+  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
+    --text-gain 19.6 --log-every 100 --checkpoint-every 500 --seed "$((16 + phase))" --loss mse \
     --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 done
 
