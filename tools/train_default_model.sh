@@ -43,43 +43,36 @@ for lr in 1e-4 5e-5 2e-5; do
     --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
 done
 
+# Each cycle on the shifted schedule: FIRST steps at 1e-4, then LATER steps each at 5e-5 and 2e-5,
+# seeds SEED_BASE + 1, 2, 3; further arguments go to every phase's `freetalker train`.
+shifted=$((steps + 3 * fine))
+shifted_cycle() {
+  local first=$1 later=$2 seed_base=$3 phase=0 lr
+  shift 3
+  for lr in 1e-4 5e-5 2e-5; do
+    phase=$((phase + 1))
+    shifted=$((shifted + (phase == 1 ? first : later)))
+    "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
+      "$@" --log-every 100 --checkpoint-every 500 --seed "$((seed_base + phase))" --loss mse \
+      --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
+  done
+}
+
 # Then the noise schedule is retuned: SNR divided by 8² at every step (--noise-shift 8), where the plain
 # cosine let the network read x0 from x_t until its last 3 % of steps, so text decided only those
 # (docs/MODEL.md, "Where text can act"). Same weights, 2000 steps at 1e-4, then 1000 each at 5e-5 and 2e-5.
-shifted=$((steps + 3 * fine))
-phase=0
-for lr in 1e-4 5e-5 2e-5; do
-  phase=$((phase + 1))
-  shifted=$((shifted + (phase == 1 ? 2 * fine : fine)))
-  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
-    --log-every 100 --checkpoint-every 500 --seed "$((10 + phase))" --loss mse \
-    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
-done
+shifted_cycle $((2 * fine)) "$fine" 10
 
 # Then a second cycle of falling rates on the shifted schedule (a warm restart): 4 × FINE_STEPS at 1e-4,
 # then 1.5 × FINE_STEPS each at 5e-5 and 2e-5. It doubled the held-out phrasings performed exactly and took
 # the same kind from 60 % to 83 % (docs/MODEL.md, "The 18522-step default").
-phase=0
-for lr in 1e-4 5e-5 2e-5; do
-  phase=$((phase + 1))
-  shifted=$((shifted + (phase == 1 ? 4 * fine : 3 * fine / 2)))
-  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
-    --log-every 100 --checkpoint-every 500 --seed "$((13 + phase))" --loss mse \
-    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
-done
+shifted_cycle $((4 * fine)) $((3 * fine / 2)) 13
 
 # Then a third such cycle with the model regrown to text gain √384 (--text-gain 19.6: token 0 reads the
 # sentence embedding at the other inputs' scale; the same function at the start, so only how fast text
-# learns changes). The same cycle without it left the phrasings where they were; with it, a third more
-# were performed exactly (docs/MODEL.md, "Text at the other inputs' pace").
-phase=0
-for lr in 1e-4 5e-5 2e-5; do
-  phase=$((phase + 1))
-  shifted=$((shifted + (phase == 1 ? 4 * fine : 3 * fine / 2)))
-  "$ft" train "$data" --model "$work/default.ftm" --batch 16 --lr "$lr" --steps "$shifted" --noise-shift 8 \
-    --text-gain 19.6 --log-every 100 --checkpoint-every 500 --seed "$((16 + phase))" --loss mse \
-    --threads "${FT_THREADS:-0}" --device "${FT_DEVICE:-auto}"
-done
+# learns changes). The same cycle without it left the phrasings where they were; with it, 44 % more were
+# performed exactly (docs/MODEL.md, "Text at the other inputs' pace").
+shifted_cycle $((4 * fine)) $((3 * fine / 2)) 16 --text-gain 19.6
 
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --sweep-clips 2 \
   --baselines none --threads "${FT_THREADS:-0}"

@@ -432,14 +432,16 @@ TrainingProgress step_event(const LossInterval& interval, int step, int saved_st
 void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
                      int at_step, const std::vector<double>& losses, const std::vector<int>& loss_steps,
                      double wall_seconds, const torch::Device& device, const std::vector<std::string>& captions) {
-  const nlohmann::json changes = model.training.value("schedule_changes", nlohmann::json::array());
-  const nlohmann::json gain_changes = model.training.value("text_gain_changes", nlohmann::json::array());
+  // What earlier runs changed in the model (retune_noise_shift, regain_text) is kept across every later run.
+  constexpr const char* kKeptRecords[] = {"schedule_changes", "text_gain_changes"};
+  nlohmann::json kept = nlohmann::json::object();
+  for (const char* key : kKeptRecords)
+    if (model.training.contains(key) && !model.training[key].empty()) kept[key] = model.training[key];
   model.training = {{"step", at_step},          {"losses", losses},
                     {"log_every", config.log_every}, {"config", config_json(run)},
                     {"wall_seconds", wall_seconds},
                     {"device", device.str()},   {"captions", captions}};
-  if (!changes.empty()) model.training["schedule_changes"] = changes;  // kept across every later run
-  if (!gain_changes.empty()) model.training["text_gain_changes"] = gain_changes;
+  model.training.update(kept);
   // A run that ends off a multiple of log_every logs its last, shorter interval too, so the curve's
   // x axis needs these steps; a record that lacks some of them keeps lacking them.
   if (loss_steps.size() == losses.size()) model.training["loss_steps"] = loss_steps;
