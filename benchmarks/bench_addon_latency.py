@@ -9,8 +9,8 @@ each, for the difference in the same run.
     blender -b --factory-startup -P benchmarks/bench_addon_latency.py -- --steps 50 --method ddpm
     build/blender-venvs/bpy-5.0.1/bin/python benchmarks/bench_addon_latency.py -- --steps 10 --method ddim
 
---preset runs a Steps preset as the Generate button does (Draft: the bundled draft model at its own
-setting); --steps/--method run the default model at that setting instead.
+--preset runs a Steps preset as the Generate button does (Draft: with the bundled default, the 10 DDIM
+steps at η 0.8 its card names); --steps/--method run the default model at that setting instead.
 
 Prints figures; asserts nothing.
 """
@@ -66,7 +66,7 @@ def main():
         scene.freetalker.steps_preset = args.preset
     chosen = generate.gather(scene, steps=args.steps, method=args.steps and args.method)
     setting = f"{os.path.basename(chosen.model)}, {chosen.steps} {chosen.method.upper()} steps" + (
-        f", smoothing {chosen.smoothing:g}" if chosen.smoothing else "")
+        f", η {chosen.eta:g}" if chosen.eta else "") + (f", smoothing {chosen.smoothing:g}" if chosen.smoothing else "")
     print(f"bench addon latency: Blender {bpy.app.version_string}, demo talk 12 s at 24 fps, "
           f"{args.preset or 'steps'}: {setting}, threads {args.threads or 'all'}")
     print(f"{'press':>5} {'model':>7} {'gather s':>9} {'generate s':>11} {'sampling s':>11} {'keys s':>7} "

@@ -5,7 +5,8 @@ training record and an eval.json, and merges it into the model with `freetalker 
     /usr/bin/python3 tools/make_model_card.py MODEL.ftm --data DATA_DIR --eval EVAL_DIR/eval.json \
         [--speech-eval SPEECH_DIR/eval.json]   # freetalker eval --speech … --speech-only
 
-With --draft SIGMA it writes the draft model's card instead (tools/distill_draft_model.sh): the
+With --draft-sampling STEPS,METHOD,ETA the card names the draft setting measured for this model
+(card.draft_sampling; the add-on's Draft preset runs it, docs/PERFORMANCE.md). With --draft SIGMA it writes the draft model's card instead (tools/distill_draft_model.sh): the
 student's metrics are the eval subject --subject (the --compare model's file stem), and its
 distillation setting gains the smoothing it was measured with.
 """
@@ -65,6 +66,19 @@ def draft_card(manifest, smoothing):
     }
 
 
+def draft_sampling(text):
+    """--draft-sampling's STEPS,METHOD,ETA as the card's draft_sampling entry."""
+    try:
+        steps, method, eta = text.split(",")
+        setting = {"steps": int(steps), "method": method, "eta": float(eta)}
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected STEPS,METHOD,ETA (e.g. 10,ddim,0.8), got {text!r}") from None
+    if setting["steps"] < 1 or method not in ("ddpm", "ddim") or not 0 <= setting["eta"] <= 1:
+        raise argparse.ArgumentTypeError(f"steps ≥ 1, method ddpm or ddim, eta in [0, 1]; got {text!r}")
+    return dict(setting, measured="docs/PERFORMANCE.md, \"Few steps\": freetalker eval --compare-steps "
+                                  f"{setting['steps']} --compare-method {method} --compare-eta {eta}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("model")
@@ -74,6 +88,8 @@ def main():
     p.add_argument("--subject", default="model", help="the eval subject measured (the --compare model's file stem)")
     p.add_argument("--draft", type=float, metavar="SIGMA",
                    help="write the draft model's card: a distilled student run with this smoothing (frames)")
+    p.add_argument("--draft-sampling", type=draft_sampling, metavar="STEPS,METHOD,ETA",
+                   help="the few-step setting measured within 10 %% of 50 DDPM steps, e.g. 10,ddim,0.8")
     p.add_argument("--cli", default=os.path.join(ROOT, os.environ.get("FT_BUILD_DIR", "build"), "bin", "freetalker"))
     a = p.parse_args()
     manifest = json.loads(str(np.load(a.model)["manifest"]))
@@ -142,6 +158,8 @@ def main():
                        "five times in six (three seeds); the feet slide in 1.4 % of held-out steps (real motion 0.6 %) and "
                        "walks glide. See docs/MODEL.md.",
     }
+    if a.draft_sampling is not None:
+        card["draft_sampling"] = a.draft_sampling
     if a.draft is not None:
         card.update(draft_card(manifest, a.draft))
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:

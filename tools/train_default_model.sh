@@ -79,6 +79,9 @@ shifted_cycle $((4 * fine)) $((3 * fine / 2)) 16 --text-gain 19.6
 "$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval-speech" --speech "$work/unseen-speech" --speech-seconds 30 \
   --speech-seeds 1 2 --speech-only --steps 50 --threads "${FT_THREADS:-0}"
+# The card names the add-on's Draft setting, 10 DDIM steps at η 0.8: measured within 10 % of 50 DDPM steps on
+# this recipe's model (docs/PERFORMANCE.md, "Few steps"); a model trained otherwise should be measured again.
 /usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json" \
+  --draft-sampling 10,ddim,0.8 \
   --speech-eval "$work/eval-speech/eval.json"
 echo "train_default_model: model $work/default.ftm, evaluation $work/eval/eval.json"

@@ -67,3 +67,26 @@ def test_unreadable_or_malformed_cards_fall_back_to_50_steps(tmp_path):
     odd = tiny_model_with_distillation(tmp_path / "odd.ftm", {"teacher": "default.ftm", "sampling": {"steps": "ten"}})
     assert sampling_presets.distilled_setting(odd) is None
     assert sampling_presets.choose("DRAFT", odd, "ddpm", 100, default).steps == 50
+
+
+def test_draft_runs_the_few_step_setting_the_card_names_with_its_eta(tmp_path):
+    measured = {"steps": 10, "method": "ddim", "eta": 0.8}   # as tools/make_model_card.py --draft-sampling writes it
+    default = tiny_model_with_distillation(tmp_path / "default.ftm", draft_sampling=measured)
+    chosen = sampling_presets.choose("DRAFT", default, "ddpm", 100, default)   # whatever the Sampler setting
+    assert chosen == sampling_presets.Sampling(default, 10, "ddim", False, eta=0.8, card_setting=True)
+    assert sampling_presets.choose("FINAL", default, "ddpm", 100, default) == \
+        sampling_presets.Sampling(default, 1000, "ddpm", False)   # Final and Custom: η 0, the chosen sampler
+    # A distilled draft model beside the default is its own setting and comes first.
+    draft = tiny_model_with_distillation(tmp_path / "draft.ftm", student_card("default.ftm", steps=8))
+    assert sampling_presets.choose("DRAFT", default, "ddpm", 100, default) == \
+        sampling_presets.Sampling(draft, 8, "ddim", True)
+
+
+def test_a_malformed_draft_setting_falls_back_to_50_steps(tmp_path):
+    default = tiny_model_with_distillation(tmp_path / "default.ftm")
+    for i, odd in enumerate(({"steps": 0, "method": "ddim"}, {"steps": 10, "method": "plms"}, {"steps": 10, "eta": 1.5},
+                             {"steps": 10, "method": "ddpm", "eta": 0.8}, {"steps": "10"}, [10, "ddim", 0.8])):
+        model = tiny_model_with_distillation(tmp_path / f"odd{i}.ftm", draft_sampling=odd)
+        assert sampling_presets.card_draft_setting(model) is None, odd
+        assert sampling_presets.choose("DRAFT", model, "ddim", 100, default) == \
+            sampling_presets.Sampling(model, 50, "ddim", False), odd

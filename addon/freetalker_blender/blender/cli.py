@@ -52,7 +52,8 @@ def parser():
     p.add_argument("--engine", default="WORKBENCH", type=str.upper, choices=ENGINES)
     p.add_argument("--resolution", default="640x360", help="WIDTHxHEIGHT (default 640x360)")
     p.add_argument("--frame", type=int, help="the frame an image render shows (default: the middle of the motion)")
-    p.add_argument("--steps", type=int, help="denoising steps (default: the scene's setting, Draft = 50)")
+    p.add_argument("--steps", type=int, help="denoising steps (default: the scene's setting; Draft: the few steps "
+                                             "the model's card names, else 50)")
     p.add_argument("--method", choices=("ddpm", "ddim"), help="sampler (default: the scene's setting)")
     p.add_argument("--gestures", type=str.upper, choices=tuple(gesture_styles.STYLES),
                    help="how strongly speech drives the motion (default: the scene's setting, As trained; "

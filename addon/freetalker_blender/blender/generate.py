@@ -38,6 +38,7 @@ class Request:
     threads: int
     rig_name: str
     smoothing: float = 0.0       # over the whole motion: a distilled draft model's own (its card), else none
+    eta: float = 0.0             # DDIM's stochasticity: the card's draft setting (core/sampling_presets.py), else 0
     speech_guidance: float = 1.0 # the Gestures style's (core/gesture_styles.py) …
     speech_smoothing: float = 0.0  # … and its smoothing of the frames with speech
     foot_planting: bool = True   # Plant Feet
@@ -175,7 +176,7 @@ def gather(scene, steps=None, seed=None, method=None, threads=None, model=None, 
     return Request(
         base=base, regenerate=None if regenerate is None else [int(regenerate)],
         timeline=request_timeline, segments=segments, origin_frame=scene.frame_start, fps=fps, model=sampling.model,
-        steps=sampling.steps, method=sampling.method, smoothing=style.smoothing,
+        steps=sampling.steps, method=sampling.method, eta=sampling.eta, smoothing=style.smoothing,
         speech_guidance=style.speech_guidance, speech_smoothing=style.speech_smoothing, foot_planting=bool(settings.plant_feet),
         seed=int(settings.seed if seed is None else seed),
         threads=int(settings.threads if threads is None else threads),
@@ -207,7 +208,7 @@ def run(request: Request, progress=None, cancel=None) -> dict:
     ft = sys.modules["freetalker"]
     try:
         return ft.generate(request.timeline, model=request.model, steps=request.steps, method=request.method,
-                           smoothing=request.smoothing, speech_guidance=request.speech_guidance,
+                           eta=request.eta, smoothing=request.smoothing, speech_guidance=request.speech_guidance,
                            speech_smoothing=request.speech_smoothing,
                            foot_planting=request.foot_planting, seed=request.seed,
                            threads=request.threads, progress=progress, cancel=cancel, base=request.base,
@@ -300,7 +301,7 @@ def add_take_track(rig, action, slot, first_frame):
 
 def _take_info(request, result, transitions, frames) -> dict:
     report = result.get("report", {})
-    return {"steps": request.steps, "method": request.method, "smoothing": request.smoothing,
+    return {"steps": request.steps, "method": request.method, "eta": request.eta, "smoothing": request.smoothing,
             "speech_guidance": request.speech_guidance, "speech_smoothing": request.speech_smoothing,
             "foot_planting": request.foot_planting, "seed": request.seed,
             "model": request.model,
@@ -315,7 +316,8 @@ def summary(request, result, frames, transitions) -> str:
     unknown = sorted({w for s in report.get("segments", []) for w in s.get("unknown_words", [])})
     seconds = report.get("seconds", {}).get("total")
     text = (f"{frames} frames ({frames / request.fps:.1f} s) at {request.fps:g} fps, {request.steps} steps "
-            f"{request.method.upper()}{f', smoothing {request.smoothing:g}' if request.smoothing else ''}"
+            f"{request.method.upper()}{f' η {request.eta:g}' if request.eta else ''}"
+            f"{f', smoothing {request.smoothing:g}' if request.smoothing else ''}"
             f"{f', speech guidance {request.speech_guidance:g}' if request.speech_guidance != 1 else ''}"
             f"{f', speech smoothing {request.speech_smoothing:g}' if request.speech_smoothing else ''}"
             f"{'' if request.foot_planting else ', feet not planted'}, "

@@ -184,10 +184,12 @@ class FREETALKER_PT_settings(_Panel, bpy.types.Panel):
         if settings.steps_preset == "DRAFT":
             draft = sampling_presets.choose("DRAFT", model, settings.method.lower(), settings.custom_steps,
                                             native.load().default_model_path())
-            how = "its own setting" if draft.distilled else "the chosen sampler"
+            how = ("its own setting" if draft.distilled else "its card's draft setting" if draft.card_setting
+                   else "the chosen sampler")
+            eta = f", η {draft.eta:g}" if draft.eta else ""
             smoothed = f", smoothing {draft.smoothing:g}" if draft.smoothing else ""
             layout.label(text=f"Draft: {os.path.basename(draft.model)}, {draft.steps} {draft.method.upper()} steps"
-                              f"{smoothed} ({how})", icon="INFO")
+                              f"{eta}{smoothed} ({how})", icon="INFO")
 
 
 class FREETALKER_PT_generate(_Panel, bpy.types.Panel):

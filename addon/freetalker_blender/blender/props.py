@@ -67,7 +67,8 @@ class FREETALKER_PG_settings(bpy.types.PropertyGroup):
                                         "retargeted through a bone map (Mixamo, Rigify, Unreal, BVH, your own)")
     steps_preset: EnumProperty(
         name="Steps", default="DRAFT",
-        items=(("DRAFT", "Draft", "Quick previews: 50 steps, or a distilled model's own few steps (docs/ADDON.md)"),
+        items=(("DRAFT", "Draft", "Quick previews: the few steps the model's card names (the bundled model: 10 DDIM), "
+                                     "else 50 steps (docs/ADDON.md)"),
                ("FINAL", "Final (1000)", "All 1000 steps: the faithful setting for final renders"),
                ("CUSTOM", "Custom", "Choose the number of steps")))
     custom_steps: IntProperty(name="Custom steps", default=100, min=1, max=1000)

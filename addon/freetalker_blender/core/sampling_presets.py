@@ -4,8 +4,10 @@ Draft is for quick previews. A distilled model (`freetalker train --distill-from
 made for one setting, written in its card (`card.distillation.sampling`: steps, method and the smoothing
 it was measured with), and Draft runs it there. With the bundled default model, Draft runs a draft
 model beside it (`draft.ftm`, distilled from it by tools/distill_draft_model.sh) at its own setting when
-there is one; none is shipped yet (docs/MODEL.md, "The draft model"). Any other model runs 50 steps of
-the chosen sampler. Final is all 1000 steps of the chosen model; Custom, the steps typed in.
+there is one; none is shipped yet (docs/MODEL.md, "The draft model"). Otherwise a model whose card
+names a measured draft setting (`card.draft_sampling`: steps, method and DDIM's η; the bundled default
+names 10 DDIM steps at η 0.8, docs/PERFORMANCE.md) runs that. Any other model runs 50 steps of the
+chosen sampler. Final is all 1000 steps of the chosen model; Custom, the steps typed in.
 """
 from __future__ import annotations
 
@@ -26,6 +28,8 @@ class Sampling:
     method: str        # "ddpm" | "ddim"
     distilled: bool    # the model runs at the setting it was distilled for
     smoothing: float = 0.0   # σ (20-fps frames) of the Gaussian over the finished motion its card asks for
+    eta: float = 0.0         # DDIM's stochasticity in [0, 1] (0: deterministic; DDPM ignores it)
+    card_setting: bool = False   # the draft setting the model's card names (card.draft_sampling)
 
 
 def distilled_setting(model_path: str):
@@ -38,6 +42,19 @@ def distilled_setting(model_path: str):
     if not isinstance(smoothing, (int, float)) or smoothing < 0:   # the engine checks the upper bound
         return None
     return steps, method, float(smoothing)
+
+
+def card_draft_setting(model_path: str):
+    """(steps, method, eta) of the draft setting the model's card names, or None (none, or malformed)."""
+    setting = model_card(model_path).get("draft_sampling")
+    if not isinstance(setting, dict):
+        return None
+    steps, method, eta = setting.get("steps"), setting.get("method", "ddim"), setting.get("eta", 0.0)
+    if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
+        return None
+    if not isinstance(eta, (int, float)) or not 0 <= eta <= 1 or (method == "ddpm" and eta != 0):
+        return None
+    return steps, method, float(eta)
 
 
 def bundled_draft_model(default_model_path: str):
@@ -64,4 +81,7 @@ def choose(preset: str, model_path: str, method: str, custom_steps: int, default
         if draft is not None:
             steps, draft_method, smoothing = distilled_setting(draft)
             return Sampling(draft, steps, draft_method, True, smoothing)
+    measured = card_draft_setting(model_path)
+    if measured is not None:
+        return Sampling(model_path, measured[0], measured[1], False, eta=measured[2], card_setting=True)
     return Sampling(model_path, DRAFT_STEPS, method, False)

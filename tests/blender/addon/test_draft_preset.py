@@ -1,6 +1,7 @@
 """The Steps presets in a real Blender: Draft runs a distilled model at the setting its card names (the
 tiny model with a student's card, as `freetalker train --distill-from` writes it), the take records it,
-and a model that is not distilled gets 50 steps of the chosen sampler; Final is 1000 steps."""
+a model that is not distilled runs the draft setting its card names (the bundled default: 10 DDIM steps at
+η 0.8), else 50 steps of the chosen sampler; Final is 1000 steps."""
 import json
 import os
 import sys
@@ -41,10 +42,13 @@ def test_draft_runs_a_distilled_model_at_its_own_setting(fresh_scene, tmp_path):
     settings.steps_preset = "FINAL"
     final = generate.gather(fresh_scene, model=student)
     assert (final.steps, final.method) == (1000, "ddpm")
-    settings.steps_preset = "DRAFT"   # the bundled default: no draft.ftm beside it is shipped (docs/MODEL.md)
+    settings.steps_preset = "DRAFT"   # the bundled default: its card's measured draft setting (docs/PERFORMANCE.md)
     default = generate.gather(fresh_scene)
-    assert (os.path.basename(default.model), default.steps, default.method, default.smoothing) == \
-        ("default.ftm", 50, "ddpm", 0.0)
+    assert (os.path.basename(default.model), default.steps, default.method, default.eta, default.smoothing) == \
+        ("default.ftm", 10, "ddim", 0.8, 0.0)
+    action = generate.generate_now(fresh_scene, threads=1)
+    assert (json.loads(action["freetalker"])["steps"], json.loads(action["freetalker"])["eta"]) == (10, 0.8)
+    assert "10 steps DDIM η 0.8" in settings.last_report
 
 
 def test_gestures_lively_by_default_as_trained_plain_and_the_take_says_which(fresh_scene, tmp_path):
