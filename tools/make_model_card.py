@@ -144,19 +144,20 @@ def main():
                   "at 1e-4, 5e-5 and 2e-5 (seeds 8, 9, 10); then retuned to the noise schedule with SNR / 64 (--noise-shift 8): "
                   "2000 steps at 1e-4 (seed 11), 1000 each at 5e-5 and 2e-5 (seeds 12, 13); then a second cycle on it: "
                   "4000 steps at 1e-4, 1500 each at 5e-5 and 2e-5 (seeds 14, 15, 16); then regrown to text gain 19.6 "
-                  "(--text-gain, the same function) and a third such cycle (seeds 17, 18, 19))",
+                  "(--text-gain, the same function) and a third such cycle (seeds 17, 18, 19); then regrown to text gain 39.2 "
+                  "and a fourth such cycle (seeds 20, 21, 22))",
         "steps": training.get("step"),
         "training_hours": round(training.get("wall_seconds", 0) / 3600, 2),
         "training_device": training.get("device"),
         "final_loss": (training.get("losses") or [None])[-1],
         "metrics": metrics,
-        "limitations": "Trained for about five hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
+        "limitations": "Trained for about six and a half hours on 2 CPU cores, not days on GPUs; the real paired speech is one minute of "
                        "one speaker (BEAT2) plus synthesised speech. Measured as generate runs it by default (gamma 2.5 from "
                        "timestep 500, speech guidance 3 with speech smoothing 1.6, feet planted): on unseen speech its hands "
-                       "move at nine tenths of real speed with body jerk 1.3x real's, but its beats are not timed to the "
-                       "speech; held-out phrasings of actions are performed exactly one time in three and in the right family "
-                       "five times in six (three seeds); the feet slide in 1.4 % of held-out steps (real motion 0.6 %) and "
-                       "walks glide. See docs/MODEL.md.",
+                       "move at eight tenths of real speed with body jerk 1.2x real's, but its beats are not timed to the "
+                       "speech; held-out phrasings of actions are performed exactly one time in two and in the right family "
+                       "nearly nine times in ten (six seeds); the feet slide in 1.2 % of held-out steps (real motion 0.6 %) "
+                       "and walks glide. See docs/MODEL.md.",
     }
     if a.draft_sampling is not None:
         card["draft_sampling"] = a.draft_sampling

@@ -9,8 +9,8 @@
 # (default 4522) at lr 3e-4, then FINE_STEPS (1000) more at each of 1e-4, 5e-5 and 2e-5, then the same
 # weights retuned to a noisier schedule (--noise-shift 8) for 2 × FINE_STEPS at 1e-4 and FINE_STEPS at
 # each of 5e-5 and 2e-5, then a second such cycle of 4, 1.5 and 1.5 × FINE_STEPS (18522 steps), then a
-# third with the text gain raised to √384 (--text-gain 19.6; 25522 steps in all);
-# Ctrl-C saves a checkpoint at any time. Needs the build
+# third with the text gain raised to √384 (--text-gain 19.6; 25522 steps), then a fourth with it doubled
+# (--text-gain 39.2; 32522 steps in all); Ctrl-C saves a checkpoint at any time. Needs the build
 # (./setup.sh) and ../shared/data beside the repository. FT_THREADS (default 0 = all cores) and FT_DEVICE (auto) pass
 # on to `freetalker train`; on a CUDA build of libtorch, FT_DEVICE=cuda and a larger --batch are the
 # way to scale it (see docs/MODEL.md).
@@ -73,6 +73,10 @@ shifted_cycle $((4 * fine)) $((3 * fine / 2)) 13
 # learns changes). The same cycle without it left the phrasings where they were; with it, 44 % more were
 # performed exactly (docs/MODEL.md, "Text at the other inputs' pace").
 shifted_cycle $((4 * fine)) $((3 * fine / 2)) 16 --text-gain 19.6
+# Then a fourth such cycle with the gain doubled (--text-gain 39.2, again the same function at the start):
+# the held-out phrasings performed exactly went from one in three to one in two (docs/MODEL.md, "Text gain
+# doubled").
+shifted_cycle $((4 * fine)) $((3 * fine / 2)) 19 --text-gain 39.2
 
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --sweep-clips 2 \
   --baselines none --threads "${FT_THREADS:-0}"

@@ -108,11 +108,15 @@ def test_speech_gestures_are_livelier_and_smoother_by_default_than_as_trained(sh
     hands = lambda m: m["joints"][:, 25:55]
     hand_speed = lambda m: np.median(np.linalg.norm(np.diff(hands(m), axis=0), axis=-1)) * m["fps"]
     hand_jerk = lambda m: np.median(np.linalg.norm(np.diff(hands(m), n=3, axis=0), axis=-1)) * m["fps"] ** 3
-    plain = ft.generate(talk, steps=10, speech_guidance=1, speech_smoothing=0, threads=2)
-    lively = ft.generate(talk, steps=10, threads=2)
-    # Measured with the 18522-step default: hands 0.54 -> 0.64 m/s, their jerk 259 -> 67 m/s³.
-    assert hand_speed(lively) > 1.1 * hand_speed(plain), (hand_speed(lively), hand_speed(plain))
-    assert hand_jerk(lively) < 0.5 * hand_jerk(plain), (hand_jerk(lively), hand_jerk(plain))
+    # One 6-s clip's median hand speed moves by a tenth from seed to seed, so three seeds of the default's 50
+    # steps are pooled. Measured with the 32522-step default: hands 0.46 -> 0.58 m/s, jerk 218 -> 74 m/s³.
+    plains = [ft.generate(dict(talk, seed=seed), speech_guidance=1, speech_smoothing=0, threads=2) for seed in (3, 4, 5)]
+    livelies = [ft.generate(dict(talk, seed=seed), threads=2) for seed in (3, 4, 5)]
+    plain, lively = plains[0], livelies[0]
+    speed = lambda runs: np.mean([hand_speed(m) for m in runs])
+    jerk = lambda runs: np.mean([hand_jerk(m) for m in runs])
+    assert speed(livelies) > 1.1 * speed(plains), (speed(livelies), speed(plains))
+    assert jerk(livelies) < 0.5 * jerk(plains), (jerk(livelies), jerk(plains))
     report = lively["report"]
     assert (report["speech_guidance"]["scale"], report["speech_smoothing"]) == (ft.DEFAULT_SPEECH_GUIDANCE, ft.DEFAULT_SPEECH_SMOOTHING)
     assert (plain["report"]["speech_guidance"]["scale"], plain["report"]["speech_smoothing"]) == (1.0, 0.0)
