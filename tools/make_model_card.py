@@ -6,9 +6,10 @@ training record and an eval.json, and merges it into the model with `freetalker 
         [--speech-eval SPEECH_DIR/eval.json]   # freetalker eval --speech … --speech-only
 
 With --draft-sampling STEPS,METHOD,ETA the card names the draft setting measured for this model
-(card.draft_sampling; the add-on's Draft preset runs it, docs/PERFORMANCE.md). With --draft SIGMA it writes the draft model's card instead (tools/distill_draft_model.sh): the
-student's metrics are the eval subject --subject (the --compare model's file stem), and its
-distillation setting gains the smoothing it was measured with.
+(card.draft_sampling; the add-on's Draft preset runs it, docs/PERFORMANCE.md). With --draft SIGMA it
+writes the draft model's card instead (tools/distill_draft_model.sh): the student's metrics are the
+eval subject --subject (the --compare model's file stem), and its distillation setting gains the
+smoothing it was measured with.
 """
 import argparse
 import collections
@@ -75,8 +76,8 @@ def draft_sampling(text):
         raise argparse.ArgumentTypeError(f"expected STEPS,METHOD,ETA (e.g. 10,ddim,0.8), got {text!r}") from None
     if setting["steps"] < 1 or method not in ("ddpm", "ddim") or not 0 <= setting["eta"] <= 1:
         raise argparse.ArgumentTypeError(f"steps ≥ 1, method ddpm or ddim, eta in [0, 1]; got {text!r}")
-    return dict(setting, measured="docs/PERFORMANCE.md, \"Few steps\": freetalker eval --compare-steps "
-                                  f"{setting['steps']} --compare-method {method} --compare-eta {eta}")
+    return dict(setting, measured=f"docs/PERFORMANCE.md, \"Few steps\": freetalker eval at --steps {setting['steps']} "
+                                  f"--method {method} --eta {eta} against --steps 50, the same seeds")
 
 
 def main():
