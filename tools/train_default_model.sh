@@ -74,8 +74,8 @@ shifted_cycle $((4 * fine)) $((3 * fine / 2)) 13
 # performed exactly (docs/MODEL.md, "Text at the other inputs' pace").
 shifted_cycle $((4 * fine)) $((3 * fine / 2)) 16 --text-gain 19.6
 # Then a fourth such cycle with the gain doubled (--text-gain 39.2, again the same function at the start):
-# the held-out phrasings performed exactly went from one in three to one in two (docs/MODEL.md, "Text gain
-# doubled").
+# the held-out phrasings performed exactly went from one in three to one in two (docs/MODEL.md, "The text
+# gain doubled").
 shifted_cycle $((4 * fine)) $((3 * fine / 2)) 19 --text-gain 39.2
 
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval" --clips 30 --steps 50 --sweep-clips 2 \
@@ -83,8 +83,9 @@ shifted_cycle $((4 * fine)) $((3 * fine / 2)) 19 --text-gain 39.2
 "$repo/tools/make_unseen_speech.sh" "$work/unseen-speech"
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval-speech" --speech "$work/unseen-speech" --speech-seconds 30 \
   --speech-seeds 1 2 --speech-only --steps 50 --threads "${FT_THREADS:-0}"
-# The card names the add-on's Draft setting, 10 DDIM steps at η 0.8: measured within 10 % of 50 DDPM steps on
-# this recipe's model (docs/PERFORMANCE.md, "Few steps"); a model trained otherwise should be measured again.
+# The card names the add-on's Draft setting, 10 DDIM steps at η 0.8: on this recipe's model the held-out
+# phrasings within 2 % of 50 DDPM steps and the realism within 10 %, the test captions 0.86× (docs/PERFORMANCE.md,
+# "Few steps"); a model trained otherwise should be measured again.
 /usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json" \
   --draft-sampling 10,ddim,0.8 \
   --speech-eval "$work/eval-speech/eval.json"

@@ -32,16 +32,21 @@ class Sampling:
     card_setting: bool = False   # the draft setting the model's card names (card.draft_sampling)
 
 
+def _steps_and_method(setting: dict):
+    """A card setting's (steps, method; DDIM when unnamed), or None when either is malformed."""
+    steps, method = setting.get("steps"), setting.get("method", "ddim")
+    if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
+        return None
+    return steps, method
+
+
 def distilled_setting(model_path: str):
     """(steps, method, smoothing) a distilled model was made for, or None (not distilled, unreadable file)."""
     sampling = (model_card(model_path).get("distillation") or {}).get("sampling") or {}
-    steps, method = sampling.get("steps"), sampling.get("method", "ddim")
-    smoothing = sampling.get("smoothing", 0.0)
-    if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
+    chosen, smoothing = _steps_and_method(sampling), sampling.get("smoothing", 0.0)
+    if chosen is None or not isinstance(smoothing, (int, float)) or smoothing < 0:   # the engine checks the upper bound
         return None
-    if not isinstance(smoothing, (int, float)) or smoothing < 0:   # the engine checks the upper bound
-        return None
-    return steps, method, float(smoothing)
+    return (*chosen, float(smoothing))
 
 
 def card_draft_setting(model_path: str):
@@ -49,12 +54,10 @@ def card_draft_setting(model_path: str):
     setting = model_card(model_path).get("draft_sampling")
     if not isinstance(setting, dict):
         return None
-    steps, method, eta = setting.get("steps"), setting.get("method", "ddim"), setting.get("eta", 0.0)
-    if not isinstance(steps, int) or steps < 1 or method not in ("ddpm", "ddim"):
+    chosen, eta = _steps_and_method(setting), setting.get("eta", 0.0)
+    if chosen is None or not isinstance(eta, (int, float)) or not 0 <= eta <= 1 or (chosen[1] == "ddpm" and eta != 0):
         return None
-    if not isinstance(eta, (int, float)) or not 0 <= eta <= 1 or (method == "ddpm" and eta != 0):
-        return None
-    return steps, method, float(eta)
+    return (*chosen, float(eta))
 
 
 def bundled_draft_model(default_model_path: str):
