@@ -111,6 +111,12 @@ namespace {
 // A zip archive at temp_path whose members come from `source_of(archive, i)`, written by zip_close
 // (which reads the sources then); `path` labels errors.
 using MemberSource = std::function<zip_source_t*(zip_t*, std::size_t)>;
+
+// Every member is stamped 1980-01-01 00:00, the first instant a zip can name (DOS date: day 1, month 1,
+// year 0 counted from 1980; the hour field is 0), whatever the time zone.
+constexpr zip_uint16_t kMemberDosDate = (1 << 5) | 1;
+constexpr zip_uint16_t kMemberDosTime = 0;
+constexpr zip_uint32_t kMemberUnixMode = 0100644;  // a regular file, rw-r--r--, whatever the umask
 void write_zip(const std::string& path, const std::string& temp_path, const std::vector<std::string>& member_names,
                const MemberSource& source_of, bool compress) {
   if (member_names.empty()) return write_empty_zip(temp_path);
@@ -131,9 +137,14 @@ void write_zip(const std::string& path, const std::string& temp_path, const std:
       if (source) zip_source_free(source);
       throw Error(path + ": cannot add '" + member_names[i] + "' (" + zip_strerror(archive.get()) + ")");
     }
-    if (zip_set_file_compression(archive.get(), static_cast<zip_uint64_t>(index),
-                                 compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
+    const auto member = static_cast<zip_uint64_t>(index);
+    if (zip_set_file_compression(archive.get(), member, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) != 0)
       throw Error(path + ": cannot set compression (" + zip_strerror(archive.get()) + ")");
+    // Same arrays, same bytes: left alone, each member carries the clock (or a spool file's mtime and
+    // mode), so two writes of one motion differ whenever a second ticks between them.
+    if (zip_file_set_dostime(archive.get(), member, kMemberDosTime, kMemberDosDate, 0) != 0 ||
+        zip_file_set_external_attributes(archive.get(), member, 0, ZIP_OPSYS_UNIX, kMemberUnixMode << 16) != 0)
+      throw Error(path + ": cannot stamp '" + member_names[i] + "' (" + zip_strerror(archive.get()) + ")");
   }
   if (zip_close(archive.get()) != 0) throw Error(path + ": cannot write npz (" + zip_strerror(archive.get()) + ")");
   archive.release();

@@ -1,6 +1,7 @@
 // .npy / .npz reading and writing: round trips, real numpy-written files, and hostile input.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -252,6 +253,19 @@ TEST(NpzRoundTrip, CompressedAndStoredArchives) {
   const std::string empty = (dir / "empty.npz").string();
   ft::write_npz(empty, {});
   EXPECT_TRUE(ft::read_npz(empty).empty());
+}
+
+TEST(NpzRoundTrip, SameArraysGiveSameBytesWhateverTheClockOrSpoolTime) {
+  const auto dir = ft_test::scratch_dir();
+  const ft::NpyArray poses = ft::NpyArray::from_values({2, 2}, {1, 2, 3, 4}, ft::NpyDType::f32);
+  const std::string spool = (dir / "poses.npy").string();
+  ft::write_npy(spool, poses);
+  // A spool written long ago: its mtime must not leak into the archive.
+  std::filesystem::last_write_time(spool, std::filesystem::last_write_time(spool) - std::chrono::hours(24 * 400));
+  const std::string from_memory = (dir / "memory.npz").string(), from_spool = (dir / "spool.npz").string();
+  ft::write_npz(from_memory, {{"poses", poses}});
+  ft::write_npz_from_files(from_spool, {{"poses", spool}});
+  EXPECT_EQ(file_bytes(from_memory), file_bytes(from_spool));
 }
 
 TEST(NpzRoundTrip, FailedWriteLeavesOldFileAndNoTemporary) {
