@@ -84,7 +84,7 @@ shifted_cycle $((4 * fine)) $((3 * fine / 2)) 19 --text-gain 39.2
 "$ft" eval "$work/default.ftm" --data "$data" --out "$work/eval-speech" --speech "$work/unseen-speech" --speech-seconds 30 \
   --speech-seeds 1 2 --speech-only --steps 50 --threads "${FT_THREADS:-0}"
 # The card names the add-on's Draft setting, 10 DDIM steps at η 0.8: on this recipe's model the held-out
-# phrasings within 2 % of 50 DDPM steps, the realism within 10 % and the captions 0.98× over the test and
+# phrasings within 2 % of 50 DDPM steps, the realism within 10 % and the captions 0.94× over the test and
 # validation splits (docs/PERFORMANCE.md, "Few steps"); a model trained otherwise should be measured again.
 /usr/bin/python3 "$repo/tools/make_model_card.py" "$work/default.ftm" --data "$data" --eval "$work/eval/eval.json" \
   --draft-sampling 10,ddim,0.8 \
