@@ -108,15 +108,15 @@ NpzFile read_npz(const std::string& path) {
 
 namespace {
 
-// A zip archive at temp_path whose members come from `source_of(archive, i)`, written by zip_close
-// (which reads the sources then); `path` labels errors.
-using MemberSource = std::function<zip_source_t*(zip_t*, std::size_t)>;
-
 // Every member is stamped 1980-01-01 00:00, the first instant a zip can name (DOS date: day 1, month 1,
 // year 0 counted from 1980; the hour field is 0), whatever the time zone.
 constexpr zip_uint16_t kMemberDosDate = (1 << 5) | 1;
 constexpr zip_uint16_t kMemberDosTime = 0;
 constexpr zip_uint32_t kMemberUnixMode = 0100644;  // a regular file, rw-r--r--, whatever the umask
+
+// A zip archive at temp_path whose members come from `source_of(archive, i)`, written by zip_close
+// (which reads the sources then); `path` labels errors.
+using MemberSource = std::function<zip_source_t*(zip_t*, std::size_t)>;
 void write_zip(const std::string& path, const std::string& temp_path, const std::vector<std::string>& member_names,
                const MemberSource& source_of, bool compress) {
   if (member_names.empty()) return write_empty_zip(temp_path);
