@@ -60,29 +60,71 @@ void validate(const GuidedConditions& c) {
 // branch (text when γ ≠ 0, else ∅), followed by one ∅ row per item that mixes both branches, then one
 // silent row (primary text, zero speech) per item under speech guidance. When no item mixes and s = 1,
 // the forward is exactly net(x_t, t, text-or-∅, audio), so γ ∈ {0, 1} are bit-exact.
+// Below text_from an item with γ > 1 is capped at 1, its text branch alone, so only the items with
+// γ < 1 keep their ∅ rows there (the `mixed_below` rows, a subset of `mixed`).
 // A guided student's rows also carry their γ: min(γ, guidance_max) on a text row (and its silent row),
 // 1 on ∅ rows (what its training gave them); an item beyond guidance_max mixes its ∅ row with weight
 // γ / guidance_max, i.e. x̂0 = ∅ + (γ / γ_max)·(x̂0(γ_max) − ∅), eq. 2's straight line continued.
+struct ExtraRows {
+  std::vector<int64_t> items;  // the batch items these rows belong to, in row order
+  torch::Tensor index;         // the same, as an int64 tensor on the conditions' device
+  torch::Tensor gamma;         // [M, 1, 1] in the conditions' dtype: the mixing weight (∅ rows only)
+  torch::Tensor text, audio;   // [M, text_dim], [M, N, audio_dim]
+  torch::Tensor gamma_rows;    // [M] for a guided student, else undefined
+  int64_t size() const { return static_cast<int64_t>(items.size()); }
+};
+
 struct GuidancePlan {
   int64_t batch = 0;
-  std::vector<int64_t> mixed_items;  // items whose ∅ row follows the primary rows
-  torch::Tensor mixed_index;         // the same, as an int64 tensor on the conditions' device
-  torch::Tensor mixed_gamma;         // [M, 1, 1] in the conditions' dtype
-  std::vector<int64_t> silent_items; // items whose silent row follows the ∅ rows
-  torch::Tensor silent_index;
+  torch::Tensor text_rows, audio_rows, gamma_rows;  // the primary rows: [B, text_dim], [B, N, audio_dim], [B]
+  ExtraRows mixed;        // every item that mixes both branches
+  ExtraRows mixed_below;  // the mixing items with γ < 1, the only ones that mix below text_from
+  ExtraRows silent;       // every item under speech guidance
   double speech_scale = 1.0;
   int speech_from = 0;
-  int text_from = 0;                 // 0 for a guided student: its γ is an input, not a mix
-  bool mixed_all_above_one = false;  // every mixing item has γ > 1
-  torch::Tensor text_rows;           // [B + M + S, text_dim]
-  torch::Tensor audio_rows;          // [B + M + S, N, audio_dim]
-  torch::Tensor gamma_rows;          // [B + M + S] for a guided student, else undefined
-  torch::Tensor speech_columns;      // [1, 1, D]: speech_guidance_columns, when there are silent rows
-  int64_t extra_rows() const { return static_cast<int64_t>(mixed_items.size() + silent_items.size()); }
+  int text_from = 0;             // 0 for a guided student: its γ is an input, not a mix
+  torch::Tensor speech_columns;  // [1, 1, D]: speech_guidance_columns, when there are silent rows
+  bool has_extra_rows() const { return mixed.size() + silent.size() > 0; }
+  struct ActiveRows {
+    const ExtraRows* mixed;  // the ∅ rows run now
+    bool speech;             // whether the silent rows run now
+  };
+  // Outside a guidance interval its extra rows are left out of the forward: the silent rows below
+  // speech_from, the ∅ rows of the items with γ > 1 below text_from (capped at 1 there, such an item
+  // needs only its text branch).
+  ActiveRows active_at(int64_t timestep) const {
+    return {timestep >= text_from ? &mixed : &mixed_below, silent.size() > 0 && timestep >= speech_from};
+  }
 };
+using ActiveRows = GuidancePlan::ActiveRows;
 
 torch::Tensor index_tensor(const std::vector<int64_t>& items, const torch::Device& device) {
   return torch::tensor(items, torch::TensorOptions().dtype(torch::kInt64)).to(device);
+}
+
+// Extra rows for `items`: their own x_t rows with `text` and `audio` (already one row per item).
+ExtraRows extra_rows(std::vector<int64_t> items, const std::vector<double>& mix_gammas, const std::vector<double>& row_gammas,
+                     torch::Tensor text, torch::Tensor audio, const GuidedConditions& c) {
+  ExtraRows rows;
+  rows.items = std::move(items);
+  if (rows.items.empty()) return rows;
+  rows.index = index_tensor(rows.items, c.text.device());
+  const auto m = rows.size();
+  if (!mix_gammas.empty())
+    rows.gamma = torch::tensor(mix_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options()).view({m, 1, 1});
+  if (!row_gammas.empty()) rows.gamma_rows = torch::tensor(row_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options());
+  rows.text = std::move(text);
+  rows.audio = std::move(audio);
+  return rows;
+}
+
+// The ∅ rows of the mixing items `items`, weighted `gammas`.
+ExtraRows null_rows(const std::vector<int64_t>& items, const std::vector<double>& gammas, const GuidedConditions& c,
+                    bool student) {
+  const auto m = static_cast<int64_t>(items.size());
+  const torch::Tensor audio = m > 0 ? c.audio.index_select(0, index_tensor(items, c.text.device())) : torch::Tensor();
+  return extra_rows(items, gammas, student ? std::vector<double>(items.size(), 1.0) : std::vector<double>{},
+                    torch::zeros({m, c.text.size(1)}, c.text.options()), audio, c);
 }
 
 std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double guidance_max, int64_t motion_dim) {
@@ -91,48 +133,41 @@ std::shared_ptr<const GuidancePlan> make_plan(const GuidedConditions& c, double 
   plan->batch = c.text.size(0);
   plan->speech_scale = c.speech_scale;
   plan->speech_from = c.speech_from;
-  plan->text_from = guidance_max > 0 ? 0 : c.text_from;
+  const bool student = guidance_max > 0;
+  plan->text_from = student ? 0 : c.text_from;
   const std::vector<bool> speech = items_with_speech(c);
-  std::vector<double> gammas, row_gammas;
+  std::vector<int64_t> mixed, mixed_below, silent;
+  std::vector<double> mixed_gammas, below_gammas, row_gammas;
   std::vector<torch::Tensor> primary_text;
   for (std::size_t i = 0; i < c.has_text.size(); ++i) {
     const auto item = static_cast<int64_t>(i);
     primary_text.push_back(needs_text_branch(c, i) ? c.text[item] : torch::zeros_like(c.text[item]));
     row_gammas.push_back(needs_text_branch(c, i) ? std::min(c.gamma[i], guidance_max) : 1.0);
     if (mixes_branches(c, i, guidance_max)) {
-      plan->mixed_items.push_back(item);
-      gammas.push_back(guidance_max > 0 ? c.gamma[i] / guidance_max : c.gamma[i]);
+      const double weight = student ? c.gamma[i] / guidance_max : c.gamma[i];
+      mixed.push_back(item);
+      mixed_gammas.push_back(weight);
+      if (c.gamma[i] < 1.0) {
+        mixed_below.push_back(item);
+        below_gammas.push_back(weight);
+      }
     }
-    if (speech[i]) plan->silent_items.push_back(item);
+    if (speech[i]) silent.push_back(item);
   }
-  if (guidance_max > 0) {
-    for (std::size_t m = 0; m < plan->mixed_items.size(); ++m) row_gammas.push_back(1.0);
-    for (const int64_t item : plan->silent_items) row_gammas.push_back(row_gammas[static_cast<std::size_t>(item)]);
-    plan->gamma_rows = torch::tensor(row_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options());
+  plan->text_rows = torch::stack(primary_text);
+  plan->audio_rows = c.audio;
+  if (student) plan->gamma_rows = torch::tensor(row_gammas, torch::TensorOptions().dtype(torch::kFloat64)).to(c.audio.options());
+  plan->mixed = null_rows(mixed, mixed_gammas, c, student);
+  plan->mixed_below = null_rows(mixed_below, below_gammas, c, student);
+  if (!silent.empty()) {
+    const torch::Tensor index = index_tensor(silent, c.text.device());
+    std::vector<double> silent_gammas;
+    if (student)
+      for (const int64_t item : silent) silent_gammas.push_back(row_gammas[static_cast<std::size_t>(item)]);
+    plan->silent = extra_rows(silent, {}, silent_gammas, plan->text_rows.index_select(0, index),
+                              torch::zeros({index.size(0), c.audio.size(1), c.audio.size(2)}, c.audio.options()), c);
+    plan->speech_columns = speech_guidance_columns(motion_dim).to(c.audio.options()).view({1, 1, -1});
   }
-  plan->mixed_all_above_one = std::all_of(plan->mixed_items.begin(), plan->mixed_items.end(),
-                                          [&](int64_t item) { return c.gamma[static_cast<std::size_t>(item)] > 1.0; });
-  const auto mixed = static_cast<int64_t>(plan->mixed_items.size());
-  const auto silent = static_cast<int64_t>(plan->silent_items.size());
-  torch::Tensor text = torch::stack(primary_text);
-  std::vector<torch::Tensor> text_rows{text}, audio_rows{c.audio};
-  const auto device = c.text.device();
-  if (mixed > 0) {
-    plan->mixed_index = index_tensor(plan->mixed_items, device);
-    plan->mixed_gamma = torch::tensor(gammas, torch::TensorOptions().dtype(torch::kFloat64))
-                            .to(c.audio.options())
-                            .view({mixed, 1, 1});
-    text_rows.push_back(torch::zeros({mixed, c.text.size(1)}, c.text.options()));
-    audio_rows.push_back(c.audio.index_select(0, plan->mixed_index));
-  }
-  if (silent > 0) {
-    plan->silent_index = index_tensor(plan->silent_items, device);
-    text_rows.push_back(text.index_select(0, plan->silent_index));
-    audio_rows.push_back(torch::zeros({silent, c.audio.size(1), c.audio.size(2)}, c.audio.options()));
-  }
-  if (silent > 0) plan->speech_columns = speech_guidance_columns(motion_dim).to(c.audio.options()).view({1, 1, -1});
-  plan->text_rows = torch::cat(text_rows);
-  plan->audio_rows = torch::cat(audio_rows);
   return plan;
 }
 
@@ -155,12 +190,10 @@ torch::Tensor speech_smoothing_weight(const torch::Tensor& audio) {
   return (2.0 * smooth_over_time(speech, kSpeechSmoothingFeatherFrames)).clamp_max(1.0).to(audio.options());
 }
 
-int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max) {
-  validate(conditions);
-  int64_t rows = 0;
-  for (std::size_t i = 0; i < conditions.has_text.size(); ++i) rows += 1 + (mixes_branches(conditions, i, guidance_max) ? 1 : 0);
-  for (const bool speech : items_with_speech(conditions)) rows += speech ? 1 : 0;
-  return rows;
+int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max, int timestep) {
+  const std::shared_ptr<const GuidancePlan> plan = make_plan(conditions, guidance_max, /*motion_dim=*/1);
+  const ActiveRows active = plan->active_at(timestep);
+  return plan->batch + active.mixed->size() + (active.speech ? plan->silent.size() : 0);
 }
 
 X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
@@ -174,46 +207,39 @@ X0Predictor guided_predictor(Denoiser net, GuidedConditions conditions) {
     }
     if (t.dim() != 1 || t.size(0) != plan->batch) throw Error("guidance: t must be [B]");
     torch::NoGradGuard no_grad;
-    if (plan->extra_rows() == 0) return net->forward(x_t, t, plan->text_rows, plan->audio_rows, plan->gamma_rows);
+    if (!plan->has_extra_rows()) return net->forward(x_t, t, plan->text_rows, plan->audio_rows, plan->gamma_rows);
 
-    // Outside a guidance interval its extra rows are left out of the forward: the silent rows below
-    // speech_from, the ∅ rows below text_from when every item that mixes has γ > 1 (capped at 1 there,
-    // such an item needs only its text branch).
-    const int64_t now = t.max().item<int64_t>();
-    const bool text_now = now >= plan->text_from;
-    const bool speech_now = !plan->silent_items.empty() && now >= plan->speech_from;
-    const bool mixed_now = !plan->mixed_items.empty() && (text_now || !plan->mixed_all_above_one);
-    const auto mixed = static_cast<int64_t>(plan->mixed_items.size()), silent = static_cast<int64_t>(plan->silent_items.size());
-    std::vector<torch::Tensor> x_rows{x_t}, t_rows{t}, text_rows{plan->text_rows.narrow(0, 0, plan->batch)},
-        audio_rows{plan->audio_rows.narrow(0, 0, plan->batch)}, gamma_rows;
-    if (plan->gamma_rows.defined()) gamma_rows.push_back(plan->gamma_rows.narrow(0, 0, plan->batch));
-    const auto add_rows = [&](const torch::Tensor& index, int64_t first, int64_t count) {
-      x_rows.push_back(x_t.index_select(0, index.to(x_t.device())));
-      t_rows.push_back(t.index_select(0, index.to(t.device())));
-      text_rows.push_back(plan->text_rows.narrow(0, first, count));
-      audio_rows.push_back(plan->audio_rows.narrow(0, first, count));
-      if (plan->gamma_rows.defined()) gamma_rows.push_back(plan->gamma_rows.narrow(0, first, count));
+    const ActiveRows active = plan->active_at(t.max().item<int64_t>());
+    const ExtraRows& mixed = *active.mixed;
+    const bool speech_now = active.speech;
+    std::vector<torch::Tensor> x_rows{x_t}, t_rows{t}, text_rows{plan->text_rows}, audio_rows{plan->audio_rows}, gamma_rows;
+    if (plan->gamma_rows.defined()) gamma_rows.push_back(plan->gamma_rows);
+    const auto add_rows = [&](const ExtraRows& rows) {
+      x_rows.push_back(x_t.index_select(0, rows.index.to(x_t.device())));
+      t_rows.push_back(t.index_select(0, rows.index.to(t.device())));
+      text_rows.push_back(rows.text);
+      audio_rows.push_back(rows.audio);
+      if (rows.gamma_rows.defined()) gamma_rows.push_back(rows.gamma_rows);
     };
-    if (mixed_now) add_rows(plan->mixed_index, plan->batch, mixed);
-    if (speech_now) add_rows(plan->silent_index, plan->batch + mixed, silent);
+    if (mixed.size() > 0) add_rows(mixed);
+    if (speech_now) add_rows(plan->silent);
     if (x_rows.size() == 1)  // nothing extra now: the primary rows alone
-      return net->forward(x_t, t, text_rows[0], audio_rows[0], gamma_rows.empty() ? torch::Tensor() : gamma_rows[0]);
+      return net->forward(x_t, t, plan->text_rows, plan->audio_rows, plan->gamma_rows);
     const torch::Tensor out = net->forward(torch::cat(x_rows), torch::cat(t_rows), torch::cat(text_rows), torch::cat(audio_rows),
                                            gamma_rows.empty() ? torch::Tensor() : torch::cat(gamma_rows));
 
     const torch::Tensor primary = out.narrow(0, 0, plan->batch);
     torch::Tensor x0 = primary.clone();
-    if (mixed_now) {
-      const torch::Tensor index = plan->mixed_index.to(out.device());
+    if (mixed.size() > 0) {
+      const torch::Tensor index = mixed.index.to(out.device());
       const torch::Tensor with_text = primary.index_select(0, index);
-      const torch::Tensor without_text = out.narrow(0, plan->batch, mixed);
-      torch::Tensor gamma = plan->mixed_gamma.to(out.options());
-      if (!text_now) gamma = gamma.clamp_max(1.0);
+      const torch::Tensor without_text = out.narrow(0, plan->batch, mixed.size());
+      const torch::Tensor gamma = mixed.gamma.to(out.options());
       x0.index_copy_(0, index, gamma * with_text + (1.0 - gamma) * without_text);
     }
     if (speech_now) {
-      const torch::Tensor index = plan->silent_index.to(out.device());
-      const torch::Tensor on_silence = out.narrow(0, plan->batch + (mixed_now ? mixed : 0), index.size(0));
+      const torch::Tensor index = plan->silent.index.to(out.device());
+      const torch::Tensor on_silence = out.narrow(0, plan->batch + mixed.size(), plan->silent.size());
       const torch::Tensor speech_part = (primary.index_select(0, index) - on_silence) * plan->speech_columns.to(out.device());
       x0.index_add_(0, index, (plan->speech_scale - 1.0) * speech_part);
     }

@@ -297,6 +297,36 @@ TEST(Guidance, TextGuidanceAboveOneOnlyFromItsTimestepOn) {
   EXPECT_TRUE(torch::allclose(below[1], low_with[1], 1e-5, 1e-5));                                 // γ 2.5 capped
 }
 
+// Below text_from the ∅ rows of γ > 1 items would only be weighted 0: the forward leaves them out and
+// keeps those of γ < 1 items, which mix on every step; silent rows join from speech_from on.
+TEST(Guidance, BelowTextFromOnlyItemsUnderOneRunTheirNullRows) {
+  auto net = small_net();
+  Batch b = random_batch(net, 3);
+  ft::GuidedConditions c = conditions(b, {true, true, true}, {0.5, 2.5, 4.0});
+  c.text_from = 500;
+  EXPECT_EQ(ft::guided_forward_rows(c, 0.0, 500), 6);
+  EXPECT_EQ(ft::guided_forward_rows(c, 0.0, 499), 4);
+  c.gamma = {1.0, 2.5, 4.0};
+  EXPECT_EQ(ft::guided_forward_rows(c, 0.0, 499), 3);
+  c.gamma = {0.5, 0.2, 4.0};
+  c.speech_scale = 3.0;
+  c.speech_from = 700;
+  EXPECT_EQ(ft::guided_forward_rows(c, 0.0, 499), 5);
+  EXPECT_EQ(ft::guided_forward_rows(c, 0.0, 700), 9);
+  EXPECT_EQ(ft::guided_forward_rows(c), 9);  // the noisiest step: every row
+
+  // What the γ 2.5 item gets below text_from without its ∅ row is still its plain text branch, and the
+  // γ 0.5 item beside it still mixes.
+  c = conditions(b, {true, true, true}, {0.5, 2.5, 0.5});
+  c.text_from = 500;
+  const Batch at_low = at_timestep(b, 499);
+  const torch::Tensor below = ft::guided_predictor(net, c)(b.x_t, at_low.t);
+  const torch::Tensor with_text = forward(net, at_low, b.text), without_text = forward(net, at_low, torch::zeros_like(b.text));
+  EXPECT_TRUE(torch::allclose(below[1], with_text[1], 1e-6, 1e-6));
+  EXPECT_TRUE(torch::allclose(below[0], 0.5 * with_text[0] + 0.5 * without_text[0], 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(below[2], 0.5 * with_text[2] + 0.5 * without_text[2], 1e-5, 1e-5));
+}
+
 }  // namespace
 
 TEST(Guidance, SpeechSmoothingCoversTheFramesWithSpeechAndFadesOutsideThem) {

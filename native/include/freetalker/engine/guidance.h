@@ -62,10 +62,13 @@ torch::Tensor speech_guidance_columns(int64_t motion_dim);
 inline constexpr double kSpeechSmoothingFeatherFrames = 3.0;  // σ of the fade (20-fps frames): 0 at ~0.5 s
 torch::Tensor speech_smoothing_weight(const torch::Tensor& audio);
 
-// How many rows the predictor's single batched forward has: one per item, plus one ∅-text row for each
-// item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch, γ = 0 only the ∅ branch), plus one
-// silent row for each item with speech when speech_scale ≠ 1. For a guided student (its
+// How many rows the predictor's single batched forward has at network timestep `timestep`: one per
+// item, plus one ∅-text row for each item with text and γ ∉ {0, 1} (γ = 1 needs only the text branch,
+// γ = 0 only the ∅ branch; below text_from only the items with γ < 1), plus one silent row for each
+// item with speech when speech_scale ≠ 1 (from speech_from on). For a guided student (its
 // DenoiserConfig::guidance_max > 0, given here) γ is an input: ∅ rows only for γ > guidance_max.
-int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max = 0.0);
+// The default timestep, the noisiest, has the most rows.
+inline constexpr int kNoisiestTimestep = 1 << 30;
+int64_t guided_forward_rows(const GuidedConditions& conditions, double guidance_max = 0.0, int timestep = kNoisiestTimestep);
 
 }  // namespace ft
