@@ -158,9 +158,10 @@ def mix_seed(seed, stream):  # base/seeds.cc: a clip's noise stream
 
 
 class Mirror:
-    """The denoiser's forward pass from a .ftm's weights (also used by tools/diagnose_text_use.py). Every
-    check here noises and samples on the plain cosine (respaced_schedule), so by default a model with
-    another noise_shift is refused; schedule_free=True is for a caller that brings its own schedule."""
+    """The denoiser's forward pass from a .ftm's weights (also used by tools/diagnose_text_use.py and
+    tools/diagnose_detail.py). Every check here noises and samples on the plain cosine
+    (respaced_schedule), so by default a model with another noise_shift is refused; schedule_free=True
+    is for a caller that brings its own schedule."""
 
     def __init__(self, path, schedule_free=False):
         import torch
