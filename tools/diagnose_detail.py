@@ -3,31 +3,36 @@
 
     PYTHONPATH=build/python /usr/bin/python3 tools/diagnose_detail.py [MODEL.ftm ...] [--data build-model/data]
 
-For training clips of the choreographer's stage actions, each model's x̂0 is predicted in ONE network
+First the mirror of the denoiser (tools/diagnose_speech_motion.py) is checked against the engine: the
+same 50-step DDPM sample of a text prompt (γ 1, no speech guidance, smoothing or foot planting) from the
+mirror on the model's own schedule and from `freetalker generate`, compared joint by joint.
+Then, for training clips of the choreographer's stage actions, each model's x̂0 is predicted in ONE network
 step from x_t = √ᾱ_t·x0 + √(1 − ᾱ_t)·ε on the model's own (shifted) schedule, with the clip's first
 caption and no speech, at timesteps from 0 (x_t is the clip itself) to 999 (pure noise):
   reconstruction  the rms error of x̂0 against x0 (normalised units) per feature group, beside the
                   clip's own variation in that group: a denoiser that keeps its input has ~0 at t = 0;
   gestures        check_gesture_prompts.py's shrug and wave measures of x̂0, beside the clip's own.
 Needs /usr/bin/python3 with numpy and torch (Debian python3-torch, for the mirror of the denoiser in
-tools/diagnose_speech_motion.py) and the `freetalker` module (build/python). Single-threaded, ~1 min a model.
+tools/diagnose_speech_motion.py), the `freetalker` module (build/python) and the CLI (build/bin/freetalker).
+Single-threaded, ~1 min a model.
 """
 import argparse
 import json
 import math
 import os
+import subprocess
 import sys
+import tempfile
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import freetalker as ft  # noqa: E402
 import check_gesture_prompts as gestures  # noqa: E402
-from diagnose_speech_motion import Mirror, cosine_alpha_bars  # noqa: E402
+from diagnose_speech_motion import CLI, FPS, WINDOW, Mirror, cosine_alpha_bars, mix_seed, respaced_schedule  # noqa: E402
 
 TIMESTEPS = [0, 50, 300, 500, 700, 850, 999]
 GROUPS = {"root": slice(0, 4), "ric": slice(4, 166), "rot": slice(166, 490), "vel": slice(490, 655), "contacts": slice(655, 659)}
-WINDOW = 120
 
 
 def shifted_alpha_bars(mirror):
@@ -35,6 +40,32 @@ def shifted_alpha_bars(mirror):
     shift = mirror.config.get("noise_shift", 1.0)
     a = cosine_alpha_bars()
     return a / (a + shift * shift * (1.0 - a))
+
+
+def verify_mirror(model, mirror, torch, prompt="a person raises the right hand", seed=5, steps=50):
+    """The largest joint difference (m) between the mirror's sample of `prompt` and the engine's."""
+    chain = respaced_schedule(steps, alpha_bars=shifted_alpha_bars(mirror))
+    kept, c1, c2, log_var = chain["map"], chain["c1"], chain["c2"], chain["log_var"]
+    text = torch.tensor(ft.pretrained_text_embeddings([prompt])).float()
+    shape = (WINDOW, mirror.config["motion_dim"])
+    generator = torch.Generator().manual_seed(mix_seed(seed, 0))  # the engine's noise stream of clip 0
+    x = torch.randn(shape, generator=generator).unsqueeze(0)
+    silence = torch.zeros(1, WINDOW, mirror.config["audio_dim"])
+    for k in range(len(kept) - 1, -1, -1):
+        x0 = mirror.forward(x, torch.tensor([kept[k]]), silence, text)
+        if k > 0:
+            noise = torch.randn(shape, generator=generator).unsqueeze(0)
+            x = x0 * c1[k] + x * c2[k] + noise * math.exp(0.5 * log_var[k])
+    ours = mirror.joints(x0[0].double().numpy())
+    with tempfile.TemporaryDirectory() as work:
+        timeline, out = os.path.join(work, "verify.json"), os.path.join(work, "verify.npz")
+        with open(timeline, "w") as f:
+            json.dump({"fps": FPS, "seed": seed, "segments": [{"start": 0, "end": WINDOW / FPS, "text": prompt, "gamma": 1.0}]}, f)
+        subprocess.run([CLI, "generate", timeline, "-o", out, "--threads", "1", "-q", "--model", model, "--steps", str(steps),
+                        "--speech-guidance", "1", "--speech-smoothing", "0", "--foot-planting", "0"],
+                       check=True, stdout=subprocess.DEVNULL)
+        engine = np.load(out)["joints"]
+    return float(np.abs(ours - engine).max())
 
 
 def training_clips(data, action, count):
@@ -68,6 +99,8 @@ def report(model, data):
     alpha_bars = shifted_alpha_bars(mirror)
     generator = torch.Generator().manual_seed(3)
     print(f"{model} (noise_shift {mirror.config.get('noise_shift', 1.0)})")
+    print(f"  verify: the mirror's 50-step sample against the engine's, max joint difference "
+          f"{verify_mirror(model, mirror, torch):.1e} m")
     print("  reconstruction, 16 stage-action clips: rms error of x̂0 per group (the clips' own variation)")
     clips = training_clips(data, None, 16)
     for t in TIMESTEPS:

@@ -237,8 +237,9 @@ def cosine_alpha_bars(steps=1000, max_beta=0.999):
     return np.cumprod(1 - np.array(betas))
 
 
-def respaced_schedule(count, base=1000):
-    """evenly_spaced_timesteps + NoiseSchedule::respaced (schedule.cc), DDPM posterior coefficients."""
+def respaced_schedule(count, base=1000, alpha_bars=None):
+    """evenly_spaced_timesteps + NoiseSchedule::respaced (schedule.cc), DDPM posterior coefficients, of
+    the plain cosine or of the given ᾱ over `base` steps (e.g. a shifted schedule's)."""
     if count == 1:
         kept = [base - 1]
     else:
@@ -248,7 +249,7 @@ def respaced_schedule(count, base=1000):
             if not kept or step > kept[-1]:
                 kept.append(step)
             position += stride
-    ab = cosine_alpha_bars(base)[kept]
+    ab = (cosine_alpha_bars(base) if alpha_bars is None else np.asarray(alpha_bars))[kept]
     ab_prev = np.append(1.0, ab[:-1])
     betas = 1 - ab / ab_prev
     variance = betas * (1 - ab_prev) / (1 - ab)
