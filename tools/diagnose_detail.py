@@ -35,16 +35,14 @@ TIMESTEPS = [0, 50, 300, 500, 700, 850, 999]
 GROUPS = {"root": slice(0, 4), "ric": slice(4, 166), "rot": slice(166, 490), "vel": slice(490, 655), "contacts": slice(655, 659)}
 
 
-def shifted_alpha_bars(mirror):
-    """The model's ᾱ_t: the cosine schedule with its SNR divided by noise_shift² (schedule.cc)."""
-    shift = mirror.config.get("noise_shift", 1.0)
-    a = cosine_alpha_bars()
-    return a / (a + shift * shift * (1.0 - a))
+def model_alpha_bars(mirror):
+    """The model's own ᾱ_t (its noise_shift applied, as the engine does)."""
+    return cosine_alpha_bars(mirror.config["diffusion_steps"], shift=mirror.config.get("noise_shift", 1.0))
 
 
 def verify_mirror(model, mirror, torch, prompt="a person raises the right hand", seed=5, steps=50):
     """The largest joint difference (m) between the mirror's sample of `prompt` and the engine's."""
-    chain = respaced_schedule(steps, alpha_bars=shifted_alpha_bars(mirror))
+    chain = respaced_schedule(steps, alpha_bars=model_alpha_bars(mirror))
     kept, c1, c2, log_var = chain["map"], chain["c1"], chain["c2"], chain["log_var"]
     text = torch.tensor(ft.pretrained_text_embeddings([prompt])).float()
     shape = (WINDOW, mirror.config["motion_dim"])
@@ -68,17 +66,20 @@ def verify_mirror(model, mirror, torch, prompt="a person raises the right hand",
     return float(np.abs(ours - engine).max())
 
 
-def training_clips(data, action, count):
-    manifest = json.load(open(os.path.join(data, "dataset.json")))
+def training_clips(manifest, data, action, count):
+    """(motion rows, first caption) of `count` stage-action training clips (of `action`, or spread over all)."""
     clips = [c for c in manifest["clips"] if c["source"] == "synthetic_text" and c["split"] == "train"
              and (action is None or c["id"].endswith("_" + action))]
     step = max(1, len(clips) // count) if action is None else 1
     return [(np.load(os.path.join(data, c["motion"]))[:WINDOW], c["captions"][0]) for c in clips[::step][:count]]
 
 
-def one_step_x0(mirror, torch, clips, alpha_bars, t, generator):
+def caption_embeddings(torch, clips):
+    return torch.tensor(ft.pretrained_text_embeddings([caption for _, caption in clips])).float()
+
+
+def one_step_x0(mirror, torch, clips, embeddings, alpha_bars, t, generator):
     """(x0, x̂0) in normalised units for each clip, x̂0 predicted from x_t at timestep t."""
-    embeddings = torch.tensor(ft.pretrained_text_embeddings([caption for _, caption in clips])).float()
     pairs = []
     for i, (motion, _) in enumerate(clips):
         z = (motion - mirror.mean) / mirror.std
@@ -93,18 +94,19 @@ def joints(mirror, z):
     return np.asarray(ft.decode(z * mirror.std + mirror.mean).positions)
 
 
-def report(model, data):
+def report(model, data, manifest):
     import torch
     mirror = Mirror(model, schedule_free=True)
-    alpha_bars = shifted_alpha_bars(mirror)
+    alpha_bars = model_alpha_bars(mirror)
     generator = torch.Generator().manual_seed(3)
     print(f"{model} (noise_shift {mirror.config.get('noise_shift', 1.0)})")
     print(f"  verify: the mirror's 50-step sample against the engine's, max joint difference "
           f"{verify_mirror(model, mirror, torch):.1e} m")
     print("  reconstruction, 16 stage-action clips: rms error of x̂0 per group (the clips' own variation)")
-    clips = training_clips(data, None, 16)
+    clips = training_clips(manifest, data, None, 16)
+    embeddings = caption_embeddings(torch, clips)
     for t in TIMESTEPS:
-        pairs = one_step_x0(mirror, torch, clips, alpha_bars, t, generator)
+        pairs = one_step_x0(mirror, torch, clips, embeddings, alpha_bars, t, generator)
         cells = []
         for name, cols in GROUPS.items():
             error = np.mean([np.sqrt(((p[:, cols] - z[:, cols]) ** 2).mean()) for z, p in pairs])
@@ -112,11 +114,12 @@ def report(model, data):
             cells.append(f"{name} {error:.2f} ({own:.2f})")
         print(f"    t {t:3d} (√ᾱ {math.sqrt(alpha_bars[t]):.3f}): " + "  ".join(cells))
     for action, check in [("shrug", gestures.shrug), ("wave_right", gestures.waves)]:
-        clips = training_clips(data, action, 6)
+        clips = training_clips(manifest, data, action, 6)
+        embeddings = caption_embeddings(torch, clips)
         own = np.mean([check(joints(mirror, (m - mirror.mean) / mirror.std)) for m, _ in clips])
         row = []
         for t in TIMESTEPS:
-            pairs = one_step_x0(mirror, torch, clips, alpha_bars, t, generator)
+            pairs = one_step_x0(mirror, torch, clips, embeddings, alpha_bars, t, generator)
             row.append(f"t {t} {np.mean([check(joints(mirror, p)) for _, p in pairs]):+.3f}")
         print(f"  {action} ({check.__name__}, 6 clips; the clips' own {own:+.3f}): " + ", ".join(row))
 
@@ -126,8 +129,10 @@ def main():
     parser.add_argument("models", nargs="*", default=[ft.default_model_path()])
     parser.add_argument("--data", default="build-model/data", help="the training dataset (tools/make_default_dataset.sh)")
     args = parser.parse_args()
+    with open(os.path.join(args.data, "dataset.json")) as f:
+        manifest = json.load(f)
     for model in args.models:
-        report(model, args.data)
+        report(model, args.data, manifest)
     return 0
 
 

@@ -230,11 +230,14 @@ class Mirror:
         return ft.fk(ft.decode(normalised * self.std + self.mean).clip)
 
 
-def cosine_alpha_bars(steps=1000, max_beta=0.999):
+def cosine_alpha_bars(steps=1000, max_beta=0.999, shift=1.0):
+    """NoiseSchedule::cosine(steps, max_beta, shift) (schedule.cc): the plain cosine's ᾱ, then, for a
+    shift ≠ 1, its SNR divided by shift² at every step."""
     def alpha_bar(s):
         return math.cos((s + 0.008) / 1.008 * math.pi / 2) ** 2
     betas = [min(1 - alpha_bar((i + 1) / steps) / alpha_bar(i / steps), max_beta) for i in range(steps)]
-    return np.cumprod(1 - np.array(betas))
+    plain = np.cumprod(1 - np.array(betas))
+    return plain if shift == 1.0 else plain / (plain + shift * shift * (1.0 - plain))
 
 
 def respaced_schedule(count, base=1000, alpha_bars=None):

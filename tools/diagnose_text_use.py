@@ -19,18 +19,9 @@ import os
 import numpy as np
 
 import freetalker as ft
-from diagnose_speech_motion import Mirror   # the forward pass, verified against `freetalker generate`
+from diagnose_speech_motion import Mirror, cosine_alpha_bars   # the forward pass (verified against `freetalker generate`), schedule.cc's ᾱ
 
 WINDOW = 120                                                     # the default model's frames
-
-
-def cosine_alpha_bars(steps, shift, max_beta=0.999):
-    """NoiseSchedule::cosine(steps, max_beta, shift): ᾱ with its SNR divided by shift²."""
-    def alpha_bar(s):
-        plain = math.cos((s + 0.008) / 1.008 * math.pi / 2) ** 2
-        return plain if shift == 1 else plain / (plain + shift * shift * (1 - plain))
-    betas = [min(1 - alpha_bar((i + 1) / steps) / alpha_bar(i / steps), max_beta) for i in range(steps)]
-    return np.cumprod(1 - np.array(betas))
 
 
 def text_windows(data, count):
@@ -50,7 +41,7 @@ def main():
     args = parser.parse_args()
     import torch
     net = Mirror(args.model, schedule_free=True)
-    alpha_bars = cosine_alpha_bars(net.config["diffusion_steps"], net.config.get("noise_shift", 1.0))
+    alpha_bars = cosine_alpha_bars(net.config["diffusion_steps"], shift=net.config.get("noise_shift", 1.0))
     windows = text_windows(args.data, args.clips)
     if len(windows) < 2:
         raise SystemExit(f"{args.data}: fewer than two text-only training clips")
