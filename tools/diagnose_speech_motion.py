@@ -205,7 +205,10 @@ class Mirror:
             h = torch.cat([first, frames], 1) + table[: x.shape[1] + 1].unsqueeze(0)
             for layer in self.layers:
                 h = layer(h)
-            return self.linear("motion_out", h[:, 1:])
+            head = self.linear("motion_out", h[:, 1:])
+            if "skip_gate.weight" in self.w:  # DenoiserConfig::output_skip: a timestep-gated share of x_t
+                head = head + self.linear("skip_gate", time).unsqueeze(1) * x
+            return head
 
     def sample(self, audio, seed, steps=50, edit=None):
         """One clip (∅ text, γ 0) → normalised motion [N, 659]; edit(k, t, x̂0, x_t) may return a new x̂0."""

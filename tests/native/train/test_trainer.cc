@@ -253,6 +253,49 @@ TEST(Trainer, ResumingWithATextGainRegrowsTheModelAndRecordsIt) {
   ft_test::expect_error([&] { ft::train(config); }, "text_gain");
 }
 
+// x̂0 of two fixed sine-dataset inputs, at a quiet and a noisy timestep.
+torch::Tensor probe_prediction(ft::ModelBundle& model) {
+  torch::manual_seed(3);
+  const torch::Tensor x_t = torch::randn({2, kRows, model.config.motion_dim});
+  const torch::Tensor t = torch::tensor({3, 90}, torch::kLong);
+  const torch::Tensor text = torch::zeros({2, model.config.text_dim});
+  const torch::Tensor audio = torch::stack({clip_audio(0), clip_audio(1)});
+  torch::NoGradGuard no_grad;
+  return model.denoiser->forward(x_t, t, text, audio);
+}
+
+// A resumed model asked for the output skip is grown with it at zero, the same function; the record
+// keeps when, and later runs keep the gate (and train it).
+TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
+  const fs::path dir = ft_test::scratch_dir();
+  write_sine_dataset(dir / "data");
+  ft::TrainerConfig config = tiny_config(dir);
+  config.steps = 4;
+  ft::train(config);
+  ft::ModelBundle plain = ft::load_model(config.model);
+  EXPECT_EQ(plain.config.output_skip, 0);
+
+  config.steps = 6;
+  config.output_skip = true;
+  config.learning_rate = 1e-12;  // the weights stay put (to rounding) so the growing alone shows
+  ft::train(config);
+  ft::ModelBundle grown = ft::load_model(config.model);
+  EXPECT_EQ(grown.config.output_skip, 1);
+  EXPECT_LT(grown.denoiser->named_parameters()["skip_gate.weight"].abs().max().item<double>(), 1e-9);  // 0 + lr 1e-12
+  EXPECT_TRUE(torch::allclose(probe_prediction(grown), probe_prediction(plain), 1e-4, 1e-5));
+  ASSERT_EQ(grown.training["output_skip_changes"].size(), 1u);
+  EXPECT_EQ(grown.training["output_skip_changes"][0]["step"], 4);
+
+  config.steps = 12;
+  config.output_skip = false;
+  config.learning_rate = 1e-3;
+  ft::train(config);
+  const ft::ModelBundle later = ft::load_model(config.model);
+  EXPECT_EQ(later.config.output_skip, 1);
+  EXPECT_EQ(later.training["output_skip_changes"].size(), 1u);
+  EXPECT_GT(later.denoiser->named_parameters()["skip_gate.weight"].abs().max().item<double>(), 1e-6);
+}
+
 TEST(Trainer, ResumeRejectsADatasetOfOtherDims) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");

@@ -10,7 +10,8 @@
 //   torch::Tensor guided = net->forward(x_t, t, text, audio, gamma);
 //
 // Token 0 = in(text × text_gain, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
-// encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4).
+// encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4); with output_skip the
+// head's output is added to a learnt, timestep-gated share of x_t.
 #pragma once
 
 #include <torch/torch.h>
@@ -54,6 +55,12 @@ struct DenoiserConfig {
   // gain (ModelBundle::set_text_gain) has its text weights divided by the change, so it starts as the
   // same function. 1 = every model before 2026-12-25. In the file only when ≠ 1.
   double text_gain = 1.0;
+  // 1: x̂0 = head(encoded) + w(t) ⊙ x_t, with w a learnt per-feature gate read from the time token
+  // (zero-initialised, so a model grown from one without it starts as that model). At low noise x_t
+  // nearly is x0, and through the 256-wide encoder alone the measured model gave back only half of
+  // a clean gesture (docs/MODEL.md, "Gestures at half their size"); the gate lets it pass x_t through
+  // and predict only the correction. 0: the head alone, as in the official model. In the file only when 1.
+  int output_skip = 0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
   NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, kCosineMaxBeta, noise_shift); }
@@ -85,6 +92,7 @@ class DenoiserImpl : public torch::nn::Module {
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::TransformerEncoder encoder_{nullptr};
   torch::nn::Linear text_frames_in_{nullptr};  // only with config.text_frames
+  torch::nn::Linear skip_gate_{nullptr};       // only with config.output_skip
   torch::nn::Sequential guidance_mlp_{nullptr};  // only with config.guidance_max > 0
   torch::nn::Linear motion_out_{nullptr};
   torch::nn::Dropout position_dropout_{nullptr};
