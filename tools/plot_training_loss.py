@@ -8,7 +8,7 @@ phases has more losses than steps / log_every. The record's loss_steps place eac
 before they were kept needs the steps its runs ended at (--run-ends; docs/MODEL.md names the default
 model's), or the plot refuses rather than draw the curve on the wrong steps. A change of noise schedule
 (schedule_changes) is marked, since the loss jumps there, and so are a change of text gain
-(text_gain_changes) and the output skip's arrival (output_skip_changes).
+(text_gain_changes) and of the output skip's gain (output_skip_changes).
 
 Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib).
 """
@@ -62,9 +62,9 @@ def main():
         ax.annotate(f"text gain {change['text_gain_from']:g} → {change['text_gain_to']:g}",
                     (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -24),
                     textcoords="offset points", fontsize=8, color="grey")
-    for change in training.get("output_skip_changes", []):  # the same function, gate open to learning from here
+    for change in training.get("output_skip_changes", []):  # the same function, the gate learning at its new pace from here
         ax.axvline(change["step"], color="grey", ls="-.", lw=1)
-        ax.annotate("output skip", (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
+        ax.annotate(f"output skip {change['output_skip_from']:g} → {change['output_skip_to']:g}", (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
                     textcoords="offset points", fontsize=8, color="grey")
     ax.set_yscale("log")
     ax.set_xlabel("step")

@@ -68,7 +68,6 @@ void DenoiserConfig::validate() const {
   require_in_range("max_frames", max_frames, 1, kMaxFrames);
   require_in_range("diffusion_steps", diffusion_steps, 1, kMaxDiffusionSteps);
   require_in_range("text_frames", text_frames, 0, 1);
-  require_in_range("output_skip", output_skip, 0, 1);
   if (latent_dim % heads != 0)
     throw Error("denoiser config: 'latent_dim' = " + std::to_string(latent_dim) + " is not divisible by 'heads' = " +
                 std::to_string(heads));
@@ -82,6 +81,9 @@ void DenoiserConfig::validate() const {
   if (!(text_gain > 0.0 && text_gain <= kMaxTextGain))
     throw Error("denoiser config: 'text_gain' = " + std::to_string(text_gain) + " must be in (0, " +
                 std::to_string(static_cast<int>(kMaxTextGain)) + "]");
+  if (!(output_skip >= 0.0 && output_skip <= kMaxTextGain))
+    throw Error("denoiser config: 'output_skip' = " + std::to_string(output_skip) + " must be in [0, " +
+                std::to_string(static_cast<int>(kMaxTextGain)) + "]");
   if (!(guidance_max >= 0.0 && guidance_max <= kMaxGuidance))
     throw Error("denoiser config: 'guidance_max' = " + std::to_string(guidance_max) + " must be in [0, " +
                 std::to_string(static_cast<int>(kMaxGuidance)) + "]");
@@ -93,7 +95,7 @@ int64_t DenoiserConfig::parameter_count() const {
   const int64_t per_layer = linear(d, 3 * d) + linear(d, d) + linear(d, ff_dim) + linear(ff_dim, d) + 4 * d;
   return linear(motion_dim, d) + linear(audio_dim, d) + linear(text_dim, d) + linear(2 * d, d) +
          2 * linear(d, d) + layers * per_layer + linear(d, motion_dim) + (text_frames ? linear(text_dim, d) : 0) +
-         (guidance_max > 0 ? 2 * linear(d, d) : 0) + (output_skip ? linear(d, motion_dim) : 0);
+         (guidance_max > 0 ? 2 * linear(d, d) : 0) + (output_skip > 0 ? motion_dim : 0);
 }
 
 nlohmann::json DenoiserConfig::to_json() const {
@@ -105,7 +107,7 @@ nlohmann::json DenoiserConfig::to_json() const {
   if (guidance_max > 0) j["guidance_max"] = guidance_max;
   if (noise_shift != 1.0) j["noise_shift"] = noise_shift;
   if (text_gain != 1.0) j["text_gain"] = text_gain;
-  if (output_skip) j["output_skip"] = output_skip;
+  if (output_skip > 0) j["output_skip"] = output_skip;
   return j;
 }
 
@@ -116,11 +118,10 @@ DenoiserConfig DenoiserConfig::from_json(const nlohmann::json& j) {
       {"motion_dim", &config.motion_dim}, {"audio_dim", &config.audio_dim}, {"text_dim", &config.text_dim},
       {"latent_dim", &config.latent_dim}, {"layers", &config.layers},       {"heads", &config.heads},
       {"ff_dim", &config.ff_dim},         {"max_frames", &config.max_frames},
-      {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames},
-      {"output_skip", &config.output_skip}};
+      {"diffusion_steps", &config.diffusion_steps}, {"text_frames", &config.text_frames}};
   const std::pair<const char*, double*> real_fields[] = {
       {"dropout", &config.dropout}, {"guidance_max", &config.guidance_max}, {"noise_shift", &config.noise_shift},
-      {"text_gain", &config.text_gain}};
+      {"text_gain", &config.text_gain}, {"output_skip", &config.output_skip}};
   for (const auto& [key, value] : j.items()) {
     double* real = nullptr;
     for (const auto& [name, field] : real_fields)
@@ -179,11 +180,9 @@ DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
     last->bias.zero_();
   }
   motion_out_ = register_module("motion_out", torch::nn::Linear(d, config_.motion_dim));
-  if (config_.output_skip) {
-    skip_gate_ = register_module("skip_gate", torch::nn::Linear(d, config_.motion_dim));
-    torch::NoGradGuard no_grad;
-    skip_gate_->weight.zero_();
-    skip_gate_->bias.zero_();
+  if (config_.output_skip > 0) {
+    skip_gate_ = register_parameter("skip_gate", torch::zeros({config_.motion_dim}));
+    signal_share_ = torch::tensor(config_.noise_schedule().alphas_cumprod, torch::kDouble).to(torch::kFloat);
   }
   position_dropout_ = register_module("position_dropout", torch::nn::Dropout(config_.dropout));
   // One table serves frame positions (rows 0..N) and timestep embeddings (rows t), like the official pe.
@@ -242,8 +241,7 @@ torch::Tensor DenoiserImpl::forward(const torch::Tensor& x_t, const torch::Tenso
 torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& text,
                                     const torch::Tensor& audio, const torch::Tensor& gamma) {
   const int64_t frames = x_t.size(1);
-  const torch::Tensor timestep_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
-  torch::Tensor time_token = timestep_token;
+  torch::Tensor time_token = time_mlp_->forward(positions_.index_select(0, t.to(torch::kLong)));
   torch::Tensor guidance_token;
   if (gamma.defined()) {
     guidance_token = guidance_mlp_->forward(sinusoids_at(gamma * kGuidanceEmbeddingScale, config_.latent_dim));
@@ -268,8 +266,10 @@ torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tenso
                                     ? encode_for_inference(tokens)
                                     : encoder_->forward(tokens.transpose(0, 1)).transpose(0, 1);  // sequence-first
   const torch::Tensor head = motion_out_->forward(encoded.slice(1, 1));
-  // The gate reads the timestep alone (not γ): how much of x_t is still x0 depends only on the noise level.
-  return config_.output_skip ? head + skip_gate_->forward(timestep_token).unsqueeze(1) * x_t : head;
+  if (config_.output_skip <= 0) return head;
+  const torch::Tensor share = signal_share_.index_select(0, t.to(torch::kCPU, torch::kLong)).to(x_t.options());
+  const torch::Tensor gate = share.view({-1, 1, 1}) * (skip_gate_ * config_.output_skip).view({1, 1, -1});
+  return head + gate * x_t;
 }
 
 // Sampling runs each layer as ATen's fused encoder-layer kernel (what PyTorch's own fast path uses):

@@ -223,6 +223,19 @@ void ModelBundle::set_text_gain(double gain) {
   reshape(regained);
 }
 
+void ModelBundle::set_output_skip(double gain) {
+  if (!(gain > 0)) throw Error("set_output_skip: the gain must be > 0, got " + std::to_string(gain));
+  DenoiserConfig regained = config;
+  regained.output_skip = gain;
+  regained.validate();
+  if (config.output_skip > 0) {
+    torch::NoGradGuard no_grad;
+    auto parameters = denoiser->named_parameters();
+    parameters["skip_gate"].mul_(config.output_skip / gain);
+  }
+  reshape(regained);
+}
+
 ModelBundle load_model(const std::string& path) {
   const NpzFile archive = read_archive(path);
   const nlohmann::json manifest = read_manifest(path, archive);

@@ -49,7 +49,7 @@ nlohmann::json config_json(const TrainerConfig& c) {
   if (c.distill_guidance > 0) j["distill"]["guidance"] = c.distill_guidance;
   if (c.noise_shift > 0) j["noise_shift"] = c.noise_shift;
   if (c.text_gain > 0) j["text_gain"] = c.text_gain;
-  if (c.output_skip) j["output_skip"] = true;
+  if (c.output_skip > 0) j["output_skip"] = c.output_skip;
   return j;
 }
 
@@ -211,14 +211,13 @@ void regain_text(ModelBundle& model, const TrainerConfig& config, int step) {
   model.set_text_gain(config.text_gain);
 }
 
-// A resumed model asked for the output skip gets its gate at zero, so it starts as the same function
-// and learns how much of x_t to pass through from here on; the record says from which step.
-void grow_output_skip(ModelBundle& model, const TrainerConfig& config, int step) {
-  if (!config.output_skip || model.config.output_skip) return;
-  DenoiserConfig grown = model.config;
-  grown.output_skip = 1;
-  model.training["output_skip_changes"].push_back({{"step", step}, {"output_skip_to", 1}});
-  model.reshape(grown);
+// A resumed model asked for another output skip gain starts as the same function (ModelBundle::
+// set_output_skip) and learns how much of x_t to pass through from here on; the record says from which step.
+void regain_output_skip(ModelBundle& model, const TrainerConfig& config, int step) {
+  if (config.output_skip <= 0 || config.output_skip == model.config.output_skip) return;
+  model.training["output_skip_changes"].push_back(
+      {{"step", step}, {"output_skip_from", model.config.output_skip}, {"output_skip_to", config.output_skip}});
+  model.set_output_skip(config.output_skip);
 }
 
 StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDataset& data) {
@@ -250,13 +249,13 @@ StartingPoint resume_or_create(const TrainerConfig& config, const TrainingDatase
     if (wall != model.training.end() && wall->is_number()) start.wall_before = wall->get<double>();
     retune_noise_shift(model, config, start.step);
     regain_text(model, config, start.step);
-    grow_output_skip(model, config, start.step);
+    regain_output_skip(model, config, start.step);
   } else {
     // The data decides the feature sizes; the caller's config decides the network's shape.
     DenoiserConfig shape = config.denoiser;
     if (config.noise_shift > 0) shape.noise_shift = config.noise_shift;
     if (config.text_gain > 0) shape.text_gain = config.text_gain;
-    if (config.output_skip) shape.output_skip = 1;
+    if (config.output_skip > 0) shape.output_skip = config.output_skip;
     shape.motion_dim = data.motion_dim;
     shape.audio_dim = data.audio_dim;
     shape.text_dim = data.text_dim;
@@ -445,7 +444,7 @@ TrainingProgress step_event(const LossInterval& interval, int step, int saved_st
 void save_checkpoint(ModelBundle& model, const TextEncoder& text_encoder, const TrainerConfig& config, const TrainerConfig& run,
                      int at_step, const std::vector<double>& losses, const std::vector<int>& loss_steps,
                      double wall_seconds, const torch::Device& device, const std::vector<std::string>& captions) {
-  // What earlier runs changed in the model (retune_noise_shift, regain_text, grow_output_skip) is kept across every later run.
+  // What earlier runs changed in the model (retune_noise_shift, regain_text, regain_output_skip) is kept across every later run.
   constexpr const char* kKeptRecords[] = {"schedule_changes", "text_gain_changes", "output_skip_changes"};
   nlohmann::json kept = nlohmann::json::object();
   for (const char* key : kKeptRecords)
@@ -517,6 +516,8 @@ void TrainerConfig::validate() const {
     bad("noise_shift", "must be 0 (the model's own) or in [1, " + std::to_string(static_cast<int>(kMaxNoiseShift)) + "]");
   if (!(text_gain >= 0.0 && text_gain <= kMaxTextGain))
     bad("text_gain", "must be 0 (the model's own) or in (0, " + std::to_string(static_cast<int>(kMaxTextGain)) + "]");
+  if (!(output_skip >= 0.0 && output_skip <= kMaxTextGain))
+    bad("output_skip", "must be 0 (the model's own) or in (0, " + std::to_string(static_cast<int>(kMaxTextGain)) + "]");
   builtin_text.validate();
   denoiser.validate();
 }

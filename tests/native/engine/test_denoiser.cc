@@ -68,7 +68,7 @@ TEST(Denoiser, AnalyticParameterCountMatchesTheModule) {
   ft::DenoiserConfig guided = odd;
   guided.guidance_max = 4.0;
   ft::DenoiserConfig skipping = odd;
-  skipping.output_skip = 1;
+  skipping.output_skip = 8.0;
   for (const ft::DenoiserConfig& config : {tiny_config(), odd, with_text_frames, guided, skipping}) {
     ft::Denoiser net(config);
     EXPECT_EQ(net->parameter_count(), config.parameter_count());
@@ -222,12 +222,13 @@ TEST(Denoiser, TheTextFramesPathStartsSilentAndThenCarriesTextToEveryFrame) {
   expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'text_frames' = 2 must be in [0, 1]");
 }
 
-// The output skip (config.output_skip) starts shut, so a model grown with it predicts as before; its
-// gate is per feature and per timestep, and open it passes x_t through to x̂0.
+// The output skip (config.output_skip, the gate's gain) starts shut, so a model grown with it predicts
+// as before; its gate is per feature, shaped over the timesteps by ᾱ_t and scaled by the gain, and open it
+// passes x_t through.
 TEST(Denoiser, TheOutputSkipStartsShutAndOpenPassesXtThroughPerFeature) {
   ft::Denoiser plain = tiny_net(8);
   ft::DenoiserConfig config = tiny_config();
-  config.output_skip = 1;
+  config.output_skip = 4.0;
   ft::Denoiser grown = grown_from(plain, config);
   const Inputs in = random_inputs(config, 2, 8, 9);
   EXPECT_TRUE(torch::equal(run(grown, in), run(plain, in)));
@@ -237,25 +238,24 @@ TEST(Denoiser, TheOutputSkipStartsShutAndOpenPassesXtThroughPerFeature) {
     torch::NoGradGuard no_grad;
     params["motion_out.weight"].zero_();
     params["motion_out.bias"].zero_();
-    params["skip_gate.bias"].fill_(1.0);
-    params["skip_gate.bias"][0] = 0.0;  // feature 0 stays shut
+    params["skip_gate"].fill_(0.25);  // × the gain 4: ᾱ_t of x_t
+    params["skip_gate"][0] = 0.0;     // feature 0 stays shut
   }
-  const torch::Tensor out = run(grown, in);
-  EXPECT_TRUE(torch::allclose(out.slice(2, 1), in.x_t.slice(2, 1), 0, 1e-6));
+  Inputs quiet = in;
+  quiet.t = torch::tensor({0, 40}, torch::kLong);
+  const std::vector<double> signal = config.noise_schedule().alphas_cumprod;
+  const torch::Tensor share = torch::tensor({signal[0], signal[40]}, torch::kFloat).view({2, 1, 1});
+  const torch::Tensor out = run(grown, quiet);
+  EXPECT_TRUE(torch::allclose(out.slice(2, 1), share * in.x_t.slice(2, 1), 0, 1e-6));
+  EXPECT_GT(signal[0], 0.99);  // at t 0 all of x_t passes
+  EXPECT_LT(signal[40], 0.5);  // the noisier, the less
   EXPECT_EQ(out.select(2, 0).abs().max().item<double>(), 0.0);
-  {
-    torch::NoGradGuard no_grad;
-    params["skip_gate.weight"].normal_(0, 0.5);
-  }
-  Inputs later = in;
-  later.t = in.t + 7;
-  EXPECT_FALSE(torch::allclose(run(grown, later), run(grown, in), 1e-3, 1e-3));  // the gate reads the timestep
 
   EXPECT_FALSE(tiny_config().to_json().contains("output_skip"));  // files without it stay as they were
-  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).output_skip, 1);
+  EXPECT_EQ(ft::DenoiserConfig::from_json(config.to_json()).output_skip, 4.0);
   nlohmann::json bad = config.to_json();
-  bad["output_skip"] = 2;
-  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'output_skip' = 2 must be in [0, 1]");
+  bad["output_skip"] = -1.0;
+  expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'output_skip' = -1.000000 must be in [0, 1000]");
 }
 
 // A guided student's γ input (config.guidance_max, issue 20) starts at zero too; once trained, each

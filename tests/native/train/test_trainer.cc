@@ -265,7 +265,7 @@ torch::Tensor probe_prediction(ft::ModelBundle& model) {
 }
 
 // A resumed model asked for the output skip is grown with it at zero, the same function; the record
-// keeps when, and later runs keep the gate (and train it).
+// keeps when, later runs keep the gate (and train it), and another gain is the same function again.
 TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");
@@ -276,24 +276,31 @@ TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
   EXPECT_EQ(plain.config.output_skip, 0);
 
   config.steps = 6;
-  config.output_skip = true;
+  config.output_skip = 8.0;
   config.learning_rate = 1e-12;  // the weights stay put (to rounding) so the growing alone shows
   ft::train(config);
   ft::ModelBundle grown = ft::load_model(config.model);
-  EXPECT_EQ(grown.config.output_skip, 1);
-  EXPECT_LT(grown.denoiser->named_parameters()["skip_gate.weight"].abs().max().item<double>(), 1e-9);  // 0 + lr 1e-12
+  EXPECT_EQ(grown.config.output_skip, 8.0);
+  EXPECT_LT(grown.denoiser->named_parameters()["skip_gate"].abs().max().item<double>(), 1e-9);  // 0 + lr 1e-12
   EXPECT_TRUE(torch::allclose(probe_prediction(grown), probe_prediction(plain), 1e-4, 1e-5));
   ASSERT_EQ(grown.training["output_skip_changes"].size(), 1u);
   EXPECT_EQ(grown.training["output_skip_changes"][0]["step"], 4);
 
   config.steps = 12;
-  config.output_skip = false;
+  config.output_skip = 0.0;
   config.learning_rate = 1e-3;
   ft::train(config);
-  const ft::ModelBundle later = ft::load_model(config.model);
-  EXPECT_EQ(later.config.output_skip, 1);
+  ft::ModelBundle later = ft::load_model(config.model);
+  EXPECT_EQ(later.config.output_skip, 8.0);
   EXPECT_EQ(later.training["output_skip_changes"].size(), 1u);
-  EXPECT_GT(later.denoiser->named_parameters()["skip_gate.weight"].abs().max().item<double>(), 1e-6);
+  EXPECT_GT(later.denoiser->named_parameters()["skip_gate"].abs().max().item<double>(), 1e-6);
+
+  const torch::Tensor trained = probe_prediction(later);
+  later.set_output_skip(2.0);
+  EXPECT_EQ(later.config.output_skip, 2.0);
+  EXPECT_TRUE(torch::allclose(probe_prediction(later), trained, 1e-4, 1e-5));
+  config.output_skip = -1.0;
+  ft_test::expect_error([&] { ft::train(config); }, "output_skip");
 }
 
 TEST(Trainer, ResumeRejectsADatasetOfOtherDims) {

@@ -22,7 +22,7 @@
 
 namespace ft {
 
-inline constexpr double kMaxTextGain = 1000.0;  // DenoiserConfig::text_gain's upper bound
+inline constexpr double kMaxTextGain = 1000.0;  // DenoiserConfig::text_gain's upper bound, and output_skip's
 
 struct DenoiserConfig {
   int motion_dim = 659;
@@ -55,12 +55,15 @@ struct DenoiserConfig {
   // gain (ModelBundle::set_text_gain) has its text weights divided by the change, so it starts as the
   // same function. 1 = every model before 2026-12-25. In the file only when ≠ 1.
   double text_gain = 1.0;
-  // 1: x̂0 = head(encoded) + w(t) ⊙ x_t, with w a learnt per-feature gate read from the time token
+  // > 0: x̂0 = head(encoded) + w(t) ⊙ x_t, with w = output_skip × ᾱ_t × a learnt per-feature gate
   // (zero-initialised, so a model grown from one without it starts as that model). At low noise x_t
-  // nearly is x0, and through the 256-wide encoder alone the measured model gave back only half of
-  // a clean gesture (docs/MODEL.md, "Gestures at half their size"); the gate lets it pass x_t through
-  // and predict only the correction. 0: the head alone, as in the official model. In the file only when 1.
-  int output_skip = 0;
+  // nearly is x0, and through the 256-wide encoder alone the measured model gave back only half of a
+  // clean gesture (docs/MODEL.md, "Gestures at half their size"); the gate lets it pass x_t through
+  // and predict only the correction. ᾱ_t, the signal's share of x_t's variance, shapes the gate over
+  // the timesteps, so only the quiet steps teach it (a gate read from the time token, fed mostly by
+  // noisy steps, stalled at 0.1). The value is the gate's gain, as text_gain is the text's.
+  // 0: the head alone, as in the official model. In the file only when > 0.
+  double output_skip = 0.0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
   NoiseSchedule noise_schedule() const { return NoiseSchedule::cosine(diffusion_steps, kCosineMaxBeta, noise_shift); }
@@ -92,7 +95,8 @@ class DenoiserImpl : public torch::nn::Module {
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::TransformerEncoder encoder_{nullptr};
   torch::nn::Linear text_frames_in_{nullptr};  // only with config.text_frames
-  torch::nn::Linear skip_gate_{nullptr};       // only with config.output_skip
+  torch::Tensor skip_gate_;     // [motion_dim], only with config.output_skip
+  torch::Tensor signal_share_;  // [diffusion_steps] ᾱ_t of the model's schedule (derived, not stored)
   torch::nn::Sequential guidance_mlp_{nullptr};  // only with config.guidance_max > 0
   torch::nn::Linear motion_out_{nullptr};
   torch::nn::Dropout position_dropout_{nullptr};

@@ -70,11 +70,11 @@ struct TrainerConfig {
   // function (ModelBundle::set_text_gain), trained on from here with text at the new pace (kept in its
   // training record as "text_gain_changes").
   double text_gain = 0.0;
-  // The output skip (DenoiserConfig::output_skip). false: a new model takes denoiser.output_skip, a
-  // resumed one keeps its own. true: a new model gets it, and a resumed model without it is regrown
-  // with it — the same function, as the gate starts at zero (kept in its training record as
-  // "output_skip_changes"). A model that has it keeps it.
-  bool output_skip = false;
+  // The output skip's gain (DenoiserConfig::output_skip). 0: a new model takes denoiser.output_skip, a
+  // resumed one keeps its own. > 0: a new model gets it, and a resumed model is regrown to it as the
+  // same function — a model without the skip gets its gate at zero, one with another gain has its gate
+  // divided by the change (kept in its training record as "output_skip_changes").
+  double output_skip = 0.0;
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
   // Few-step distillation (issue 20): when set, `model` is a student that starts as a copy of this
