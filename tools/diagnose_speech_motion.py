@@ -206,10 +206,10 @@ class Mirror:
             for layer in self.layers:
                 h = layer(h)
             head = self.linear("motion_out", h[:, 1:])
-            if "skip_gate" in self.w:  # DenoiserConfig::output_skip: ᾱ_t × gain × gate of x_t, per feature
+            if "skip.weight" in self.w:  # DenoiserConfig::output_skip: ᾱ_t × gain × a linear map of x_t
                 c = self.config
                 share = float(cosine_alpha_bars(c["diffusion_steps"], shift=c.get("noise_shift", 1.0))[t])
-                head = head + (share * c["output_skip"]) * self.w["skip_gate"] * x
+                head = head + (share * c["output_skip"]) * self.linear("skip", x)
             return head
 
     def sample(self, audio, seed, steps=50, edit=None):

@@ -95,7 +95,7 @@ int64_t DenoiserConfig::parameter_count() const {
   const int64_t per_layer = linear(d, 3 * d) + linear(d, d) + linear(d, ff_dim) + linear(ff_dim, d) + 4 * d;
   return linear(motion_dim, d) + linear(audio_dim, d) + linear(text_dim, d) + linear(2 * d, d) +
          2 * linear(d, d) + layers * per_layer + linear(d, motion_dim) + (text_frames ? linear(text_dim, d) : 0) +
-         (guidance_max > 0 ? 2 * linear(d, d) : 0) + (output_skip > 0 ? motion_dim : 0);
+         (guidance_max > 0 ? 2 * linear(d, d) : 0) + (output_skip > 0 ? linear(motion_dim, motion_dim) : 0);
 }
 
 nlohmann::json DenoiserConfig::to_json() const {
@@ -181,7 +181,10 @@ DenoiserImpl::DenoiserImpl(const DenoiserConfig& config) : config_(config) {
   }
   motion_out_ = register_module("motion_out", torch::nn::Linear(d, config_.motion_dim));
   if (config_.output_skip > 0) {
-    skip_gate_ = register_parameter("skip_gate", torch::zeros({config_.motion_dim}));
+    skip_ = register_module("skip", torch::nn::Linear(config_.motion_dim, config_.motion_dim));
+    torch::NoGradGuard no_grad;
+    skip_->weight.zero_();
+    skip_->bias.zero_();
     signal_share_ = torch::tensor(config_.noise_schedule().alphas_cumprod, torch::kDouble).to(torch::kFloat);
   }
   position_dropout_ = register_module("position_dropout", torch::nn::Dropout(config_.dropout));
@@ -268,8 +271,7 @@ torch::Tensor DenoiserImpl::predict(const torch::Tensor& x_t, const torch::Tenso
   const torch::Tensor head = motion_out_->forward(encoded.slice(1, 1));
   if (config_.output_skip <= 0) return head;
   const torch::Tensor share = signal_share_.index_select(0, t.to(torch::kCPU, torch::kLong)).to(x_t.options());
-  const torch::Tensor gate = share.view({-1, 1, 1}) * (skip_gate_ * config_.output_skip).view({1, 1, -1});
-  return head + gate * x_t;
+  return head + (share * config_.output_skip).view({-1, 1, 1}) * skip_->forward(x_t);
 }
 
 // Sampling runs each layer as ATen's fused encoder-layer kernel (what PyTorch's own fast path uses):

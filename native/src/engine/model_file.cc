@@ -231,7 +231,7 @@ void ModelBundle::set_output_skip(double gain) {
   if (config.output_skip > 0) {
     torch::NoGradGuard no_grad;
     auto parameters = denoiser->named_parameters();
-    parameters["skip_gate"].mul_(config.output_skip / gain);
+    for (const char* name : {"skip.weight", "skip.bias"}) parameters[name].mul_(config.output_skip / gain);
   }
   reshape(regained);
 }

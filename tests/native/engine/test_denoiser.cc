@@ -222,10 +222,10 @@ TEST(Denoiser, TheTextFramesPathStartsSilentAndThenCarriesTextToEveryFrame) {
   expect_error([&] { ft::DenoiserConfig::from_json(bad).validate(); }, "'text_frames' = 2 must be in [0, 1]");
 }
 
-// The output skip (config.output_skip, the gate's gain) starts shut, so a model grown with it predicts
-// as before; its gate is per feature, shaped over the timesteps by ᾱ_t and scaled by the gain, and open it
-// passes x_t through.
-TEST(Denoiser, TheOutputSkipStartsShutAndOpenPassesXtThroughPerFeature) {
+// The output skip (config.output_skip, its gain) starts shut, so a model grown with it predicts as
+// before; it is a linear map of x_t, weighted over the timesteps by ᾱ_t and scaled by the gain, and as
+// the identity it passes x_t through.
+TEST(Denoiser, TheOutputSkipStartsShutAndOpenPassesXtThrough) {
   ft::Denoiser plain = tiny_net(8);
   ft::DenoiserConfig config = tiny_config();
   config.output_skip = 4.0;
@@ -238,8 +238,8 @@ TEST(Denoiser, TheOutputSkipStartsShutAndOpenPassesXtThroughPerFeature) {
     torch::NoGradGuard no_grad;
     params["motion_out.weight"].zero_();
     params["motion_out.bias"].zero_();
-    params["skip_gate"].fill_(0.25);  // × the gain 4: ᾱ_t of x_t
-    params["skip_gate"][0] = 0.0;     // feature 0 stays shut
+    params["skip.weight"].copy_(torch::eye(config.motion_dim) * 0.25);  // × the gain 4: ᾱ_t of x_t
+    params["skip.weight"][0][0] = 0.0;                                   // feature 0 stays shut
   }
   Inputs quiet = in;
   quiet.t = torch::tensor({0, 40}, torch::kLong);

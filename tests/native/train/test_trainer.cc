@@ -281,7 +281,7 @@ TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
   ft::train(config);
   ft::ModelBundle grown = ft::load_model(config.model);
   EXPECT_EQ(grown.config.output_skip, 8.0);
-  EXPECT_LT(grown.denoiser->named_parameters()["skip_gate"].abs().max().item<double>(), 1e-9);  // 0 + lr 1e-12
+  EXPECT_LT(grown.denoiser->named_parameters()["skip.weight"].abs().max().item<double>(), 1e-9);  // 0 + lr 1e-12
   EXPECT_TRUE(torch::allclose(probe_prediction(grown), probe_prediction(plain), 1e-4, 1e-5));
   ASSERT_EQ(grown.training["output_skip_changes"].size(), 1u);
   EXPECT_EQ(grown.training["output_skip_changes"][0]["step"], 4);
@@ -293,7 +293,7 @@ TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
   ft::ModelBundle later = ft::load_model(config.model);
   EXPECT_EQ(later.config.output_skip, 8.0);
   EXPECT_EQ(later.training["output_skip_changes"].size(), 1u);
-  EXPECT_GT(later.denoiser->named_parameters()["skip_gate"].abs().max().item<double>(), 1e-6);
+  EXPECT_GT(later.denoiser->named_parameters()["skip.weight"].abs().max().item<double>(), 1e-6);
 
   const torch::Tensor trained = probe_prediction(later);
   later.set_output_skip(2.0);

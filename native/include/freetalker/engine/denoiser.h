@@ -11,7 +11,7 @@
 //
 // Token 0 = in(text × text_gain, timestep), token i = in(audio_i, motion_i), sinusoidal positions, post-norm GELU
 // encoder layers, dropout 0.1, output head back to 659 per frame (DESIGN notes §4); with output_skip the
-// head's output is added to a learnt, timestep-gated share of x_t.
+// head's output is added to a learnt linear map of x_t, weighted by the timestep's ᾱ.
 #pragma once
 
 #include <torch/torch.h>
@@ -55,14 +55,16 @@ struct DenoiserConfig {
   // gain (ModelBundle::set_text_gain) has its text weights divided by the change, so it starts as the
   // same function. 1 = every model before 2026-12-25. In the file only when ≠ 1.
   double text_gain = 1.0;
-  // > 0: x̂0 = head(encoded) + w(t) ⊙ x_t, with w = output_skip × ᾱ_t × a learnt per-feature gate
-  // (zero-initialised, so a model grown from one without it starts as that model). At low noise x_t
-  // nearly is x0, and through the 256-wide encoder alone the measured model gave back only half of a
-  // clean gesture (docs/MODEL.md, "Gestures at half their size"); the gate lets it pass x_t through
-  // and predict only the correction. ᾱ_t, the signal's share of x_t's variance, shapes the gate over
-  // the timesteps, so only the quiet steps teach it (a gate read from the time token, fed mostly by
-  // noisy steps, stalled at 0.1). The value is the gate's gain, as text_gain is the text's.
-  // 0: the head alone, as in the official model. In the file only when > 0.
+  // > 0: x̂0 = head(encoded) + output_skip × ᾱ_t × skip(x_t), with skip a learnt linear map of the
+  // frame's features (zero-initialised, so a model grown from one without it starts as that model).
+  // Given the clean clip (t 0) the measured model's x̂0 was off by as much as from a third of the
+  // signal (t 300): the encoder carries x_t's coarse content, not its detail, and a gesture came back
+  // at half its size (docs/MODEL.md, "Gestures at half their size"). A linear map of x_t explains 74 %
+  // of that error (a per-feature gate 19 %, and trained it stalled at 0.1), so the skip lets the
+  // network pass x_t through where x_t already is the answer. ᾱ_t, the signal's share of x_t's
+  // variance, shapes it over the timesteps, so the noisy steps, where x_t is mostly noise, barely teach
+  // it. The value is its gain, as text_gain is the text's. 0: the head alone, as in the official model.
+  // In the file only when > 0.
   double output_skip = 0.0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
@@ -95,8 +97,8 @@ class DenoiserImpl : public torch::nn::Module {
   torch::nn::Sequential time_mlp_{nullptr};
   torch::nn::TransformerEncoder encoder_{nullptr};
   torch::nn::Linear text_frames_in_{nullptr};  // only with config.text_frames
-  torch::Tensor skip_gate_;     // [motion_dim], only with config.output_skip
-  torch::Tensor signal_share_;  // [diffusion_steps] ᾱ_t of the model's schedule (derived, not stored)
+  torch::nn::Linear skip_{nullptr};  // only with config.output_skip
+  torch::Tensor signal_share_;       // [diffusion_steps] ᾱ_t of the model's schedule (derived, not stored)
   torch::nn::Sequential guidance_mlp_{nullptr};  // only with config.guidance_max > 0
   torch::nn::Linear motion_out_{nullptr};
   torch::nn::Dropout position_dropout_{nullptr};

@@ -46,9 +46,9 @@ struct ModelBundle {
   // divided by the change, so every output stays as it was (to float rounding) and only how fast
   // training moves text changes.
   void set_text_gain(double gain);
-  // The same network with the output skip's gate at gain `gain` (DenoiserConfig::output_skip, > 0): a
-  // model without the skip gets the gate at zero, one with another gain has the gate divided by the
-  // change, so every output stays as it was (to float rounding).
+  // The same network with the output skip at gain `gain` (DenoiserConfig::output_skip, > 0): a model
+  // without the skip gets it at zero, one with another gain has it divided by the change, so every
+  // output stays as it was (to float rounding).
   void set_output_skip(double gain);
 };
 // Modes: create() leaves the denoiser in training mode (it is made to be trained); load_model() returns it

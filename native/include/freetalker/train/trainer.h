@@ -72,8 +72,8 @@ struct TrainerConfig {
   double text_gain = 0.0;
   // The output skip's gain (DenoiserConfig::output_skip). 0: a new model takes denoiser.output_skip, a
   // resumed one keeps its own. > 0: a new model gets it, and a resumed model is regrown to it as the
-  // same function — a model without the skip gets its gate at zero, one with another gain has its gate
-  // divided by the change (kept in its training record as "output_skip_changes").
+  // same function — a model without the skip gets it at zero, one with another gain has it divided by
+  // the change (kept in its training record as "output_skip_changes").
   double output_skip = 0.0;
   BuiltinTextEncoderConfig builtin_text;   // for a new builtin encoder
   std::string clip_tower, clip_bpe;        // clip, or precomputed CLIP features: the tower + BPE that made them
