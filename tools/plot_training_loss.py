@@ -62,7 +62,7 @@ def main():
         ax.annotate(f"text gain {change['text_gain_from']:g} → {change['text_gain_to']:g}",
                     (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -24),
                     textcoords="offset points", fontsize=8, color="grey")
-    for change in training.get("output_skip_changes", []):  # the same function, the gate learning at its new pace from here
+    for change in training.get("output_skip_changes", []):  # the same function, the skip learning at its new pace from here
         ax.axvline(change["step"], color="grey", ls="-.", lw=1)
         ax.annotate(f"output skip {change['output_skip_from']:g} → {change['output_skip_to']:g}", (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
                     textcoords="offset points", fontsize=8, color="grey")

@@ -265,7 +265,7 @@ torch::Tensor probe_prediction(ft::ModelBundle& model) {
 }
 
 // A resumed model asked for the output skip is grown with it at zero, the same function; the record
-// keeps when, later runs keep the gate (and train it), and another gain is the same function again.
+// keeps when, later runs keep the skip (and train it), and another gain is the same function again.
 TEST(Trainer, ResumingWithTheOutputSkipGrowsItShutAndRecordsIt) {
   const fs::path dir = ft_test::scratch_dir();
   write_sine_dataset(dir / "data");
