@@ -64,7 +64,8 @@ def main():
                     textcoords="offset points", fontsize=8, color="grey")
     for change in training.get("output_skip_changes", []):  # the same function, the skip learning at its new pace from here
         ax.axvline(change["step"], color="grey", ls="-.", lw=1)
-        ax.annotate(f"output skip {change['output_skip_from']:g} → {change['output_skip_to']:g}", (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
+        ax.annotate(f"output skip {change['output_skip_from']:g} → {change['output_skip_to']:g}",
+                    (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
                     textcoords="offset points", fontsize=8, color="grey")
     ax.set_yscale("log")
     ax.set_xlabel("step")

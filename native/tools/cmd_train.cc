@@ -118,8 +118,8 @@ void add_train_command(CLI::App& app) {
                   "docs/MODEL.md)")
       ->capture_default_str();
   sub->add_option("--output-skip", c.output_skip,
-                  "x̂0 = head + a learnt, timestep-gated share of x_t, the gate at this gain; a resumed model is regrown "
-                  "to it as the same function (0 = a new model's none, a resumed model's own; docs/TRAINING.md)")
+                  "x̂0 = head + this gain × ᾱ_t × a learnt linear map of x_t; a resumed model is regrown to it as the "
+                  "same function (0 = a new model's none, a resumed model's own; docs/TRAINING.md)")
       ->capture_default_str();
   sub->add_option("--text-drop", c.text_drop, "probability of training a window with the null text ∅")
       ->capture_default_str();

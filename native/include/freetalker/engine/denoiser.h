@@ -63,8 +63,9 @@ struct DenoiserConfig {
   // of that error (a per-feature gate 19 %, and trained it stalled at 0.1), so the skip lets the
   // network pass x_t through where x_t already is the answer. ᾱ_t, the signal's share of x_t's
   // variance, shapes it over the timesteps, so the noisy steps, where x_t is mostly noise, barely teach
-  // it. The value is its gain, as text_gain is the text's. 0: the head alone, as in the official model.
-  // In the file only when > 0.
+  // it. The value is its gain, as text_gain is the text's. Measured, not shipped: at t 0 it also passes
+  // the last step's noise, and the motion trembles (docs/MODEL.md, "The output skip"). 0: the head
+  // alone, as in the official model. In the file only when > 0.
   double output_skip = 0.0;
 
   // The diffusion_steps-step schedule this network was trained on; every sampler and trainer uses it.
