@@ -29,20 +29,15 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import freetalker as ft  # noqa: E402
 import check_gesture_prompts as gestures  # noqa: E402
-from diagnose_speech_motion import CLI, FPS, WINDOW, Mirror, cosine_alpha_bars, mix_seed, respaced_schedule  # noqa: E402
+from diagnose_speech_motion import CLI, FPS, WINDOW, Mirror, mix_seed, respaced_schedule  # noqa: E402
 
 TIMESTEPS = [0, 50, 300, 500, 700, 850, 999]
 GROUPS = {"root": slice(0, 4), "ric": slice(4, 166), "rot": slice(166, 490), "vel": slice(490, 655), "contacts": slice(655, 659)}
 
 
-def model_alpha_bars(mirror):
-    """The model's own ᾱ_t (its noise_shift applied, as the engine does)."""
-    return cosine_alpha_bars(mirror.config["diffusion_steps"], shift=mirror.config.get("noise_shift", 1.0))
-
-
 def verify_mirror(model, mirror, torch, prompt="a person raises the right hand", seed=5, steps=50):
     """The largest joint difference (m) between the mirror's sample of `prompt` and the engine's."""
-    chain = respaced_schedule(steps, alpha_bars=model_alpha_bars(mirror))
+    chain = respaced_schedule(steps, alpha_bars=mirror.alpha_bars)
     kept, c1, c2, log_var = chain["map"], chain["c1"], chain["c2"], chain["log_var"]
     text = torch.tensor(ft.pretrained_text_embeddings([prompt])).float()
     shape = (WINDOW, mirror.config["motion_dim"])
@@ -97,7 +92,7 @@ def joints(mirror, z):
 def report(model, data, manifest):
     import torch
     mirror = Mirror(model, schedule_free=True)
-    alpha_bars = model_alpha_bars(mirror)
+    alpha_bars = mirror.alpha_bars
     generator = torch.Generator().manual_seed(3)
     print(f"{model} (noise_shift {mirror.config.get('noise_shift', 1.0)})")
     print(f"  verify: the mirror's 50-step sample against the engine's, max joint difference "

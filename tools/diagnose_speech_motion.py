@@ -176,6 +176,8 @@ class Mirror:
         self.w = {k[len("weights/"):]: torch.from_numpy(archive[k].copy()) for k in archive.files
                   if k.startswith("weights/")}
         c = self.config
+        # The model's own ᾱ_t (its noise_shift applied, as DenoiserConfig::noise_schedule does).
+        self.alpha_bars = cosine_alpha_bars(c["diffusion_steps"], shift=c.get("noise_shift", 1.0))
         self.layers = []
         for layer in range(c["layers"]):
             prefix = f"encoder.layers.{layer}."
@@ -207,9 +209,7 @@ class Mirror:
                 h = layer(h)
             head = self.linear("motion_out", h[:, 1:])
             if "skip.weight" in self.w:  # DenoiserConfig::output_skip: ᾱ_t × gain × a linear map of x_t
-                c = self.config
-                share = float(cosine_alpha_bars(c["diffusion_steps"], shift=c.get("noise_shift", 1.0))[t])
-                head = head + (share * c["output_skip"]) * self.linear("skip", x)
+                head = head + (float(self.alpha_bars[t]) * self.config["output_skip"]) * self.linear("skip", x)
             return head
 
     def sample(self, audio, seed, steps=50, edit=None):

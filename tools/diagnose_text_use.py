@@ -19,7 +19,7 @@ import os
 import numpy as np
 
 import freetalker as ft
-from diagnose_speech_motion import Mirror, cosine_alpha_bars   # the forward pass (verified against `freetalker generate`), schedule.cc's ᾱ
+from diagnose_speech_motion import Mirror   # the forward pass (verified against `freetalker generate`) and the model's ᾱ
 
 WINDOW = 120                                                     # the default model's frames
 
@@ -41,7 +41,7 @@ def main():
     args = parser.parse_args()
     import torch
     net = Mirror(args.model, schedule_free=True)
-    alpha_bars = cosine_alpha_bars(net.config["diffusion_steps"], shift=net.config.get("noise_shift", 1.0))
+    alpha_bars = net.alpha_bars
     windows = text_windows(args.data, args.clips)
     if len(windows) < 2:
         raise SystemExit(f"{args.data}: fewer than two text-only training clips")

@@ -52,21 +52,16 @@ def main():
     config = training.get("config", {})
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
     ax.plot(steps, losses, lw=1.5)
-    for change in training.get("schedule_changes", []):
-        ax.axvline(change["step"], color="grey", ls="--", lw=1)
-        ax.annotate(f"noise shift {change['noise_shift_from']:g} → {change['noise_shift_to']:g}",
-                    (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -12),
-                    textcoords="offset points", fontsize=8, color="grey")
-    for change in training.get("text_gain_changes", []):  # the same function, text learning faster from here
-        ax.axvline(change["step"], color="grey", ls=":", lw=1)
-        ax.annotate(f"text gain {change['text_gain_from']:g} → {change['text_gain_to']:g}",
-                    (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -24),
-                    textcoords="offset points", fontsize=8, color="grey")
-    for change in training.get("output_skip_changes", []):  # the same function, the skip learning at its new pace from here
-        ax.axvline(change["step"], color="grey", ls="-.", lw=1)
-        ax.annotate(f"output skip {change['output_skip_from']:g} → {change['output_skip_to']:g}",
-                    (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -36),
-                    textcoords="offset points", fontsize=8, color="grey")
+    # Each change of the network's setup is marked: the loss jumps at a new noise schedule; a new text
+    # gain or output skip gain is the same function, learning at its new pace from there.
+    marks = [("schedule_changes", "noise_shift", "noise shift", "--"), ("text_gain_changes", "text_gain", "text gain", ":"),
+             ("output_skip_changes", "output_skip", "output skip", "-.")]
+    for row, (key, field, label, style) in enumerate(marks, start=1):
+        for change in training.get(key, []):
+            ax.axvline(change["step"], color="grey", ls=style, lw=1)
+            ax.annotate(f"{label} {change[field + '_from']:g} → {change[field + '_to']:g}",
+                        (change["step"], 1), xycoords=("data", "axes fraction"), xytext=(4, -12 * row),
+                        textcoords="offset points", fontsize=8, color="grey")
     ax.set_yscale("log")
     ax.set_xlabel("step")
     ax.set_ylabel(f"{config.get('loss', 'huber')} loss (mean per {every} steps)")
